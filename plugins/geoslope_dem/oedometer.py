@@ -1,0 +1,101 @@
+"""Virtual oedometer: the elastic moduli of a bonded packing, measured on unloading.
+
+A square box of the run's micro parameters is packed by radius expansion, pressed
+by its lid to a vertical stress `pressure` between rigid, frictionless sides (no
+gravity), bonded, then unloaded by a small vertical strain. The changes of the lid
+and side-wall stresses over the measured strain give, in plane strain,
+
+    M = Δσyy / Δεyy             constrained modulus (Pa)
+    λ = Δσxx / Δσyy = ν/(1 − ν)  lateral stress ratio
+    E = M (1 + ν)(1 − 2ν)/(1 − ν)
+
+Unloading is the path the soil behind a slope face takes when its walls go, so
+these are the moduli that set the face's elastic relief. The strain is the slope
+of the particles' vertical displacement against height (least squares), which
+leaves out the compliance of the wall contacts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from geoslope_dem.model import DemModel
+from geoslope_dem.packing import expand, polygon_walls, random_disks
+from geoslope_dem.slope import SlopeRun
+
+BOX_WALLS = ["base", "right", "lid", "left"]
+
+
+@dataclass(frozen=True)
+class Moduli:
+    """Elastic moduli of a packing (Pa; ratios dimensionless), per metre of thickness."""
+
+    young: float
+    poisson: float
+    constrained: float
+    lateral_ratio: float
+    pressure: float
+    n_particles: int
+
+
+def _stresses(model: DemModel, width: float, height: float) -> tuple[float, float]:
+    """(σxx, σyy) on the box walls (Pa), compression positive."""
+    react = model.wall_reactions()
+    sxx = 0.5 * (react[1, 0] - react[3, 0]) / (height * model.thickness)
+    syy = 0.5 * (react[2, 1] - react[0, 1]) / (width * model.thickness)
+    return float(sxx), float(syy)
+
+
+def _set_lid(model: DemModel, size: float, height: float) -> None:
+    poly = np.array([[0.0, 0.0], [size, 0.0], [size, height], [0.0, height]])
+    model.set_walls(polygon_walls(poly), BOX_WALLS)
+
+
+def box_moduli(model: DemModel, width: float, height: float, pressure: float, nbs: float,
+               sbs: float, strain: float = 2e-4, load_step: float = 1e-3, tol: float = 1e-5,
+               max_steps: int = 200_000) -> Moduli:
+    """Oedometer test of `model`, whose walls are ``BOX_WALLS`` of a `width` × `height` m box.
+
+    The lid is lowered in steps of `load_step` × height until σyy ≥ `pressure` (Pa), every
+    touching pair is bonded with `nbs`, `sbs` (N), and the lid is raised by `strain` × the
+    height; each stage cycles to the unbalanced-force ratio `tol`. Walls are frictionless.
+    """
+    if not 0.0 < strain < 0.01:
+        raise ValueError(f"oedometer strain: expected 0 < strain < 0.01, got {strain}")
+    model.set_friction(model.prm_friction(), wall_friction=0.0)
+    model.set_gravity((0.0, 0.0))
+    h = height
+    while _stresses(model, width, h)[1] < pressure:
+        if h < 0.8 * height:
+            raise ValueError(f"oedometer: {pressure:g} Pa not reached at 20 % strain")
+        h -= load_step * height
+        _set_lid(model, width, h)
+        model.cycle_to_equilibrium(tol, max_steps, desc="oedometer load")
+    model.bond_touching(nbs, sbs)
+    sxx0, syy0 = _stresses(model, width, h)
+    x0 = model.x.copy()
+    _set_lid(model, width, h * (1.0 + strain))
+    model.cycle_to_equilibrium(tol, max_steps, desc="oedometer unload")
+    sxx1, syy1 = _stresses(model, width, h * (1.0 + strain))
+    eyy = float(np.polyfit(x0[:, 1], model.x[:, 1] - x0[:, 1], 1)[0])
+    m = (syy0 - syy1) / eyy
+    lam = (sxx0 - sxx1) / (syy0 - syy1)
+    nu = lam / (1.0 + lam)
+    return Moduli(young=m * (1 + nu) * (1 - 2 * nu) / (1 - nu), poisson=nu, constrained=m,
+                  lateral_ratio=lam, pressure=syy0,
+                  n_particles=len(model.x))
+
+
+def oedometer_moduli(run: SlopeRun, seed: int, nbs: float, sbs: float, size: float = 4.0,
+                     pressure: float = 50e3, strain: float = 2e-4, tol: float = 1e-5) -> Moduli:
+    """`box_moduli` of a `size` × `size` m box packed like `run` (radius expansion, seeded)."""
+    poly = np.array([[0.0, 0.0], [size, 0.0], [size, size], [0.0, size]])
+    xy, radius = random_disks(poly, run.rmin, run.rmax, run.porosity,
+                              np.random.default_rng(seed))
+    model = DemModel(xy, radius, run.physics, polygon_walls(poly), BOX_WALLS, (0.0, 0.0),
+                     run.thickness)
+    expand(model, radius)
+    return box_moduli(model, size, size, pressure, nbs, sbs, strain, tol=tol,
+                      max_steps=run.max_steps)
