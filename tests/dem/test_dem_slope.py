@@ -3,9 +3,11 @@
 import numpy as np
 import pytest
 from geoslope_dem.model import DemModel, Physics
-from geoslope_dem.packing import expand, polygon_walls, random_disks
+from geoslope_dem.oedometer import oedometer_moduli
+from geoslope_dem.packing import expand, polygon_area, polygon_walls, random_disks
 from geoslope_dem.plugin import DemParams, NumbaDem
 
+import geoslope
 from geoslope.plugins import get_registry
 
 
@@ -82,3 +84,27 @@ def test_params_validation_and_registration():
     assert reg.get("source", "numba-dem") is NumbaDem
     assert "dem-strength-reduction" in reg.names("references")
     assert "dem-gravity-increase" in reg.names("references")
+
+
+@pytest.fixture(scope="module")
+def paper_slope() -> geoslope.ParticleState:
+    """The paper's bonded slope (DESIGN.md §4, configs/paper-case.yaml's source), ≈5,100 disks."""
+    return NumbaDem(DemParams(bond_factor=3.0)).load(geoslope.slope_scene(), seed=1)
+
+
+def test_paper_bonded_slope_stands_with_an_elastic_relief(paper_slope):
+    s, prov = paper_slope, paper_slope.provenance
+    scene = geoslope.slope_scene()
+    assert prov["unbalanced_ratio"] < 1e-4
+    assert prov["bonds_broken"] < 0.01 * prov["bonds_installed"]
+    # The face moves out when its walls go: the elastic relief of the lateral stress, of
+    # order K0 γ H² (1 − ν²) / E with K0 ≤ 1 and E, ν of the same packing measured by the
+    # virtual oedometer. A slide would exceed that scale; the slope must stay inside it.
+    run = DemParams().run()
+    moduli = oedometer_moduli(run, seed=1, nbs=float(s.nbs[s.bonded][0]),
+                              sbs=float(s.sbs[s.bonded][0]), size=3.0)
+    gamma = float(np.linalg.norm(s.weight.sum(axis=0))) / polygon_area(scene.polygon())
+    relief = gamma * scene.height**2 * (1 - moduli.poisson**2) / moduli.young
+    # measured over seeds 1–5: p95 0.29–0.38, max 0.46–1.1 of `relief` (≈ 0.11 m)
+    assert prov["p95_displacement_after_wall_removal_m"] < 0.5 * relief
+    assert prov["max_displacement_after_wall_removal_m"] < 1.5 * relief
