@@ -30,7 +30,8 @@ BOX_WALLS = ["base", "right", "lid", "left"]
 
 @dataclass(frozen=True)
 class Moduli:
-    """Elastic moduli of a packing (Pa; ratios dimensionless), per metre of thickness."""
+    """Elastic moduli of a packing, per metre of thickness: `young` E, `constrained` M and
+    `pressure` (σyy when the bonds went in) in Pa; `poisson` ν and `lateral_ratio` λ."""
 
     young: float
     poisson: float
@@ -48,9 +49,16 @@ def _stresses(model: DemModel, width: float, height: float) -> tuple[float, floa
     return float(sxx), float(syy)
 
 
-def _set_lid(model: DemModel, size: float, height: float) -> None:
-    poly = np.array([[0.0, 0.0], [size, 0.0], [size, height], [0.0, height]])
+def _set_lid(model: DemModel, width: float, height: float) -> None:
+    poly = np.array([[0.0, 0.0], [width, 0.0], [width, height], [0.0, height]])
     model.set_walls(polygon_walls(poly), BOX_WALLS)
+
+
+def _settle(model: DemModel, tol: float, max_steps: int, stage: str) -> None:
+    ratio, _ = model.cycle_to_equilibrium(tol, max_steps, desc=f"oedometer {stage}")
+    if not ratio < tol:
+        raise ValueError(f"oedometer {stage}: unbalanced-force ratio {ratio:.3g} above tol = "
+                         f"{tol:g} after max_steps = {max_steps}; raise max_steps or tol")
 
 
 def box_moduli(model: DemModel, width: float, height: float, pressure: float, nbs: float,
@@ -72,20 +80,19 @@ def box_moduli(model: DemModel, width: float, height: float, pressure: float, nb
             raise ValueError(f"oedometer: {pressure:g} Pa not reached at 20 % strain")
         h -= load_step * height
         _set_lid(model, width, h)
-        model.cycle_to_equilibrium(tol, max_steps, desc="oedometer load")
+        _settle(model, tol, max_steps, "load")
     model.bond_touching(nbs, sbs)
     sxx0, syy0 = _stresses(model, width, h)
     x0 = model.x.copy()
     _set_lid(model, width, h * (1.0 + strain))
-    model.cycle_to_equilibrium(tol, max_steps, desc="oedometer unload")
+    _settle(model, tol, max_steps, "unload")
     sxx1, syy1 = _stresses(model, width, h * (1.0 + strain))
     eyy = float(np.polyfit(x0[:, 1], model.x[:, 1] - x0[:, 1], 1)[0])
     m = (syy0 - syy1) / eyy
     lam = (sxx0 - sxx1) / (syy0 - syy1)
     nu = lam / (1.0 + lam)
     return Moduli(young=m * (1 + nu) * (1 - 2 * nu) / (1 - nu), poisson=nu, constrained=m,
-                  lateral_ratio=lam, pressure=syy0,
-                  n_particles=len(model.x))
+                  lateral_ratio=lam, pressure=syy0, n_particles=len(model.x))
 
 
 def oedometer_moduli(run: SlopeRun, seed: int, nbs: float, sbs: float, size: float = 4.0,
