@@ -54,8 +54,7 @@ def _set_lid(model: DemModel, width: float, height: float) -> None:
     model.set_walls(polygon_walls(poly), BOX_WALLS)
 
 
-def _settle(model: DemModel, tol: float, max_steps: int, stage: str) -> None:
-    ratio, _ = model.cycle_to_equilibrium(tol, max_steps, desc=f"oedometer {stage}")
+def _check(ratio: float, tol: float, max_steps: int, stage: str) -> None:
     if not ratio < tol:
         raise ValueError(f"oedometer {stage}: unbalanced-force ratio {ratio:.3g} above tol = "
                          f"{tol:g} after max_steps = {max_steps}; raise max_steps or tol")
@@ -80,12 +79,16 @@ def box_moduli(model: DemModel, width: float, height: float, pressure: float, nb
             raise ValueError(f"oedometer: {pressure:g} Pa not reached at 20 % strain")
         h -= load_step * height
         _set_lid(model, width, h)
-        _settle(model, tol, max_steps, "load")
+        # until the lid first touches there are no forces, and the ratio is undefined
+        model.cycle_to_equilibrium(tol, max_steps, desc="oedometer load")
+    ratio, _ = model.cycle_to_equilibrium(tol, max_steps, desc="oedometer load")
+    _check(ratio, tol, max_steps, "load")
     model.bond_touching(nbs, sbs)
     sxx0, syy0 = _stresses(model, width, h)
     x0 = model.x.copy()
     _set_lid(model, width, h * (1.0 + strain))
-    _settle(model, tol, max_steps, "unload")
+    ratio, _ = model.cycle_to_equilibrium(tol, max_steps, desc="oedometer unload")
+    _check(ratio, tol, max_steps, "unload")
     sxx1, syy1 = _stresses(model, width, h * (1.0 + strain))
     eyy = float(np.polyfit(x0[:, 1], model.x[:, 1] - x0[:, 1], 1)[0])
     m = (syy0 - syy1) / eyy
