@@ -1,5 +1,7 @@
 """Packings and slopes built by numba-dem: boxes, bonded and unbonded slopes, seeds, plugins."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from geoslope_dem.model import DemModel, Physics
@@ -7,7 +9,7 @@ from geoslope_dem.oedometer import oedometer_moduli
 from geoslope_dem.packing import expand, polygon_area, polygon_walls, random_disks
 from geoslope_dem.plugin import DemParams, NumbaDem
 
-import geoslope
+from geoslope.config import load_study
 from geoslope.plugins import get_registry
 
 
@@ -86,22 +88,20 @@ def test_params_validation_and_registration():
     assert "dem-gravity-increase" in reg.names("references")
 
 
-@pytest.fixture(scope="module")
-def paper_slope() -> geoslope.ParticleState:
-    """The paper's bonded slope (DESIGN.md §4, configs/paper-case.yaml's source), ≈5,100 disks."""
-    return NumbaDem(DemParams(bond_factor=3.0)).load(geoslope.slope_scene(), seed=1)
+PAPER_CASE = Path(__file__).resolve().parents[2] / "configs" / "paper-case.yaml"
 
 
-def test_paper_bonded_slope_stands_with_an_elastic_relief(paper_slope):
-    s, prov = paper_slope, paper_slope.provenance
-    scene = geoslope.slope_scene()
+def test_paper_bonded_slope_stands_with_an_elastic_relief():
+    study = load_study(PAPER_CASE)  # the packing of the README's main command, ≈5,100 disks
+    scene = study.scene
+    s = study.source.load(scene, study.config.seed)
+    prov = s.provenance
     assert prov["unbalanced_ratio"] < 1e-4
     assert prov["bonds_broken"] < 0.01 * prov["bonds_installed"]
     # The face moves out when its walls go: the elastic relief of the lateral stress, of
     # order K0 γ H² (1 − ν²) / E with K0 ≤ 1 and E, ν of the same packing measured by the
     # virtual oedometer. A slide would exceed that scale; the slope must stay inside it.
-    run = DemParams().run()
-    moduli = oedometer_moduli(run, seed=1, nbs=float(s.nbs[s.bonded][0]),
+    moduli = oedometer_moduli(study.source.params.run(), seed=1, nbs=float(s.nbs[s.bonded][0]),
                               sbs=float(s.sbs[s.bonded][0]), size=3.0)
     gamma = float(np.linalg.norm(s.weight.sum(axis=0))) / polygon_area(scene.polygon())
     relief = gamma * scene.height**2 * (1 - moduli.poisson**2) / moduli.young
