@@ -105,6 +105,6 @@ def test_paper_bonded_slope_stands_with_an_elastic_relief():
                               sbs=float(s.sbs[s.bonded][0]), size=3.0)
     gamma = float(np.linalg.norm(s.weight.sum(axis=0))) / polygon_area(scene.polygon())
     relief = gamma * scene.height**2 * (1 - moduli.poisson**2) / moduli.young
-    # measured over seeds 1–5: p95 0.28–0.38, max 0.45–1.08 of `relief` (0.114 m)
+    # measured over seeds 1–5: p95 0.27–0.37, max 0.44–1.05 of `relief` (0.117 m)
     assert prov["p95_displacement_after_wall_removal_m"] < 0.5 * relief
     assert prov["max_displacement_after_wall_removal_m"] < 1.5 * relief
