@@ -41,9 +41,11 @@ def test_triangular_lattice_moduli():
     assert m.pressure >= 50e3
 
 
-def test_strain_out_of_range_is_refused():
+def test_bad_strain_or_pressure_is_refused():
     xy, width, height = triangular_lattice(0.05, 4, 3)
     box = np.array([[0, 0], [width, 0], [width, height], [0, height]], float)
     model = DemModel(xy, np.full(len(xy), 0.05), Physics(), polygon_walls(box), BOX_WALLS)
     with pytest.raises(ValueError, match="strain"):
         box_moduli(model, width, height, 1e3, 1.0, 1.0, strain=0.5)
+    with pytest.raises(ValueError, match="pressure"):
+        box_moduli(model, width, height, 0.0, 1.0, 1.0)
