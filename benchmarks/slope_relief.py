@@ -14,18 +14,21 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
-from geoslope_dem.oedometer import oedometer_moduli
-from geoslope_dem.packing import polygon_area
-from geoslope_dem.plugin import DemParams, NumbaDem
+from geoslope_dem.oedometer import oedometer_moduli, relief_scale
 
-import geoslope
+from geoslope.config import load_study
+
+CONFIG = Path(__file__).resolve().parents[1] / "configs" / "paper-case.yaml"
 
 
-def params(k: float) -> DemParams:
-    return DemParams(bond_factor=3.0, kn=2e7 * k, ks=0.4e7 * k, wall_kn=2e7 * k,
-                     wall_ks=0.4e7 * k)
+def stiffened(k: float) -> list[str]:
+    """`--set` overrides multiplying the particle and wall stiffnesses of the config by k."""
+    p = load_study(CONFIG).source.params
+    names = ("kn", "ks", "wall_kn", "wall_ks")
+    return [f"source.{name}={k * getattr(p, name)!r}" for name in names]
 
 
 def main() -> None:
@@ -33,24 +36,22 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--stiffness", type=float, nargs="+", default=[1.0, 4.0])
     args = ap.parse_args()
-    scene = geoslope.slope_scene()
     print("| k | seed | p95 (mm) | max (mm) | bonds broken | E (MPa) | ν | u (mm) "
           "| p95 / u | max / u | build (s) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for k in args.stiffness:
-        moduli = None
+        study = load_study(CONFIG, stiffened(k))
+        scene, moduli = study.scene, None
         for seed in args.seeds:
             t0 = time.perf_counter()
-            state = NumbaDem(params(k)).load(scene, seed)
+            state = study.source.load(scene, seed)
             build = time.perf_counter() - t0
             p = state.provenance
             if moduli is None:
                 strength = float(state.nbs[state.bonded][0])
-                moduli = oedometer_moduli(params(k).run(), seed=1, nbs=strength, sbs=strength,
-                                          size=3.0)
-            gamma = float(np.linalg.norm(state.weight.sum(axis=0))) / polygon_area(
-                scene.polygon())
-            u = gamma * scene.height**2 * (1 - moduli.poisson**2) / moduli.young
+                moduli = oedometer_moduli(study.source.params.run(), seed=1, nbs=strength,
+                                          sbs=strength, size=3.0)
+            u = relief_scale(state, scene, moduli)
             p95 = p["p95_displacement_after_wall_removal_m"]
             umax = p["max_displacement_after_wall_removal_m"]
             print(f"| {k:g} | {seed} | {1e3 * p95:.1f} | {1e3 * umax:.1f} | "

@@ -21,8 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import geoslope
 from geoslope_dem.model import DemModel
-from geoslope_dem.packing import expand, polygon_walls, random_disks
+from geoslope_dem.packing import expand, polygon_area, polygon_walls, random_disks
 from geoslope_dem.slope import SlopeRun
 
 BOX_WALLS = ["base", "right", "lid", "left"]
@@ -111,3 +112,14 @@ def oedometer_moduli(run: SlopeRun, seed: int, nbs: float, sbs: float, size: flo
     expand(model, radius)
     return box_moduli(model, size, size, pressure, nbs, sbs, strain, tol=tol,
                       max_steps=run.max_steps)
+
+
+def relief_scale(state: geoslope.ParticleState, scene: geoslope.Scene, moduli: Moduli) -> float:
+    """Elastic scale of a slope face's relief when its walls go, γ H² (1 − ν²) / E (m).
+
+    γ is the packing's weight over the soil polygon's area (N/m³), H the slope height;
+    the lateral stress ratio is taken as 1, so it bounds K0 γ H² (1 − ν²) / E from above.
+    """
+    gamma = float(np.linalg.norm(state.weight.sum(axis=0))) / (
+        polygon_area(scene.polygon()) * state.thickness)
+    return gamma * scene.height**2 * (1.0 - moduli.poisson**2) / moduli.young

@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from geoslope_dem.model import DemModel, Physics
-from geoslope_dem.oedometer import oedometer_moduli
-from geoslope_dem.packing import expand, polygon_area, polygon_walls, random_disks
+from geoslope_dem.oedometer import oedometer_moduli, relief_scale
+from geoslope_dem.packing import expand, polygon_walls, random_disks
 from geoslope_dem.plugin import DemParams, NumbaDem
 
 from geoslope.config import load_study
@@ -103,8 +103,7 @@ def test_paper_bonded_slope_stands_with_an_elastic_relief():
     # virtual oedometer. A slide would exceed that scale; the slope must stay inside it.
     moduli = oedometer_moduli(study.source.params.run(), seed=1, nbs=float(s.nbs[s.bonded][0]),
                               sbs=float(s.sbs[s.bonded][0]), size=3.0)
-    gamma = float(np.linalg.norm(s.weight.sum(axis=0))) / polygon_area(scene.polygon())
-    relief = gamma * scene.height**2 * (1 - moduli.poisson**2) / moduli.young
+    relief = relief_scale(s, scene, moduli)
     # measured over seeds 1–5: p95 0.27–0.37, max 0.44–1.05 of `relief` (0.117 m)
     assert prov["p95_displacement_after_wall_removal_m"] < 0.5 * relief
     assert prov["max_displacement_after_wall_removal_m"] < 1.5 * relief
