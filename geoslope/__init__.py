@@ -24,6 +24,7 @@ from geoslope.roles import (
 from geoslope.scene import Layer, Material, Scene, slope_scene
 from geoslope.slip_surface import CircularSurface, PolylineSurface, SlipSurface
 from geoslope.state import ParticleState, Walls, contact_force_vectors
+from geoslope.surface_distance import SurfaceDistance, surface_distance
 from geoslope.void_graph import OUTSIDE, VoidGraph
 
 __version__ = "0.1.0"
@@ -33,9 +34,9 @@ __all__ = [
     "InputFile", "StudyPath",
     "Layer", "Material", "OUTSIDE", "ParticleSource", "ParticleState", "Plugin",
     "PluginParams", "PolylineSurface", "ReferenceMethod", "ReferenceResult", "Scene",
-    "SlipSurface", "SofteningLaw", "SofteningModel", "SurfaceGenerator", "VoidGraph", "Walls",
-    "WeightModel", "contact_force_vectors", "hookimpl", "load_results", "progress_bar",
-    "slope_scene", "__version__",
+    "SlipSurface", "SofteningLaw", "SofteningModel", "SurfaceDistance", "SurfaceGenerator",
+    "VoidGraph", "Walls", "WeightModel", "contact_force_vectors", "hookimpl", "load_results",
+    "progress_bar", "slope_scene", "surface_distance", "__version__",
 ]
 
 
