@@ -1,14 +1,26 @@
-"""Command line: ``geoslope run | validate | plugins | show``."""
+"""Command line: geoslope run | validate | plugins | show."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import logging
+import math
 import sys
 from pathlib import Path
 
-__all__ = ["main"]
+__all__ = ["main", "build_parser"]
+
+DESCRIPTION = """\
+Stability of cohesive granular slopes from the particle scale up.
+
+  geoslope validate STUDY.yaml    check a study (and every file it names), run nothing
+  geoslope run STUDY.yaml -o DIR  run it: DIR/results.h5 and figures
+  geoslope show DIR/results.h5    summarise a results (or state) file
+  geoslope plugins                list the installed plugins by role
+
+Progress goes to stderr: bars on a terminal, timestamped lines otherwise (-q: none).
+"""
 
 
 def _load(args):
@@ -17,8 +29,15 @@ def _load(args):
     return load_study(args.study, args.set or [])
 
 
+def _fs(value: float, why: str) -> str:
+    return f"{value:.3f}" if math.isfinite(value) else f"n/a ({why})"
+
+
 def cmd_validate(args) -> int:
+    from geoslope.study import preflight
+
     study = _load(args)
+    preflight(study, study.config.outputs.dir)
     roles = [("source", study.source), ("graph", study.graph), ("surfaces", study.surfaces)]
     print(f"{args.study}: OK")
     for role, p in roles:
@@ -32,15 +51,23 @@ def cmd_validate(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from geoslope.output import summary_table, write_outputs
-    from geoslope.study import run_study
+    from geoslope.output import prepare_output_dir, summary_table, write_outputs
+    from geoslope.progress import note
+    from geoslope.study import preflight, run_study
 
     study = _load(args)
-    outdir = Path(args.output) if args.output else study.config.outputs.dir
     if study.source is None and not study.references:
-        print("nothing to do: the study has neither a source nor references", file=sys.stderr)
+        print(f"{args.study}: nothing to do: the study has neither a source nor references",
+              file=sys.stderr)
         return 2
-    res = run_study(study, checkpoint=outdir / "state.h5" if study.source else None)
+    outdir = args.output if args.output else study.config.outputs.dir
+    surfaces = preflight(study, outdir, f"-o {outdir}" if args.output else ("outputs", "dir"))
+    removed = prepare_output_dir(outdir, keep=study.input_files())
+    if removed:
+        note(f"removed the outputs of an earlier run in {outdir}: "
+             + ", ".join(p.name for p in removed))
+    res = run_study(study, checkpoint=outdir / "state.h5" if study.source else None,
+                    surfaces=surfaces)
     written = write_outputs(res, outdir)
     print(summary_table(res))
     print("wrote: " + ", ".join(str(p) for p in written))
@@ -71,23 +98,58 @@ def cmd_plugins(args) -> int:
     return 0
 
 
+def _file_kind(path: Path) -> str:
+    """'results' or 'state' for the files geoslope writes; ValueError naming `path` otherwise."""
+    import h5py
+
+    if not path.is_file():
+        raise ValueError(f"{path}: no such file")
+    try:
+        with h5py.File(path, "r") as h5:
+            if "fs_min" in h5.attrs and "config" in h5.attrs:
+                return "results"
+            if all(g in h5 for g in ("state", "contacts", "walls")):
+                return "state"
+    except OSError as exc:
+        raise ValueError(f"{path}: not a readable HDF5 file (truncated, or not written by "
+                         f"geoslope): {exc}") from None
+    raise ValueError(f"{path}: an HDF5 file, but neither a geoslope results file (root "
+                     "attributes fs_min, config) nor a state file (groups state, contacts, "
+                     "walls); see docs/results-format.md")
+
+
+def _show_state(path: Path) -> None:
+    import geoslope
+
+    s = geoslope.ParticleState.load(path)
+    prov = s.provenance
+    print(f"{path}: a packing (state file)")
+    print(f"  particles {s.n_particles}, contacts {s.n_contacts}, bonded {int(s.bonded.sum())}, "
+          f"radii {s.radius.min():.4g}-{s.radius.max():.4g} m")
+    print(f"  walls: {', '.join(s.walls.names) or '(none)'}")
+    print(f"  source {prov.get('source', '?')}, seed {prov.get('seed', '?')}")
+    print(f"  analyse it with: source: {{plugin: state-file, path: {path}}}")
+
+
 def cmd_show(args) -> int:
     from geoslope.results import load_results
 
-    r = load_results(args.results)
+    path = Path(args.results)
+    if _file_kind(path) == "state":
+        _show_state(path)
+        return 0
+    r = load_results(path)
     a = r.attrs
-    fs = a["fs_min"]
-    print(f"{args.results}: {a.get('title') or '(untitled)'}")
-    print(f"  FS (graph method): {fs:.3f}" if fs == fs else
-          f"  FS (graph method): {a.get('fs_min_status', 'n/a')}")
+    print(f"{path}: {a.get('title') or '(untitled)'}")
+    print(f"  FS (graph method): {_fs(float(a['fs_min']), a.get('fs_min_status', 'n/a'))}")
     crit = int(a.get("critical_surface", -1))
     if crit >= 0 and r.surfaces:
         surf = r.surface(crit)
         print(f"  critical surface: {surf.kind} {[round(float(x), 3) for x in surf.params]}")
     for name, v in r.variants.items():
-        print(f"  variant {name}: FS {v['fs_min']:.3f}")
+        print(f"  variant {name}: FS {_fs(float(v['fs_min']), 'no surface slid')}")
     for name, ref in r.references.items():
-        print(f"  reference {name}: FS {float(ref['fs_min']):.3f}")
+        print(f"  reference {name}: FS {_fs(float(ref['fs_min']), ref.get('notes') or 'none')}")
     counts = json.loads(a.get("counts", "{}"))
     if counts:
         print("  counts: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
@@ -97,29 +159,55 @@ def cmd_show(args) -> int:
     return 0
 
 
+def _verbosity(parser: argparse.ArgumentParser, default) -> None:
+    """-v / -q, accepted before and after the subcommand."""
+    g = parser.add_mutually_exclusive_group()
+    g.add_argument("-v", "--verbose", action="store_true", default=default,
+                   help="log every step of every stage")
+    g.add_argument("-q", "--quiet", action="store_true", default=default,
+                   help="no progress and no stage lines (warnings, errors and the result only)")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="geoslope", description=__doc__)
-    p.add_argument("-v", "--verbose", action="store_true", help="log every stage")
+    import geoslope
+
+    p = argparse.ArgumentParser(prog="geoslope", description=DESCRIPTION,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"geoslope {geoslope.__version__}")
+    _verbosity(p, False)
     sub = p.add_subparsers(dest="command", required=True)
-    for name, helptext in (("run", "run a study"), ("validate", "check a study, run nothing")):
-        s = sub.add_parser(name, help=helptext)
+
+    def command(name: str, helptext: str) -> argparse.ArgumentParser:
+        s = sub.add_parser(name, help=helptext, description=helptext)
+        _verbosity(s, argparse.SUPPRESS)  # after the subcommand: keep the value given before
+        return s
+
+    for name, helptext in (("run", "run a study"),
+                           ("validate", "check a study and the files it names, run nothing")):
+        s = command(name, helptext)
         s.add_argument("study", type=Path, help="study YAML file")
         s.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
-                       help="override a config value (repeatable)")
+                       help="override a config value (repeatable), e.g. scene.height=5 or "
+                            "references.0.plugin=bishop")
         if name == "run":
-            s.add_argument("-o", "--output", type=Path, help="output folder (default outputs.dir)")
-    sub.add_parser("plugins", help="list installed plugins by role")
-    s = sub.add_parser("show", help="summarise a results file")
-    s.add_argument("results", type=Path)
+            s.add_argument("-o", "--output", type=Path,
+                           help="output folder (default: outputs.dir, relative to the study); "
+                                "the outputs of an earlier run there are replaced")
+    command("plugins", "list installed plugins by role")
+    s = command("show", "summarise a results file (results.h5) or a state file (state.h5)")
+    s.add_argument("results", type=Path, help="an HDF5 file written by geoslope")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return the exit code (0 ok, 1 failed, 2 bad study)."""
+    from geoslope import progress
     from geoslope.config import StudyError
 
     args = build_parser().parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
+                        format="%(levelname)s %(name)s: %(message)s", force=True)
+    progress.configure("quiet" if args.quiet else None)
     handler = {"run": cmd_run, "validate": cmd_validate, "plugins": cmd_plugins,
                "show": cmd_show}[args.command]
     try:
@@ -130,6 +218,8 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
+    finally:
+        progress.configure(None)
 
 
 if __name__ == "__main__":

@@ -1,12 +1,17 @@
 """Study files: YAML in, a fully validated `Study` out, before any work starts.
 
 Every error names the key path (``surfaces.centers.x``), the line of the study
-file where that key is, what was expected and, for plugin names, the choices.
-All errors of a file are reported together.
+file where that key is (or the ``--set`` override that set it), what was expected
+and, for plugin names and unknown keys, the choices or the closest valid keys.
+Duplicated keys and non-finite numbers are errors. All errors of a file are
+reported together.
 """
 
 from __future__ import annotations
 
+import difflib
+import re
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -45,7 +50,7 @@ class StudyError(ValueError):
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class MaterialConfig(_Strict):
@@ -137,6 +142,14 @@ class OutputsConfig(_Strict):
     dpi: int = Field(150, ge=30, le=1200)
 
 
+class LimitsConfig(_Strict):
+    """Sizes above which a study is refused before any work; raise them to run bigger ones."""
+
+    surfaces: int = Field(50_000, gt=0, description="largest number of trial surfaces")
+    particles: int = Field(50_000, gt=0, description="largest estimated number of particles "
+                           "a particle source may make")
+
+
 class StudyConfig(_Strict):
     """The core sections; plugin sections are raw dicts checked by `parse_study`."""
 
@@ -157,6 +170,7 @@ class StudyConfig(_Strict):
         description="comparison study: each variant names itself and overrides "
                     "weights / softening / criterion; the packing and graph are reused")
     outputs: OutputsConfig = OutputsConfig()
+    limits: LimitsConfig = LimitsConfig()
 
 
 @dataclass
@@ -182,78 +196,190 @@ class Study:
     surfaces: Plugin
     variants: list[Variant]
     references: list[Plugin] = field(default_factory=list)
+    overrides: list[str] = field(default_factory=list)
 
     @property
     def is_comparison(self) -> bool:
         return bool(self.config.variants)
 
+    def input_files(self) -> set[Path]:
+        """Every file path in the plugins' parameters (files the study reads)."""
+        found: set[Path] = set()
 
-def _line_map(text: str) -> dict[tuple, int]:
-    """Key path (tuple) -> 1-based line of that key in the YAML text."""
-    out: dict[tuple, int] = {}
+        def walk(value: Any) -> None:
+            if isinstance(value, Path):
+                found.add(value)
+            elif isinstance(value, dict):
+                for v in value.values():
+                    walk(v)
+            elif isinstance(value, list | tuple):
+                for v in value:
+                    walk(v)
+
+        plugins = [self.source, self.graph, self.surfaces, *self.references]
+        plugins += [p for v in self.variants for p in (v.weights, v.softening, v.criterion)]
+        for plugin in plugins:
+            if plugin is not None:
+                walk(plugin.params.model_dump())
+        return found
+
+    @property
+    def source_name(self) -> str:
+        """How errors name the study: its file, or ``<study>``."""
+        return str(self.path) if self.path else "<study>"
+
+    def error(self, errors: list[tuple[tuple, str]]) -> StudyError:
+        """A `StudyError` for (key path, message) pairs, each located by line or ``--set``."""
+        lines, _ = _compose(self.text)
+        where = _Locator(lines, _override_paths(self.overrides))
+        return StudyError(self.source_name, [(where(p), m) for p, m in errors])
+
+
+def _compose(text: str) -> tuple[dict[tuple, int], list[tuple[tuple, int, int]]]:
+    """Key path -> 1-based line of that key; and (path, first line, repeated line) of duplicates."""
+    lines: dict[tuple, int] = {}
+    duplicates: list[tuple[tuple, int, int]] = []
     try:
         root = yaml.compose(text)
     except yaml.YAMLError:
-        return out
+        return lines, duplicates
 
     def walk(node, path):
         if isinstance(node, yaml.MappingNode):
             for k, v in node.value:
                 p = path + (k.value,)
-                out[p] = k.start_mark.line + 1
+                line = k.start_mark.line + 1
+                if p in lines:
+                    duplicates.append((p, lines[p], line))
+                else:
+                    lines[p] = line
                 walk(v, p)
         elif isinstance(node, yaml.SequenceNode):
             for i, v in enumerate(node.value):
-                out[path + (i,)] = v.start_mark.line + 1
+                lines[path + (i,)] = v.start_mark.line + 1
                 walk(v, path + (i,))
 
     if root is not None:
         walk(root, ())
+    return lines, duplicates
+
+
+def _override_paths(overrides: list[str]) -> dict[tuple, str]:
+    """Key path -> the ``--set`` item that set it."""
+    out: dict[tuple, str] = {}
+    for item in overrides:
+        key = item.split("=", 1)[0].strip()
+        out[tuple(int(p) if p.isdigit() else p for p in key.split("."))] = item
     return out
 
 
-def _where(path: tuple, lines: dict[tuple, int]) -> str:
-    dotted = ".".join(str(p) for p in path)
-    for n in range(len(path), 0, -1):
-        if path[:n] in lines:
-            return f"line {lines[path[:n]]}: {dotted}"
-    return dotted
+class _Locator:
+    """Turns a key path into ``line N: a.b.c`` or ``--set a.b=v: a.b.c``."""
+
+    def __init__(self, lines: dict[tuple, int], overrides: dict[tuple, str]) -> None:
+        self.lines = lines
+        self.overrides = overrides
+
+    def __call__(self, path: tuple | str) -> str:
+        if isinstance(path, str):  # already located
+            return path
+        dotted = ".".join(str(p) for p in path)
+        inside = [item for p, item in self.overrides.items() if p[:len(path)] == path]
+        if path not in self.lines and len(inside) == 1:
+            return f"--set {inside[0]}: {dotted}"
+        for n in range(len(path), 0, -1):
+            if path[:n] in self.overrides:
+                return f"--set {self.overrides[path[:n]]}: {dotted}"
+            if path[:n] in self.lines:
+                return f"line {self.lines[path[:n]]}: {dotted}"
+        return dotted
 
 
-def _pydantic_errors(exc: ValidationError, prefix: tuple) -> list[tuple[tuple, str]]:
+def _models_in(tp: Any) -> list[type[BaseModel]]:
+    """The pydantic models a type annotation can hold (through Optional, list, tuple, ...)."""
+    if isinstance(tp, type) and issubclass(tp, BaseModel):
+        return [tp]
+    return [m for arg in typing.get_args(tp) for m in _models_in(arg)]
+
+
+def _closest_keys(model: type[BaseModel], loc: tuple) -> list[str]:
+    """Valid keys closest to the unknown key ``loc[-1]`` of a study section of `model`."""
+    models = [model]
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        inner = [m for cur in models if part in cur.model_fields
+                 for m in _models_in(cur.model_fields[part].annotation)]
+        models = inner or models  # no model inside: a union tag in the location
+    keys = sorted({k for m in models for k in m.model_fields})
+    if not keys or not isinstance(loc[-1], str):
+        return []
+    close = difflib.get_close_matches(loc[-1], keys, n=3, cutoff=0.6)
+    return close or keys
+
+
+def _pydantic_errors(exc: ValidationError, prefix: tuple,
+                     model: type[BaseModel]) -> list[tuple[tuple, str]]:
     out = []
     for e in exc.errors():
         loc = tuple(x for x in e["loc"] if not (isinstance(x, str) and x.startswith("function-")))
         msg = e["msg"]
         if e["type"] == "extra_forbidden":
-            msg = "unknown key"
+            keys = _closest_keys(model, loc)
+            close = len(keys) <= 3 and keys
+            msg = "unknown key" + (f"; did you mean {' or '.join(map(repr, keys))}?" if close
+                                   else f"; valid keys here: {', '.join(keys)}" if keys else "")
         elif "input" in e and e["type"] not in ("missing",):
             msg = f"{msg} (got {e['input']!r})"
         out.append((prefix + loc, msg))
     return out
 
 
-def apply_overrides(data: dict, overrides: list[str]) -> dict:
-    """Apply ``key.path=value`` overrides (value parsed as YAML) to the raw study dict."""
+def apply_overrides(data: dict, overrides: list[str], source: str = "<study>") -> dict:
+    """Apply ``key.path=value`` overrides (value parsed as YAML) to the raw study dict.
+
+    List items are addressed by index (``references.0.plugin=bishop``); the index one
+    past the end appends an item. Bad items raise `StudyError` naming the item.
+    """
     for item in overrides:
+        def fail(msg: str, item: str = item) -> StudyError:
+            return StudyError(source, [(f"--set {item}", msg)])
+
         if "=" not in item:
-            raise StudyError("--set", [("", f"expected key.path=value, got {item!r}")])
-        key, raw = item.split("=", 1)
-        value = yaml.safe_load(raw)
-        parts = key.strip().split(".")
-        node = data
-        for p in parts[:-1]:
-            if isinstance(node, list) and p.isdigit():
-                node = node[int(p)]
+            raise fail("expected key.path=value")
+        key, raw = (x.strip() for x in item.split("=", 1))
+        try:
+            value = yaml.safe_load(raw)
+        except yaml.YAMLError as exc:
+            raise fail(f"the value {raw!r} is not valid YAML: "
+                       f"{getattr(exc, 'problem', None) or exc}") from None
+        parts = key.split(".")
+        if not all(parts):
+            raise fail(f"expected a dotted key path like scene.height, got {key!r}")
+        node: Any = data
+        for n, p in enumerate(parts):
+            here = ".".join(parts[:n]) or "the study"
+            last = n == len(parts) - 1
+            if isinstance(node, list):
+                if not re.fullmatch(r"\d+", p) or int(p) > len(node):
+                    raise fail(f"{here} is a list of {len(node)} item(s): expected an index "
+                               f"0..{len(node)} ({len(node)} appends), got {p!r}")
+                k = int(p)
+                if k == len(node):
+                    node.append(value if last else {})
+                elif last:
+                    node[k] = value
+                node = node[k]
+            elif isinstance(node, dict):
+                if last:
+                    node[p] = value
+                elif not isinstance(node.get(p), dict | list):
+                    if node.get(p) is not None:
+                        raise fail(f"{'.'.join(parts[:n + 1])} is {node[p]!r}, not a section")
+                    node[p] = [] if parts[n + 1].isdigit() else {}
+                node = node[p]
             else:
-                node = node.setdefault(p, {})
-                if not isinstance(node, dict | list):
-                    raise StudyError("--set", [(key, f"{p!r} is not a section")])
-        last = parts[-1]
-        if isinstance(node, list) and last.isdigit():
-            node[int(last)] = value
-        else:
-            node[last] = value
+                raise fail(f"{here} is {node!r}, not a section")
     return data
 
 
@@ -276,7 +402,7 @@ def _plugin(registry: PluginRegistry, role: str, section: dict | None, path: tup
     try:
         params = cls.Params.model_validate(section, context={"base_dir": base_dir})
     except ValidationError as exc:
-        errors.extend(_pydantic_errors(exc, path))
+        errors.extend(_pydantic_errors(exc, path, cls.Params))
         return None
     return cls(params)
 
@@ -297,16 +423,20 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
     if not isinstance(data, dict):
         raise StudyError(source, [("", "expected a mapping of sections, "
                                        f"got {type(data).__name__}")])
-    data = apply_overrides(data, list(overrides))
-    lines = _line_map(text)
+    data = apply_overrides(data, list(overrides), source)
+    lines, duplicates = _compose(text)
+    where = _Locator(lines, _override_paths(list(overrides)))
     base_dir = path.parent if path else None
     registry = registry or get_registry()
-    errors: list[tuple[tuple, str]] = []
+    errors: list[tuple[tuple | str, str]] = [
+        (f"line {again}: {'.'.join(map(str, p))}",
+         f"duplicated key (first on line {first}); YAML would silently keep this value")
+        for p, first, again in duplicates]
     try:
         cfg = StudyConfig.model_validate(data, context={"base_dir": base_dir})
     except ValidationError as exc:
-        errors.extend(_pydantic_errors(exc, ()))
-        raise StudyError(source, [(_where(p, lines), m) for p, m in errors]) from None
+        errors.extend(_pydantic_errors(exc, (), StudyConfig))
+        raise StudyError(source, [(where(p), m) for p, m in errors]) from None
 
     plugins: dict[str, Plugin | None] = {}
     # without a particle source the graph-method stages are skipped: no defaults for them
@@ -344,13 +474,13 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
     except ValueError as exc:
         errors.append((("scene",), str(exc)))
     if errors:
-        raise StudyError(source, [(_where(p, lines), m) for p, m in errors])
+        raise StudyError(source, [(where(p), m) for p, m in errors])
     if not variants and graph_method:
         variants = [Variant("main", plugins["weights"], plugins["softening"],
                             plugins["criterion"])]
     return Study(config=cfg, text=text, path=path, scene=scene, source=plugins["source"],
                  graph=plugins["graph"], surfaces=plugins["surfaces"], variants=variants,
-                 references=[r for r in refs if r is not None])
+                 references=[r for r in refs if r is not None], overrides=list(overrides))
 
 
 def load_study(path: str | Path, overrides: list[str] = (),
@@ -358,7 +488,11 @@ def load_study(path: str | Path, overrides: list[str] = (),
     """Read and validate a study file."""
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise StudyError(str(path), [("", f"cannot read the study file: {exc.strerror}")]) from None
+    except UnicodeDecodeError as exc:
+        byte = exc.object[exc.start]
+        raise StudyError(str(path), [("", f"not a YAML text file: byte {byte:#04x} at offset "
+                                          f"{exc.start} is not UTF-8")]) from None
     return parse_study(text, path, overrides, registry)

@@ -13,7 +13,10 @@ import numpy as np
 from geoslope.results import _put, atomic_h5, write_graph, write_state
 from geoslope.study import STATUS, StudyResult
 
-__all__ = ["write_results", "write_outputs", "summary_table"]
+__all__ = ["write_results", "write_outputs", "summary_table", "prepare_output_dir", "MANIFEST"]
+
+MANIFEST = "outputs.txt"
+"""In an output folder: the files the last run wrote there, one name a line."""
 
 
 def _versions() -> dict[str, str]:
@@ -140,14 +143,42 @@ def summary_table(res: StudyResult) -> str:
         rows.append(f"{'graph: ' + v.name:28s} {fs}  {surf}")
     for name, r in res.references.items():
         surf = "-" if r.critical is None else f"{r.critical.kind} {np.round(r.critical.params, 3)}"
-        rows.append(f"{'reference: ' + name:28s} {r.fs_min:8.3f}  {surf}")
+        if np.isfinite(r.fs_min):
+            rows.append(f"{'reference: ' + name:28s} {r.fs_min:8.3f}  {surf}")
+        else:
+            rows.append(f"{'reference: ' + name:28s} {'n/a':>8s}  "
+                        f"{r.notes or 'the method gave no FS'}")
     rows.append("counts: " + ", ".join(f"{k} {v}" for k, v in res.counts.items()))
     rows.append("timings: " + ", ".join(f"{k} {v:.1f} s" for k, v in res.timings.items()))
     return "\n".join(rows)
 
 
+def prepare_output_dir(outdir: str | Path, keep: set[Path] = frozenset()) -> list[Path]:
+    """Make `outdir` ready for a new run; return the files removed.
+
+    Creates the folder, then removes what an earlier run left: the files its
+    `MANIFEST` lists, ``results.h5`` and ``state.h5``, and any ``*.partial*`` file of
+    an interrupted run. Files in `keep` (the study's inputs) stay.
+    """
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    manifest = outdir / MANIFEST
+    names = {"results.h5", "state.h5", MANIFEST}
+    if manifest.is_file():
+        names |= {n.strip() for n in manifest.read_text().splitlines()
+                  if n.strip() and "/" not in n and not n.startswith("#")}
+    stale = [outdir / n for n in sorted(names)] + sorted(outdir.glob("*.partial*"))
+    keep = {Path(k).resolve() for k in keep}
+    removed = []
+    for path in stale:
+        if path.is_file() and path.resolve() not in keep:
+            path.unlink()
+            removed.append(path)
+    return removed
+
+
 def write_outputs(res: StudyResult, outdir: str | Path) -> list[Path]:
-    """Results file and figures into `outdir`; returns the paths written."""
+    """Results file and figures into `outdir`, listed in its `MANIFEST`; return their paths."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     written = [write_results(res, outdir / "results.h5")]
@@ -155,4 +186,7 @@ def write_outputs(res: StudyResult, outdir: str | Path) -> list[Path]:
         from geoslope.figures import study_figures
 
         written += study_figures(res, outdir, dpi=res.study.config.outputs.dpi)
+    names = [p.name for p in written] + (["state.h5"] if (outdir / "state.h5").is_file() else [])
+    (outdir / MANIFEST).write_text("# files the last geoslope run wrote here; the next run in "
+                                   "this folder removes them first\n" + "\n".join(names) + "\n")
     return written

@@ -30,9 +30,9 @@ __all__ = [
 
 
 class PluginParams(BaseModel):
-    """Base of every plugin's config schema: unknown keys are errors."""
+    """Base of every plugin's config schema: unknown keys and non-finite numbers are errors."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Plugin:
@@ -59,6 +59,17 @@ class ParticleSource(Plugin):
     def load(self, scene: Scene, seed: int) -> ParticleState:
         raise NotImplementedError
 
+    def radius_range(self) -> tuple[float, float] | None:
+        """Smallest and largest radius (m) the source will make, if known before it runs.
+
+        Used by the pre-run checks (particle count, slope size). The default reads
+        ``rmin`` and ``rmax`` from the params, if the schema has them; None otherwise.
+        """
+        lo, hi = getattr(self.params, "rmin", None), getattr(self.params, "rmax", None)
+        if isinstance(lo, int | float) and isinstance(hi, int | float):
+            return float(lo), float(hi)
+        return None
+
 
 class GraphBuilder(Plugin):
     """`ParticleState` -> `VoidGraph`."""
@@ -73,9 +84,19 @@ class SurfaceGenerator(Plugin):
     """Scene (and packing, if any) -> trial `SlipSurface` list."""
 
     role = "surfaces"
+    needs_state: ClassVar[bool] = False
+    """True if `generate` needs the packing; otherwise it is tried before any work starts."""
 
     def generate(self, scene: Scene, state: ParticleState | None) -> list[SlipSurface]:
         raise NotImplementedError
+
+    def count(self, scene: Scene) -> int | None:
+        """Number of trial surfaces `generate` will try (before dropping), None if unknown.
+
+        Must be cheap for any config (it is checked against ``limits.surfaces``
+        before `generate` runs).
+        """
+        return None
 
 
 class WeightModel(Plugin):
@@ -87,6 +108,12 @@ class WeightModel(Plugin):
     def impact_factor(self) -> float:
         """Multiplier on passed-on load for the breakage check (paper §4.2.1)."""
         return float(getattr(self.params, "impact_factor", 2.0))
+
+    @property
+    def load_passing(self) -> str:
+        """How a run of broken edges sheds load: "edge" (each its own overload, the paper)
+        or "run" (the run's net overload, a yielded zone); see `geoslope.reduce_strength`."""
+        return str(getattr(self.params, "load_passing", "edge"))
 
     def weights(self, state: ParticleState, sequence: EdgeSequence, surface: SlipSurface,
                 scene: Scene) -> EdgeWeights:

@@ -7,6 +7,7 @@ comparison study (weights, softening, criterion) reuses them.
 from __future__ import annotations
 
 import logging
+import os
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -21,7 +22,8 @@ from geoslope.slip_surface import SlipSurface
 from geoslope.state import ParticleState
 from geoslope.void_graph import VoidGraph
 
-__all__ = ["VariantResult", "StudyResult", "run_study", "analyse", "STATUS"]
+__all__ = ["VariantResult", "StudyResult", "run_study", "analyse", "preflight",
+           "output_dir_problem", "estimate_particles", "STATUS"]
 
 log = logging.getLogger("geoslope")
 
@@ -79,11 +81,107 @@ class StudyResult:
 
 @contextmanager
 def _stage(timings: dict, name: str):
-    log.info("stage %s ...", name)
+    """Time a stage; the stage line says when it starts and what it gave (`_done`)."""
+    from geoslope.progress import note
+
+    note(f"{name} ...")
     t0 = time.perf_counter()
     yield
     timings[name] = time.perf_counter() - t0
-    log.info("stage %s done in %.2f s", name, timings[name])
+
+
+def _done(timings: dict, name: str, summary: str) -> None:
+    from geoslope.progress import note
+
+    note(f"{name} done in {timings[name]:.1f} s: {summary}")
+
+
+# pre-run checks: a slope must be this many largest radii high (5 diameters), and the
+# foundation below the toe this many (2 diameters) deep
+MIN_HEIGHT_RMAX = 10.0
+MIN_FOUNDATION_RMAX = 4.0
+
+
+def estimate_particles(scene, rmin: float, rmax: float, porosity: float = 0.18) -> int:
+    """Disks of radii uniform in [rmin, rmax] that fill the soil polygon at `porosity`."""
+    x, y = scene.polygon().T
+    area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    mean_r2 = (rmin * rmin + rmin * rmax + rmax * rmax) / 3.0
+    return int(round(area * (1.0 - porosity) / (np.pi * mean_r2)))
+
+
+def output_dir_problem(path: Path) -> str | None:
+    """Why results could not be written to folder `path` (None: they can); no side effects."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        return f"{path} exists and is not a folder"
+    probe = path
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        return f"{path}: {probe} is a file, not a folder"
+    if not os.access(probe, os.W_OK | os.X_OK):
+        return f"{path}: no permission to write in {probe}"
+    return None
+
+
+def preflight(study: Study, outdir: Path | None = None,
+              outdir_key: tuple | str = ("outputs", "dir")) -> list[SlipSurface] | None:
+    """Everything that can be checked from the study alone, before any work.
+
+    The sizes the study implies against ``limits`` (trial surfaces, estimated
+    particles), the slope against the particle size, the output folder (`outdir`,
+    named `outdir_key` in errors) and, for generators that do not need the packing,
+    the trial surfaces themselves (at least one must cut the slope). Raises
+    `StudyError` listing every problem; returns those trial surfaces, or None.
+    """
+    cfg, scene = study.config, study.scene
+    errors: list[tuple[tuple | str, str]] = []
+    n_surf = study.surfaces.count(scene)
+    if n_surf is not None and n_surf > cfg.limits.surfaces:
+        errors.append((("surfaces",), f"the study implies {n_surf:,} trial surfaces, more than "
+                       f"limits.surfaces = {cfg.limits.surfaces:,}; coarsen the grid, or raise "
+                       f"the limit (limits: {{surfaces: {n_surf}}})"))
+    radii = study.source.radius_range() if study.source is not None else None
+    if radii is not None:
+        rmin, rmax = radii
+        porosity = float(getattr(study.source.params, "porosity", 0.18))
+        n_part = estimate_particles(scene, rmin, rmax, porosity)
+        if n_part > cfg.limits.particles:
+            errors.append((("source",), f"about {n_part:,} particles (soil area, radii "
+                           f"{rmin}-{rmax} m, porosity {porosity}), more than limits.particles "
+                           f"= {cfg.limits.particles:,}; use larger particles or a smaller "
+                           f"slope, or raise the limit (limits: {{particles: {n_part}}})"))
+        if scene.height < MIN_HEIGHT_RMAX * rmax:
+            errors.append((("scene", "height"), f"a {scene.height:g} m slope is too small for "
+                           f"particles of radius up to {rmax} m: it must be at least "
+                           f"{MIN_HEIGHT_RMAX / 2:g} diameters ({MIN_HEIGHT_RMAX * rmax:g} m) "
+                           "high; use smaller particles (source.rmax) or a higher slope"))
+        foundation = float(scene.toe[1] - scene.base)
+        if foundation < MIN_FOUNDATION_RMAX * rmax:
+            errors.append((("scene", "toe"), f"the soil below the toe ({foundation:g} m, toe y "
+                           f"- base) must be at least {MIN_FOUNDATION_RMAX / 2:g} particle "
+                           f"diameters ({MIN_FOUNDATION_RMAX * rmax:g} m) deep"))
+    if outdir is not None and (problem := output_dir_problem(outdir)):
+        errors.append((outdir_key, f"cannot write the results: {problem}"))
+    surfaces = None
+    if not errors and not study.surfaces.needs_state:
+        try:
+            surfaces = study.surfaces.generate(scene, None)
+        except ValueError as exc:
+            errors.append((("surfaces",), str(exc).removeprefix("surfaces: ")))
+    if errors:
+        raise study.error(errors)
+    from geoslope.progress import note
+
+    facts = []
+    if surfaces is not None:
+        facts.append(f"{len(surfaces)} trial surfaces cut the slope"
+                     + (f" (of {n_surf} tried)" if n_surf is not None else ""))
+    if radii is not None:
+        facts.append(f"about {n_part:,} particles")
+    note("checks passed" + (": " + ", ".join(facts) if facts else ""))
+    return surfaces
 
 
 def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSurface],
@@ -102,7 +200,8 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
         red = reduce_strength(weights, variant.criterion, law,
                               impact_factor=variant.weights.impact_factor,
                               start=reduction.start, step=reduction.step, stop=reduction.stop,
-                              tolerance=reduction.tolerance, mode=reduction.mode)
+                              tolerance=reduction.tolerance, mode=reduction.mode,
+                              passing=variant.weights.load_passing)
         idx = np.asarray(valid)
         fs[idx] = np.where(red.slid, red.fs, np.nan)
         status[idx] = np.where(red.below_start, 3, np.where(red.slid, 0, 1))
@@ -120,13 +219,16 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
     return VariantResult(variant.name, fs, status, vfs, broken, settings)
 
 
-def run_study(study: Study, checkpoint: Path | None = None) -> StudyResult:
+def run_study(study: Study, checkpoint: Path | None = None,
+              surfaces: list[SlipSurface] | None = None) -> StudyResult:
     """Run every stage of a validated study.
 
-    With `checkpoint`, the packing is saved there (atomically) as soon as the source
+    `surfaces` are the trial surfaces `preflight` made; without them `preflight`
+    runs first (so a study that cannot work fails before any work). With
+    `checkpoint`, the packing is saved there (atomically) as soon as the source
     stage ends, so a failure in a later stage loses no DEM work: rerun with
     ``source: {plugin: state-file, path: <checkpoint>}``. Results files and figures
-    are written by `geoslope.output`.
+    are written by `geoslope.output`. Each stage prints a line (`geoslope.progress`).
     """
     from geoslope.progress import progress_bar
 
@@ -135,9 +237,13 @@ def run_study(study: Study, checkpoint: Path | None = None) -> StudyResult:
     state = graph = None
     sequences: list[EdgeSequence] = []
     variants: list[VariantResult] = []
+    if surfaces is None:
+        surfaces = preflight(study)
     if study.source is not None:
         with _stage(timings, "source"):
             state = study.source.load(study.scene, cfg.seed)
+        _done(timings, "source", f"{state.n_particles} particles, {state.n_contacts} contacts, "
+              f"{int(state.bonded.sum())} bonded")
         if checkpoint is not None:
             from geoslope.results import atomic_h5, write_state
 
@@ -145,8 +251,10 @@ def run_study(study: Study, checkpoint: Path | None = None) -> StudyResult:
             with atomic_h5(checkpoint) as h5:
                 write_state(h5, state)
             log.info("packing saved to %s", checkpoint)
-    with _stage(timings, "surfaces"):
-        surfaces = study.surfaces.generate(study.scene, state)
+    if surfaces is None:
+        with _stage(timings, "surfaces"):
+            surfaces = study.surfaces.generate(study.scene, state)
+        _done(timings, "surfaces", f"{len(surfaces)} trial surfaces")
     if not surfaces:
         raise ValueError("surfaces: the generator produced no valid trial surface; widen the "
                          "centre grid or radii so that circles enter and leave the ground")
@@ -155,9 +263,12 @@ def run_study(study: Study, checkpoint: Path | None = None) -> StudyResult:
 
         with _stage(timings, "graph"):
             graph = study.graph.build(state)
+        _done(timings, "graph", f"{graph.n_vertices} vertices, {graph.n_edges} edges")
         with _stage(timings, "sequences"):
             sequences = trace_sequences(graph, state, study.scene, surfaces,
                                         band=cfg.sequences.band)
+        _done(timings, "sequences", f"{sum(q.valid for q in sequences)} of {len(surfaces)} "
+              "trial surfaces have a valid edge sequence")
         with _stage(timings, "reduction"):
             bar = progress_bar(len(study.variants), "variants", "variant")
             for variant in study.variants:
@@ -165,10 +276,17 @@ def run_study(study: Study, checkpoint: Path | None = None) -> StudyResult:
                                         graph.n_vertices, cfg.reduction))
                 bar.update()
             bar.close()
+        _done(timings, "reduction", "; ".join(
+            f"{v.name}: {v.fs_min:.3f}" if v.critical is not None else
+            f"{v.name}: no surface slid up to F_max = {cfg.reduction.stop}" for v in variants))
     refs: dict[str, ReferenceResult] = {}
     for ref in study.references:
-        with _stage(timings, f"reference:{ref.name}"):
+        name = f"reference:{ref.name}"
+        with _stage(timings, name):
             refs[ref.name] = ref.evaluate(study.scene, surfaces, state, cfg.seed)
+        fs = refs[ref.name].fs_min
+        _done(timings, name, f"FS {fs:.3f}" if np.isfinite(fs) else
+              f"no FS ({refs[ref.name].notes or 'the method gave none'})")
     counts = {"surfaces": len(surfaces),
               "valid_sequences": sum(s.valid for s in sequences)}
     if state is not None:

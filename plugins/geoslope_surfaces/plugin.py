@@ -42,10 +42,15 @@ def _check_range(value: Range, positive: bool = False) -> Range:
     return value
 
 
+def _span_count(value: Range) -> int:
+    """Number of values in `_span(value)`, without making them (capped at 1e15)."""
+    lo, hi, step = value
+    return int(np.floor(min((hi - lo) / step, 1e15) + 1e-9)) + 1
+
+
 def _span(value: Range) -> np.ndarray:
     """Values min, min + step, ... up to max inclusive (tolerance 1e-9 step)."""
-    lo, hi, step = value
-    return lo + step * np.arange(int(np.floor((hi - lo) / step + 1e-9)) + 1)
+    return value[0] + value[2] * np.arange(_span_count(value))
 
 
 def cuts_slope(surface: geoslope.SlipSurface, scene: geoslope.Scene) -> bool:
@@ -139,18 +144,26 @@ class Circular(geoslope.SurfaceGenerator):
         r0 = float(np.hypot(*(center - scene.toe)))
         return r0 + r.step * np.arange(r.extra + 1)
 
+    def count(self, scene: geoslope.Scene) -> int:
+        """Centres times radii per centre."""
+        r = self.params.radii
+        per_centre = (len(r) if isinstance(r, list) else _span_count(r.range)
+                      if isinstance(r, RadiusRange) else r.extra + 1)
+        return _span_count(self.params.centers.x) * _span_count(self.params.centers.y) * per_centre
+
     def generate(self, scene: geoslope.Scene,
                  state: geoslope.ParticleState | None = None) -> list[geoslope.SlipSurface]:
         cx = _span(self.params.centers.x)
         cy = _span(self.params.centers.y)
         kept: list[geoslope.SlipSurface] = []
-        dropped = 0
+        dropped = buried = 0
         for x in cx:
             for y in cy:
                 center = np.array([x, y])
                 radii = self.radii_for(center, scene)
                 if y <= scene.ground_y(x):
                     dropped += len(radii)
+                    buried += 1
                     continue
                 for r in radii:
                     c = geoslope.CircularSurface((x, y), float(r), scene.facing)
@@ -162,7 +175,12 @@ class Circular(geoslope.SurfaceGenerator):
                  "inside the domain, below the base, or centre below ground)",
                  len(kept), dropped)
         if not kept:
-            raise ValueError("surfaces: no circle of the grid cuts the slope; check "
+            n = len(cx) * len(cy)
+            why = (f"all {n} centres lie below the ground" if buried == n else
+                   f"{buried} of {n} centres lie below the ground, and no circle about the "
+                   f"others enters and leaves the ground inside the domain x = "
+                   f"[{scene.xmin:g}, {scene.xmax:g}] above the base y = {scene.base:g}")
+            raise ValueError(f"surfaces: no circle of the grid cuts the slope ({why}); check "
                              "surfaces.centers and surfaces.radii against the scene")
         return kept
 

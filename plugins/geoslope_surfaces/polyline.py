@@ -78,6 +78,10 @@ class Polyline(geoslope.SurfaceGenerator):
         order = np.argsort(xe)
         return geoslope.PolylineSurface(np.stack([xe[order], ye[order]], axis=1), f)
 
+    def count(self, scene: geoslope.Scene) -> int:
+        """The `count` asked for."""
+        return self.params.count
+
     def generate(self, scene: geoslope.Scene,
                  state: geoslope.ParticleState | None = None) -> list[geoslope.SlipSurface]:
         from geoslope_surfaces.plugin import cuts_slope
