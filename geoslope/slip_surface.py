@@ -52,6 +52,14 @@ class SlipSurface:
         """(n, 2) points along the surface, for plots and ground intersection."""
         raise NotImplementedError
 
+    def arc_position(self, p: np.ndarray) -> np.ndarray:
+        """(K,) arc-length coordinate (m) of the points' projections (K, 2) on the surface.
+
+        Increases along the surface from the -x end to the +x end; only differences
+        are meaningful (the origin is the subclass's choice).
+        """
+        raise NotImplementedError
+
     def ground_crossings(self, scene) -> np.ndarray | None:
         """Entry and exit points on the ground surface, (2, 2) [crest side, toe side], or None.
 
@@ -113,6 +121,11 @@ class CircularSurface(SlipSurface):
             s = np.stack([-n_out[:, 1], n_out[:, 0]], axis=1)
         return s, n_out, arm
 
+    def arc_position(self, p: np.ndarray) -> np.ndarray:
+        # angle from the lowest point of the circle: continuous everywhere a slip arc goes
+        d = np.atleast_2d(p) - np.asarray(self.center)
+        return self.radius * np.arctan2(d[:, 0], -d[:, 1])
+
     def sample(self, n: int = 200) -> np.ndarray:
         # lower half-circle sweep from -x to +x (angles pi..2pi), where slopes are cut
         t = np.linspace(np.pi, 2 * np.pi, n)
@@ -156,6 +169,14 @@ class PolylineSurface(SlipSurface):
         s = seg / np.hypot(seg[:, 0], seg[:, 1])[:, None]
         s = s * (1.0 if self.facing == 1 else -1.0)
         return s, _rot_out(s, self.facing), np.ones(len(p))
+
+    def arc_position(self, p: np.ndarray) -> np.ndarray:
+        p = np.atleast_2d(p)
+        k, _ = self._nearest_segment(p)
+        seg = np.diff(self.vertices, axis=0)
+        length = np.hypot(seg[:, 0], seg[:, 1])
+        t = np.einsum("ij,ij->i", p - self.vertices[k], seg[k]) / length[k] ** 2
+        return np.r_[0.0, np.cumsum(length)][k] + np.clip(t, 0.0, 1.0) * length[k]
 
     def sample(self, n: int = 200) -> np.ndarray:
         x = np.linspace(self.vertices[0, 0], self.vertices[-1, 0], n)

@@ -54,6 +54,15 @@ construction) and the FS never falls when any bond or friction is raised, for th
 monotone criteria (`broken-fraction`, `cut-through`, `moment-balance`) and softening
 laws whose ratio does not grow with the damage (residual <= peak).
 
+``passing="run"`` (fixed-point only) makes a run of broken edges one yielded zone:
+it carries its summed capacity and passes on only its net overload
+``max(sum(E1 - capacity), 0)``. With E2post = E2pre (no strength lost at yield) the
+sequence then slides exactly when ``sum(E1) > sum(E2pre) / F`` (the Mohr–Coulomb
+limit of the surface, docs/method.md §"Mohr–Coulomb weights"); with E2post < E2pre the
+yielded zone spreads and the FS falls toward the residual strength. Because an edge
+joining a run can lower the run's net overload, the monotonicity argument above does
+not carry over; the broken set still only grows within one F and persists across F.
+
 Conventions of the result: ``fs = NaN`` means "> F_max": the sequence did not
 slide up to ``stop`` (never a number). A sequence that slides already at
 ``start`` has no standing bracket: its FS is reported as ``start`` and flagged in
@@ -199,16 +208,20 @@ def _cascade_one(a, b, f, impact, e1, e2pre, e2post, peak, residual, decay,
 
 @numba.njit(cache=True)
 def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, peak, residual, decay,
-                     broken, load, cap, arrivals, left, right):
+                     broken, load, cap, arrivals, net_runs):
     """Order-independent cascade (``mode="fixed-point"``) on edges a:b at factor f, in place.
 
     Loads are recomputed from E1 for the current broken set: every maximal run of
-    broken edges passes its total excess ``sum(max(E1 - capacity, 0))`` half to the
-    intact edge bounding it on each side (all to the one that exists); an intact
-    edge breaks when ``E1 + impact * received > E2pre / f``. Repeated until no new
-    break: the least fixed point, which grows monotonically with f and with weaker
-    bonds or friction. True if a run with excess has no intact edge to pass to.
-    ``left`` and ``right`` are unused scratch (same signature as `_cascade_one`).
+    broken edges passes its excess half to the intact edge bounding it on each side
+    (all to the one that exists); an intact edge breaks when
+    ``E1 + impact * received > E2pre / f``. Repeated until no new break: the least
+    fixed point, which grows monotonically with f and with weaker bonds or friction.
+    True if a run with excess has no intact edge to pass to.
+
+    The excess of a run is ``sum(max(E1 - capacity, 0))`` ("edge" passing: each
+    broken edge sheds its own overload) or, with ``net_runs``,
+    ``max(sum(E1 - capacity), 0)`` ("run" passing: the run yields as one plastic
+    zone, its edges below capacity take up the overload of the others).
     """
     n_edges = b - a
     n_broken = 0
@@ -228,7 +241,8 @@ def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, peak, residual, decay,
             start = k
             excess = 0.0
             while k < b and broken[k]:
-                excess += max(e1[k] - e2post[k] * ratio / f, 0.0)
+                x = e1[k] - e2post[k] * ratio / f
+                excess += x if net_runs else max(x, 0.0)
                 k += 1
             lo = start - 1 if start > a else -1
             hi = k if k < b else -1
@@ -255,13 +269,35 @@ def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, peak, residual, decay,
         else:
             cap[k] = e2pre[k] / f
             load[k] = e1[k] + arrivals[k]
+    if net_runs:
+        _spread_run_loads(a, b, e1, broken, load, cap)
     return slid
 
 
 @numba.njit(cache=True)
-def _advance(seqs, factors, ptr, fixed_point, impact, e1, e2pre, e2post, initial, peak,
-             residual, decay, src_broken, src_load, broken, load, cap, arrivals, left, right,
-             slid, engine_broke):
+def _spread_run_loads(a, b, e1, broken, load, cap):
+    """Loads of "run" passing: a broken run carries min(ΣE1, Σcapacity), shared by capacity."""
+    k = a
+    while k < b:
+        if not broken[k]:
+            k += 1
+            continue
+        start = k
+        total_e1 = 0.0
+        total_cap = 0.0
+        while k < b and broken[k]:
+            total_e1 += e1[k]
+            total_cap += cap[k]
+            k += 1
+        carried = min(total_e1, total_cap)
+        for q in range(start, k):
+            load[q] = carried * cap[q] / total_cap if total_cap > 0.0 else carried / (k - start)
+
+
+@numba.njit(cache=True)
+def _advance(seqs, factors, ptr, fixed_point, net_runs, impact, e1, e2pre, e2post, initial,
+             peak, residual, decay, src_broken, src_load, broken, load, cap, arrivals, left,
+             right, slid, engine_broke):
     """Copy the state of each sequence in ``seqs`` from src to dst and cascade it at factors[s].
 
     Writes ``slid[s]`` (no intact edge left to take a load) and ``engine_broke[s]``
@@ -276,7 +312,7 @@ def _advance(seqs, factors, ptr, fixed_point, impact, e1, e2pre, e2post, initial
         if fixed_point:
             slid[s] = _fixed_point_one(a, b, factors[s], impact, e1, e2pre, e2post, peak[s],
                                        residual[s], decay[s], broken, load, cap, arrivals,
-                                       left, right)
+                                       net_runs)
         else:
             slid[s] = _cascade_one(a, b, factors[s], impact, e1, e2pre, e2post, peak[s],
                                    residual[s], decay[s], broken, load, cap, arrivals, left,
@@ -368,10 +404,12 @@ def _check_settings(impact_factor, start, step, stop, tolerance) -> None:
 class _Engine:
     """The flat state of one `reduce_strength` call: a 'lo' (last standing) and 'hi' state."""
 
-    def __init__(self, e1, e2pre, e2post, e3, ptr, laws, impact, criterion, fixed_point):
+    def __init__(self, e1, e2pre, e2post, e3, ptr, laws, impact, criterion, fixed_point,
+                 net_runs):
         self.e1, self.e2pre, self.e2post, self.initial, self.ptr = e1, e2pre, e2post, e3, ptr
         self.peak, self.residual, self.decay = laws
         self.impact, self.criterion, self.fixed_point = impact, criterion, fixed_point
+        self.net_runs = net_runs
         n_e, n_s = len(e1), len(ptr) - 1
         self.lo = (e3.copy(), e1.copy(), np.zeros(n_e))
         self.hi = (e3.copy(), e1.copy(), np.zeros(n_e))
@@ -383,9 +421,9 @@ class _Engine:
 
     def evaluate(self, seqs: np.ndarray, factors: np.ndarray, dst: tuple) -> np.ndarray:
         """Cascade the lo state of ``seqs`` at factors[s] into ``dst``; (len(seqs),) slid."""
-        _advance(seqs, factors, self.ptr, self.fixed_point, self.impact, self.e1, self.e2pre,
-                 self.e2post, self.initial, self.peak, self.residual, self.decay, self.lo[0],
-                 self.lo[1], *dst, *self.scratch, self.slid_rule, self.engine_broke)
+        _advance(seqs, factors, self.ptr, self.fixed_point, self.net_runs, self.impact, self.e1,
+                 self.e2pre, self.e2post, self.initial, self.peak, self.residual, self.decay,
+                 self.lo[0], self.lo[1], *dst, *self.scratch, self.slid_rule, self.engine_broke)
         broke = seqs[self.engine_broke[seqs]]
         self.first_break[broke] = np.fmin(self.first_break[broke], factors[broke])
         slid = self.slid_rule[seqs].copy()
@@ -415,7 +453,8 @@ class _Engine:
 def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
                     laws: list[SofteningLaw] | SofteningLaw, impact_factor: float = 2.0,
                     start: float = 0.5, step: float = 0.01, stop: float = 5.0,
-                    tolerance: float = 0.001, mode: str = "fixed-point") -> ReductionResult:
+                    tolerance: float = 0.001, mode: str = "fixed-point",
+                    passing: str = "edge") -> ReductionResult:
     """Factor of safety of every sequence by progressive strength reduction.
 
     Parameters
@@ -441,6 +480,12 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
         applies the impact factor to all received load; its result does not depend
         on the order of breaks, and FS provably never falls when bonds or friction
         are raised (see the module docstring).
+    passing : {"edge", "run"}
+        How a run of broken edges sheds load in "fixed-point" mode: "edge" (default)
+        passes the sum of each broken edge's own overload; "run" treats the run as one
+        yielded zone and passes only its net overload ``max(sum(E1 - capacity), 0)``,
+        so broken edges below their capacity take up the others' (plastic
+        redistribution, docs/method.md). "run" needs ``mode="fixed-point"``.
 
     Returns
     -------
@@ -450,10 +495,15 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
     _check_settings(impact_factor, start, step, stop, tolerance)
     if mode not in ("progressive", "fixed-point"):
         raise ValueError(f"mode: expected 'progressive' or 'fixed-point', got {mode!r}")
+    if passing not in ("edge", "run"):
+        raise ValueError(f"passing: expected 'edge' or 'run', got {passing!r}")
+    if passing == "run" and mode != "fixed-point":
+        raise ValueError("passing 'run' needs mode 'fixed-point' (the progressive mode passes "
+                         "load edge by edge)")
     e1, e2pre, e2post, e3, ptr = pack_weights(weights)
     n_s = len(weights)
     eng = _Engine(e1, e2pre, e2post, e3, ptr, _law_arrays(laws, n_s), float(impact_factor),
-                  criterion, mode == "fixed-point")
+                  criterion, mode == "fixed-point", passing == "run")
     scan = start + step * np.arange(int(math.floor((stop - start) / step + 1e-9)) + 1)
     fs_hi = np.full(n_s, np.nan)
     active = np.arange(n_s, dtype=np.int64)

@@ -1,0 +1,128 @@
+"""Mohr–Coulomb weights (docs/method.md §"Mohr–Coulomb weights"): the packing's own
+contact forces against the material's macro strength along the surface.
+
+For the contact k crossed by a sequence, with Fc the force the bed exerts on the
+mass (`geoslope_weights.plugin.bed_on_mass_force`), S′, N′ and the arm from
+``surface.frame`` (arm = |p − O| for circles, 1 for polylines), c and tanφ the
+macro strength of the layer at the contact point and ℓ_k the length of surface the
+contact stands for:
+
+- E1 = −(Fc · S′) · arm, as in the paper's weights (positive when it holds the mass
+  back; summed over a complete cut it is the driving moment of the mass's weight);
+- E2pre = (c · ℓ_k · thickness + tanφ · Fn′) · arm for a bonded contact, the
+  Mohr–Coulomb strength of its share of the surface; Fn′ = max(−Fc · N′, 0) is the
+  compressive force normal to the surface;
+- E2post = (residual_cohesion · c · ℓ_k · thickness + tanφ · Fn′) · arm, the strength
+  once it has yielded; an unbonded contact starts yielded (E3 = 1) with
+  E2pre = E2post = tanφ · Fn′ · arm;
+- ℓ_k: the contacts' projections on the surface (``surface.arc_position``) are
+  sorted, and each contact takes the stretch of surface between the midpoints to
+  its neighbours; the two end contacts reach to the surface's ground crossings.
+  Σ ℓ_k is then the length of the surface inside the ground.
+
+Load passes by yielded runs (``load_passing = "run"``): a run of yielded edges
+carries its summed capacity, so with ``residual_cohesion = 1`` the sequence slides
+exactly when ΣE1 > ΣE2pre / F, the Mohr–Coulomb limit of the surface integrated over
+the DEM's contact forces; ``residual_cohesion < 1`` makes yield brittle and lets the
+yielded zone spread (progressive failure).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+import geoslope
+from geoslope_weights.plugin import bed_on_mass_force
+
+
+class MohrCoulombParams(geoslope.PluginParams):
+    residual_cohesion: float = Field(
+        1.0, ge=0.0, le=1.0, description="cohesion kept once a contact has yielded, as a "
+        "fraction of c (1 = perfectly plastic, 0 = brittle), -")
+    impact_factor: float = Field(
+        1.0, gt=0.0, description="multiplier on passed-on load for the breakage check "
+        "(paper §4.2.1; 1 = quasi-static transfer), -")
+    load_passing: Literal["run", "edge"] = Field(
+        "run", description="'run': a run of yielded edges passes its net overload; "
+        "'edge': each yielded edge passes its own (the paper's rule)")
+
+
+def surface_lengths(positions: np.ndarray, ends: tuple[float, float] | None) -> np.ndarray:
+    """(K,) length of surface (m) each crossing stands for, from arc positions (K,) in m.
+
+    Each position takes the stretch between the midpoints to its neighbours along the
+    surface; the first and last reach to ``ends`` (the arc positions of the surface's
+    two ground crossings, any order) or, without them, one full gap beyond.
+    The lengths sum to the span from the lower to the upper end.
+    """
+    k = len(positions)
+    if k == 0:
+        return np.zeros(0)
+    order = np.argsort(positions, kind="stable")
+    s = positions[order]
+    if ends is None:
+        gap0 = s[1] - s[0] if k > 1 else 0.0
+        gap1 = s[-1] - s[-2] if k > 1 else 0.0
+        lo, hi = s[0] - 0.5 * gap0, s[-1] + 0.5 * gap1
+    else:
+        lo, hi = min(min(ends), s[0]), max(max(ends), s[-1])
+    cuts = np.r_[lo, 0.5 * (s[1:] + s[:-1]), hi]
+    out = np.empty(k)
+    out[order] = np.diff(cuts)
+    return out
+
+
+class MohrCoulombWeights(geoslope.WeightModel):
+    """Contact forces against the macro Mohr–Coulomb strength (module docstring)."""
+
+    name = "mohr-coulomb"
+    description = ("Mohr–Coulomb weights: DEM contact forces against c·ℓ + tanφ·Fn′ of the "
+                   "surface's share per contact; yielded runs carry their capacity")
+    Params = MohrCoulombParams
+    reads = {
+        "fn": {"units": "N", "doc": "normal contact force on j from i, > 0 in compression"},
+        "fs": {"units": "N", "doc": "shear contact force on j along t = (-n_y, n_x)"},
+        "bonded": {"units": "-", "doc": "a contact bond is present"},
+        "point": {"units": "m", "doc": "contact point"},
+        "normal": {"units": "-", "doc": "unit normal from i to j"},
+    }
+    writes = {
+        "e1": {"units": "N·m (circle), N (polyline)", "doc": "sliding moment, > 0 resisting"},
+        "e2_pre": {"units": "as e1", "doc": "Mohr–Coulomb strength while intact, >= 0"},
+        "e2_post": {"units": "as e1", "doc": "strength once yielded, >= 0"},
+        "e3": {"units": "-", "doc": "yielded from the start (unbonded contact)"},
+        "tension": {"units": "-", "doc": "contact in tension, fn < 0"},
+    }
+
+    def weights(self, state: geoslope.ParticleState, sequence: geoslope.EdgeSequence,
+                surface: geoslope.SlipSurface, scene: geoslope.Scene) -> geoslope.EdgeWeights:
+        if not sequence.valid:
+            raise ValueError(f"cannot weigh an invalid sequence ({sequence.reason})")
+        c = sequence.contacts
+        if len(c) and (c.min() < 0 or c.max() >= state.n_contacts):
+            raise ValueError(f"sequence.contacts: index out of range [0, {state.n_contacts})")
+        fc = bed_on_mass_force(state, c, sequence.mass_particle)
+        points = state.point[c]
+        s_dir, n_out, arm = surface.frame(points)
+        e1 = -np.einsum("ij,ij->i", fc, s_dir) * arm
+        crossings = surface.ground_crossings(scene)
+        ends = None if crossings is None else tuple(surface.arc_position(crossings))
+        ell = surface_lengths(surface.arc_position(points), ends)
+        layer = scene.layer_index(points)
+        cohesion = np.array([lay.material.cohesion for lay in scene.layers])[layer]
+        tan_phi = np.array([lay.material.tan_phi for lay in scene.layers])[layer]
+        bonded = state.bonded[c]
+        cohesive = np.where(bonded, cohesion * ell * state.thickness * arm, 0.0)
+        friction = tan_phi * np.maximum(-np.einsum("ij,ij->i", fc, n_out), 0.0) * arm
+        return geoslope.EdgeWeights(
+            e1=e1, e2_pre=cohesive + friction,
+            e2_post=self.params.residual_cohesion * cohesive + friction,
+            e3=~bonded, tension=state.fn[c] < 0)
+
+
+@geoslope.hookimpl
+def register_weight_models():
+    return [MohrCoulombWeights]
