@@ -25,4 +25,5 @@ surfaces:
   radii: {through_toe: true, extra: 4, step: 0.5}
 weights: {plugin: paper}
 criterion: {plugin: broken-fraction}
+references: [{plugin: bishop}]  # limit equilibrium on the same scene, for comparison
 outputs: {dir: results/liggghts-import}

@@ -59,6 +59,12 @@ class ParticleSource(Plugin):
     def load(self, scene: Scene, seed: int) -> ParticleState:
         raise NotImplementedError
 
+    def check(self, scene: Scene) -> None:
+        """Check the files the source reads, before any work; ValueError naming file and line.
+
+        Called by ``geoslope validate`` and before a run. The default checks nothing.
+        """
+
     def radius_range(self) -> tuple[float, float] | None:
         """Smallest and largest radius (m) the source will make, if known before it runs.
 

@@ -129,8 +129,9 @@ def preflight(study: Study, outdir: Path | None = None,
               outdir_key: tuple | str = ("outputs", "dir")) -> list[SlipSurface] | None:
     """Everything that can be checked from the study alone, before any work.
 
-    The sizes the study implies against ``limits`` (trial surfaces, estimated
-    particles), the slope against the particle size, the output folder (`outdir`,
+    The files the particle source reads (`ParticleSource.check`), the sizes the study
+    implies against ``limits`` (trial surfaces, estimated particles), the slope
+    against the particle size, the output folder (`outdir`,
     named `outdir_key` in errors) and, for generators that do not need the packing,
     the trial surfaces themselves (at least one must cut the slope). Raises
     `StudyError` listing every problem; returns those trial surfaces, or None.
@@ -142,6 +143,11 @@ def preflight(study: Study, outdir: Path | None = None,
         errors.append((("surfaces",), f"the study implies {n_surf:,} trial surfaces, more than "
                        f"limits.surfaces = {cfg.limits.surfaces:,}; coarsen the grid, or raise "
                        f"the limit (limits: {{surfaces: {n_surf}}})"))
+    if study.source is not None:
+        try:
+            study.source.check(scene)
+        except ValueError as exc:
+            errors.append((("source",), str(exc)))
     radii = study.source.radius_range() if study.source is not None else None
     if radii is not None:
         rmin, rmax = radii

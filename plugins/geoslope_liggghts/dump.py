@@ -217,7 +217,7 @@ def read_dump_frame(path: str | Path, section: str, timestep: int | None = None)
     ------
     ValueError
         Naming the file and line: not a dump, wrong section, truncated frame,
-        a row with the wrong number of values or a non-number; `MissingTimestep`
+        a row with the wrong number of values, a non-number, NaN or inf; `MissingTimestep`
         (a ValueError) if no frame has `timestep`.
     """
     if section not in _SECTIONS:
@@ -257,5 +257,14 @@ def read_dump_frame(path: str | Path, section: str, timestep: int | None = None)
         k_bad, what = _bad_row(rows, ncol)
         raise ValueError(f"{path}: line {lines.line_no + k_bad}: expected {what} "
                          f"(columns from line {head_line})")
+    bad = ~np.isfinite(data)
+    if bad.any():
+        k_bad, c_bad = (int(v) for v in np.argwhere(bad)[0])
+        raise ValueError(f"{path}: line {lines.line_no + k_bad}: non-finite value "
+                         f"{data[k_bad, c_bad]} in column {columns[c_bad]!r} (columns from line "
+                         f"{head_line}; {int(bad.any(axis=1).sum())} row(s) with NaN or inf)")
+    if not np.all(np.isfinite(box)):
+        raise ValueError(f"{path}: line {lines.first_line + 5}: non-finite box bounds "
+                         f"{box.tolist()}")
     return DumpFrame(path=path, timestep=ts, box=box, periodic=periodic, columns=columns,
                      data=data, first_line=lines.line_no, start_line=lines.first_line)

@@ -26,7 +26,7 @@ from .convert import (
     contacts_from_frame,
     wall_reactions,
 )
-from .dump import MissingTimestep, read_dump_frame
+from .dump import DumpFrame, MissingTimestep, read_dump_frame
 from .script import ScriptInfo, find_script, read_script
 
 __all__ = ["LiggghtsParams", "WallSpec", "Liggghts", "register_particle_sources"]
@@ -130,8 +130,8 @@ class Liggghts(geoslope.ParticleSource):
             return info.gravity[list(PLANES[self.params.plane][:2])], f"fix gravity in {info.path}"
         return np.array([0.0, -9.81]), "default"
 
-    def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
-        """Read the dumps and build the packing (module docstring); ValueError on bad input."""
+    def _frames(self) -> tuple[ScriptInfo, DumpFrame, DumpFrame]:
+        """The script's settings and the atom and pair frames of one time step."""
         p = self.params
         info = self._script()
         if info.units is not None and info.units != "si":
@@ -142,6 +142,17 @@ class Liggghts(geoslope.ParticleSource):
         except MissingTimestep as exc:
             raise ValueError(f"mismatched time steps: {p.atoms}: line {atoms_frame.start_line}: "
                              f"frame at time step {atoms_frame.timestep}, but {exc}") from None
+        return info, atoms_frame, pairs_frame
+
+    def check(self, scene: geoslope.Scene) -> None:
+        """Read the script and both frames (every number finite), and the pair columns."""
+        info, _, pairs_frame = self._frames()
+        self._keywords(pairs_frame.columns, info)
+
+    def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
+        """Read the dumps and build the packing (module docstring); ValueError on bad input."""
+        p = self.params
+        info, atoms_frame, pairs_frame = self._frames()
         keywords, keywords_from = self._keywords(pairs_frame.columns, info)
         radius = atoms_frame.column("radius")
         tolerance = p.tolerance if p.tolerance is not None else (
