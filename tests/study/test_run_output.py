@@ -1,0 +1,113 @@
+"""Honest output: a readable stage log when stderr is not a terminal, -q, -v/-q after the
+subcommand, --version, NaN with its reason, a reused output folder cleaned first, and
+`show` on every file a run writes."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import pytest
+
+import geoslope
+from geoslope.cli import main
+
+SMALL = Path(__file__).resolve().parents[1] / "data" / "slope_small.h5"
+STUDY = f"""\
+title: small slope from the committed packing
+seed: 10037
+scene: {{height: 2.0, angle: 60.0, toe: [1.5, 1.0], width: 9.0}}
+source: {{plugin: state-file, path: {SMALL}}}
+surfaces:
+  plugin: circular
+  centers: {{x: [0.5, 3.0, 0.5], y: [3.0, 5.5, 0.5]}}
+  radii: {{through_toe: true, extra: 4, step: 0.3}}
+references: [{{plugin: bishop}}]
+outputs: {{dir: out, figures: false}}
+"""
+LINE = re.compile(r"^\[\d\d:\d\d:\d\d\] \S")
+
+
+@pytest.fixture
+def study(tmp_path: Path) -> Path:
+    path = tmp_path / "small.yaml"
+    path.write_text(STUDY)
+    return path
+
+
+def test_redirected_run_writes_a_stage_log(study, tmp_path):
+    log = tmp_path / "run.log"
+    with log.open("w") as err:
+        done = subprocess.run([sys.executable, "-m", "geoslope.cli", "run", str(study)],
+                              stdout=subprocess.PIPE, stderr=err, text=True, timeout=300)
+    assert done.returncode == 0, log.read_text()
+    lines = log.read_text().splitlines()
+    assert lines and all(LINE.match(x) for x in lines), lines
+    text = "\n".join(lines)
+    assert "\r" not in text  # no progress-bar redraws in a log
+    for stage in ("checks passed: 51 trial surfaces cut the slope (of 180 tried)",
+                  "source done in", "1063 particles, 2018 contacts",
+                  "graph done in", "sequences done in", "reduction done in",
+                  "reference:bishop done in"):
+        assert stage in text, (stage, text)
+    fs = re.search(r"reduction done in [\d.]+ s: main: ([\d.]+)", text)
+    assert fs and fs.group(1) in done.stdout  # the log's FS is the summary's
+
+
+def test_quiet_after_the_subcommand(study, tmp_path, capsys):
+    assert main(["run", str(study), "-q", "-o", str(tmp_path / "q")]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == ""
+    assert "graph: main" in captured.out
+    assert main(["validate", str(study), "-v"]) == 0
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0
+    assert capsys.readouterr().out.strip() == f"geoslope {geoslope.__version__}"
+
+
+def test_reused_folder_holds_only_this_run(study, tmp_path, capsys):
+    out = tmp_path / "reused"
+    out.mkdir()
+    for stale in ("fs_map.png", "packing.png", "results.h5.partial", "fs_map.partial.png"):
+        (out / stale).write_bytes(b"old")
+    (out / "outputs.txt").write_text("# an earlier run\nfs_map.png\npacking.png\n")
+    (out / "notes.txt").write_text("the user's own file")
+    assert main(["-q", "run", str(study), "-o", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "outputs.txt", "results.h5",
+                                                     "state.h5"]
+    assert (out / "outputs.txt").read_text().splitlines()[1:] == ["results.h5", "state.h5"]
+
+
+def test_rerun_from_the_checkpoint_keeps_it(study, tmp_path):
+    out = tmp_path / "again"
+    assert main(["-q", "run", str(study), "-o", str(out)]) == 0
+    rerun = f"source: {{plugin: state-file, path: {out / 'state.h5'}}}"
+    study.write_text(re.sub(r"source: .*", rerun, STUDY))
+    assert main(["-q", "run", str(study), "-o", str(out)]) == 0
+    assert (out / "state.h5").is_file() and (out / "results.h5").is_file()
+
+
+def test_show_reads_results_and_state_and_gives_nan_reasons(study, tmp_path, capsys):
+    out = tmp_path / "shown"
+    assert main(["-q", "run", str(study), "-o", str(out), "--set", "reduction.stop=0.6"]) == 0
+    summary = capsys.readouterr().out
+    assert "graph: main" in summary and ">0.6" in summary
+    assert main(["show", str(out / "results.h5")]) == 0
+    shown = capsys.readouterr().out
+    assert "FS (graph method): n/a (> 0.6)" in shown
+    assert "variant main: FS n/a (no surface slid)" in shown
+    assert main(["show", str(out / "state.h5")]) == 0
+    shown = capsys.readouterr().out
+    assert "a packing (state file)" in shown and "particles 1063, contacts 2018" in shown
+    with h5py.File(out / "results.h5", "r+") as h5:
+        h5["references/bishop"].attrs["fs_min"] = float("nan")
+        h5["references/bishop"].attrs["notes"] = "bishop: no circle converged"
+    assert main(["show", str(out / "results.h5")]) == 0
+    assert "reference bishop: FS n/a (bishop: no circle converged)" in capsys.readouterr().out
