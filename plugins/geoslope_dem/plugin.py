@@ -7,6 +7,7 @@ imported when a plugin first runs.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -43,6 +44,9 @@ class DemParams(geoslope.PluginParams):
     bond_friction: float = Field(
         0.0, ge=0, description="bond shear strength = SBS + bond_friction · max(fn, 0); "
         "0 = plain PFC contact bond")
+    match_unit_weight: bool = Field(
+        True, description="scale the settled packing's masses so its bulk unit weight is the "
+        "scene's (per layer); false: the masses follow `density` alone")
     nbs: float = Field(0.0, ge=0, description="normal bond strength (N) for bond_rule 'given'")
     sbs: float = Field(0.0, ge=0, description="shear bond strength (N) for bond_rule 'given'")
     tolerance: float = Field(1e-4, gt=0, description="final mean unbalanced-force ratio")
@@ -74,6 +78,7 @@ class DemParams(geoslope.PluginParams):
                         physics=self.physics(), bond_rule=self.bond_rule,
                         bond_factor=self.bond_factor, nbs=self.nbs,
                         sbs=self.sbs, tolerance=self.tolerance,
+                        match_unit_weight=self.match_unit_weight,
                         settle_tolerance=self.settle_tolerance, max_steps=self.max_steps)
 
 
@@ -116,6 +121,10 @@ class ReductionParams(geoslope.PluginParams):
                              "from the state's provenance, else 0.4e7")
     damping: float = Field(0.7, ge=0, lt=1, description="local damping")
     dt_safety: float = Field(0.3, gt=0, description="time-step safety factor")
+    surface_steps: int = Field(
+        20_000, ge=0, description="the slid trial of smallest F is rerun with this many more "
+        "steps, so the sliding mass moves clear of the bed, before its failure surface is "
+        "read; 0: read it from the trial as it ran")
 
     def physics(self, provenance: dict) -> Physics:
         """Micro parameters: given here, else those recorded by the source, else the defaults."""

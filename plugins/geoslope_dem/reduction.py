@@ -11,6 +11,10 @@ Criterion for "slid": after `steps` steps the unbalanced-force ratio has not com
 below `tolerance` (the slope keeps moving), or the mean displacement of the
 particles above the toe level exceeds `slide_displacement` (m). The search
 brackets F upward from `start` in `step`s, then bisects to `precision`.
+
+Every trial keeps its displacement field and the bonds it broke, so that the
+failure surface can be read off the first trial that slid
+(`geoslope_dem.failure_surface`).
 """
 
 from __future__ import annotations
@@ -35,8 +39,32 @@ class Reduction:
     toe_level: float = -np.inf
 
 
-def trial(state: geoslope.ParticleState, red: Reduction, factor: float) -> tuple[bool, float]:
-    """Run one trial at `factor`; returns (slid, mean displacement of the slope body in m)."""
+@dataclass(frozen=True)
+class Trial:
+    """Outcome of one trial.
+
+    factor : trial factor F. slid : the criterion above says it slid.
+    mean_displacement : mean displacement of the particles above the toe level (m).
+    displacement : (N, 2) final minus initial centre of each particle (m).
+    broken : (M,) bool over the state's contacts: bonded at the start, not at the end.
+    """
+
+    factor: float
+    slid: bool
+    mean_displacement: float
+    displacement: np.ndarray
+    broken: np.ndarray
+
+
+def broken_bonds(state: geoslope.ParticleState, model: DemModel) -> np.ndarray:
+    """(M,) bool: the state's bonded contacts whose pair no longer holds a bond in `model`."""
+    n = state.n_particles
+    held = model.pi[model.bonded].astype(np.int64) * n + model.pj[model.bonded]
+    return state.bonded & ~np.isin(state.i.astype(np.int64) * n + state.j, held)
+
+
+def trial(state: geoslope.ParticleState, red: Reduction, factor: float) -> Trial:
+    """Run one trial at `factor` from `state`."""
     model = DemModel.from_state(state, red.physics)
     if red.mode == "strength":
         model.nbs /= factor
@@ -52,26 +80,26 @@ def trial(state: geoslope.ParticleState, red: Reduction, factor: float) -> tuple
     body = x0[:, 1] > red.toe_level
     disp = np.linalg.norm(model.x - x0, axis=1)
     mean_disp = float(disp[body].mean()) if body.any() else 0.0
-    return bool(ratio >= red.tolerance or mean_disp > red.slide_displacement), mean_disp
+    slid = bool(ratio >= red.tolerance or mean_disp > red.slide_displacement)
+    return Trial(factor, slid, mean_disp, model.x - x0, broken_bonds(state, model))
 
 
 def reduction_factor(state: geoslope.ParticleState, red: Reduction, start: float = 1.0,
                      step: float = 0.25, max_factor: float = 4.0, precision: float = 0.01
-                     ) -> tuple[float, list[tuple[float, bool, float]]]:
+                     ) -> tuple[float, list[Trial]]:
     """Bracket and bisect the factor at which the slope slides.
 
     Returns
     -------
     fs : midpoint of the final bracket (width <= `precision`); NaN if it stands up to
         `max_factor`, or if it slides already at the smallest F > 0 tried below `start`.
-    trials : (F, slid, mean displacement m) of every trial, in order.
+    trials : every trial, in order.
     """
-    trials: list[tuple[float, bool, float]] = []
+    trials: list[Trial] = []
 
     def run(f: float) -> bool:
-        slid, disp = trial(state, red, f)
-        trials.append((f, slid, disp))
-        return slid
+        trials.append(trial(state, red, f))
+        return trials[-1].slid
 
     if run(start):
         hi, lo = start, start - step
