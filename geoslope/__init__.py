@@ -4,6 +4,7 @@ Public API for users and plugin authors. Importing this package compiles no
 Numba kernel and imports no plotting library.
 """
 
+from geoslope.agreement import Agreement, agreement
 from geoslope.edge_sequence import EdgeSequence, EdgeWeights
 from geoslope.hookspecs import hookimpl
 from geoslope.paths import InputFile, StudyPath
@@ -30,12 +31,14 @@ from geoslope.void_graph import OUTSIDE, VoidGraph
 __version__ = "0.1.0"
 
 __all__ = [
-    "CircularSurface", "EdgeSequence", "EdgeWeights", "FailureCriterion", "GraphBuilder",
+    "Agreement", "CircularSurface",
+    "EdgeSequence", "EdgeWeights", "FailureCriterion", "GraphBuilder",
     "InputFile", "StudyPath",
     "Layer", "Material", "OUTSIDE", "ParticleSource", "ParticleState", "Plugin",
     "PluginParams", "PolylineSurface", "ReferenceMethod", "ReferenceResult", "Scene",
     "SlipSurface", "SofteningLaw", "SofteningModel", "SurfaceDistance", "SurfaceGenerator",
-    "VoidGraph", "Walls", "WeightModel", "contact_force_vectors", "hookimpl", "load_results",
+    "VoidGraph", "Walls", "WeightModel", "agreement", "contact_force_vectors", "hookimpl",
+    "load_results",
     "progress_bar", "slope_scene", "surface_distance", "__version__",
 ]
 
