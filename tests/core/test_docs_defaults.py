@@ -1,0 +1,82 @@
+"""Documented defaults are the code's: docs are read and compared with the plugin schemas.
+
+(The numba-dem source's bond strength defaults are being replaced by a calibration and
+are not checked here.)
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from pydantic_core import PydanticUndefined
+
+from geoslope.config import DEFAULT_PLUGINS, ReductionConfig
+from geoslope.plugins import get_registry
+
+DOCS = Path(__file__).resolve().parents[2] / "docs"
+
+
+def plugin(role: str, name: str):
+    return get_registry().get(role, name)
+
+
+def default(model, key: str):
+    return model.model_fields[key].default
+
+
+def table(doc: str, header: str) -> dict[str, str]:
+    """First column (a `key`) -> second column of the markdown table under `header`."""
+    text = (DOCS / doc).read_text()
+    start = text.index(header)
+    rows = {}
+    for line in text[start:].splitlines()[2:]:
+        if not line.startswith("|"):
+            break
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        rows[cells[0].strip("`")] = cells[1]
+    return rows
+
+
+def literal(cell: str):
+    """A documented default as a value: a number, a `word`, or None for prose and dashes."""
+    cell = cell.strip()
+    if re.fullmatch(r"-?\d+(\.\d+)?(e-?\d+)?", cell):
+        return float(cell)
+    if m := re.fullmatch(r"`([\w-]+)`", cell):
+        return m.group(1)
+    return None
+
+
+def test_liggghts_source_table_matches_the_schema():
+    params = plugin("source", "liggghts").Params
+    rows = table("liggghts.md", "| key | default | meaning |")
+    assert set(rows) == set(params.model_fields), "the table lists every key, and only those"
+    for key, cell in rows.items():
+        value = default(params, key)
+        if cell == "required":
+            assert value is PydanticUndefined, key
+        elif literal(cell) is None:  # prose: a default worked out at import
+            assert value is None, (key, cell, value)
+        elif isinstance(literal(cell), float):
+            assert float(value) == literal(cell), key
+        else:
+            assert value == literal(cell), key
+
+
+@pytest.mark.parametrize("claim, actual", [
+    (r"impact factor \(default (\d+)", lambda: default(plugin("weights", "paper").Params,
+                                                        "impact_factor")),
+    (r"failure criterion\s+decides \(default `([\w-]+)`", lambda: DEFAULT_PLUGINS["criterion"]),
+    (r"decides \(default `broken-fraction`: ≥ ([\d.]+) of",
+     lambda: default(plugin("criterion", "broken-fraction").Params, "threshold")),
+    (r"- `([\w-]+)` \(default\)", lambda: default(ReductionConfig, "mode")),
+])
+def test_method_defaults_match_the_code(claim, actual):
+    found = re.search(claim, (DOCS / "method.md").read_text())
+    assert found, f"docs/method.md no longer says {claim!r}"
+    documented = found.group(1)
+    value = actual()
+    assert (float(documented) == float(value) if isinstance(value, float) else
+            documented == value), (documented, value)
