@@ -44,9 +44,6 @@ class DemParams(geoslope.PluginParams):
     bond_friction: float = Field(
         0.0, ge=0, description="bond shear strength = SBS + bond_friction · max(fn, 0); "
         "0 = plain PFC contact bond")
-    match_unit_weight: bool = Field(
-        True, description="scale the settled packing's masses so its bulk unit weight is the "
-        "scene's (per layer); false: the masses follow `density` alone")
     nbs: float = Field(0.0, ge=0, description="normal bond strength (N) for bond_rule 'given'")
     sbs: float = Field(0.0, ge=0, description="shear bond strength (N) for bond_rule 'given'")
     tolerance: float = Field(1e-4, gt=0, description="final mean unbalanced-force ratio")
@@ -78,7 +75,6 @@ class DemParams(geoslope.PluginParams):
                         physics=self.physics(), bond_rule=self.bond_rule,
                         bond_factor=self.bond_factor, nbs=self.nbs,
                         sbs=self.sbs, tolerance=self.tolerance,
-                        match_unit_weight=self.match_unit_weight,
                         settle_tolerance=self.settle_tolerance, max_steps=self.max_steps)
 
 
@@ -144,7 +140,15 @@ class _DemReference(geoslope.ReferenceMethod):
 
     ``flags`` is 1 for every given surface (bit 0: "not evaluated per surface"); the
     DEM's own FS is ``fs_min``, NaN if the slope does not slide up to ``max_factor``.
-    ``arrays`` holds every trial: factor, slid, mean displacement above the toe (m).
+    ``critical`` is the slip surface the packing forms at the slid trial of smallest F,
+    rerun `surface_steps` longer (a polyline, `geoslope_dem.failure_surface`;
+    docs/validation.md "Where the DEM itself fails"); None if nothing slid.
+
+    ``arrays``: every trial's ``factor``, ``slid`` and ``displacement`` (mean above the
+    toe, m); of the run the surface comes from: ``surface_factor`` (F),
+    ``particle_displacement`` (N, 2) m, ``moved`` (N,) bool (the sliding mass),
+    ``broken`` (M,) bool (bonds it broke, over the state's contacts), ``band_points``
+    (K, 2) m (contacts joining mass and bed), ``circle_fit`` (cx, cy, r) m.
     """
 
     Params = ReductionParams
@@ -154,23 +158,50 @@ class _DemReference(geoslope.ReferenceMethod):
     def evaluate(self, scene, surfaces, state, seed) -> geoslope.ReferenceResult:
         if state is None:
             raise ValueError(f"{self.name}: needs a particle state (needs_state = True)")
-        from geoslope_dem.reduction import Reduction, reduction_factor
+        from geoslope_dem.failure_surface import extract_failure_surface
+        from geoslope_dem.reduction import Reduction, reduction_factor, trial
 
         p = self.params
         red = Reduction(mode=self.mode, physics=p.physics(state.provenance), steps=p.steps,
                         slide_displacement=p.slide_displacement, tolerance=p.tolerance,
                         toe_level=float(scene.toe[1]))
         fs, trials = reduction_factor(state, red, p.start, p.step, p.max_factor, p.precision)
-        arrays = {"factor": np.array([t[0] for t in trials]),
-                  "slid": np.array([t[1] for t in trials]),
-                  "displacement": np.array([t[2] for t in trials])}
+        arrays = {"factor": np.array([t.factor for t in trials]),
+                  "slid": np.array([t.slid for t in trials]),
+                  "displacement": np.array([t.mean_displacement for t in trials])}
         notes = (f"{self.name}: slid = mean displacement of the particles above the toe "
                  f"exceeds {p.slide_displacement} m, or the ratio stays above "
                  f"{p.tolerance} after {p.steps} steps; {len(trials)} trials; "
                  + (f"FS = {fs:.3f}" if np.isfinite(fs) else f"no slide up to F = {p.max_factor}"))
+        critical = None
+        slid = [t for t in trials if t.slid]
+        if slid:
+            first = min(slid, key=lambda t: t.factor)
+            if p.surface_steps:
+                first = trial(state, replace(red, steps=red.steps + p.surface_steps),
+                              first.factor)
+            try:
+                surf = extract_failure_surface(state, first.displacement, first.broken, scene)
+            except ValueError as err:
+                notes += f"; failure surface at F = {first.factor:.3f}: {err}"
+            else:
+                critical = surf.polyline
+                arrays.update(surface_factor=np.float64(first.factor),
+                              particle_displacement=first.displacement, moved=surf.moved,
+                              broken=first.broken, band_points=surf.points,
+                              circle_fit=surf.circle.params)
+                notes += (f"; failure surface after {red.steps + p.surface_steps} steps at "
+                          f"F = {first.factor:.3f}: "
+                          f"{surf.moved.sum()} particles moved more than "
+                          f"{surf.threshold * 1e3:.1f} mm, {len(surf.points)} band contacts"
+                          + (f" (on the walls {', '.join(surf.walls)})" if surf.walls else "")
+                          + ", "
+                          f"{surf.broken_near:.0%} of its {first.broken.sum()} broken bonds "
+                          f"within {surf.half_width:.2f} m of the surface")
         n = len(surfaces)
         return geoslope.ReferenceResult(fs=np.full(n, np.nan), flags=np.ones(n, np.int64),
-                                        fs_min=fs, arrays=arrays, notes=notes)
+                                        fs_min=fs, critical=critical, arrays=arrays,
+                                        notes=notes)
 
 
 class DemStrengthReduction(_DemReference):
