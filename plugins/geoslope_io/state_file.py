@@ -19,7 +19,8 @@ class StateFile(geoslope.ParticleSource):
     description = "Load a saved ParticleState from an HDF5 file"
     Params = StateFileParams
 
-    def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
+    def check(self, scene: geoslope.Scene) -> None:
+        """The file is HDF5 and holds a state under `group`."""
         path, group = self.params.path, self.params.group
         try:
             with h5py.File(path, "r") as h5:
@@ -27,6 +28,10 @@ class StateFile(geoslope.ParticleSource):
                     raise ValueError(f"{path}: no 'state' group under {group!r}")
         except OSError as exc:
             raise ValueError(f"{path}: not a readable HDF5 file ({exc})") from None
+
+    def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
+        path, group = self.params.path, self.params.group
+        self.check(scene)
         state = geoslope.ParticleState.load(path, group)
         state.provenance = {**state.provenance, "loaded_from": str(path)}
         return state
