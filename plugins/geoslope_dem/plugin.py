@@ -44,6 +44,9 @@ class DemParams(geoslope.PluginParams):
     bond_friction: float = Field(
         0.0, ge=0, description="bond shear strength = SBS + bond_friction · max(fn, 0); "
         "0 = plain PFC contact bond")
+    match_unit_weight: bool = Field(
+        True, description="scale the settled packing's masses so its bulk unit weight is the "
+        "scene's (per layer); false: the masses follow `density` alone")
     nbs: float = Field(0.0, ge=0, description="normal bond strength (N) for bond_rule 'given'")
     sbs: float = Field(0.0, ge=0, description="shear bond strength (N) for bond_rule 'given'")
     tolerance: float = Field(1e-4, gt=0, description="final mean unbalanced-force ratio")
@@ -75,6 +78,7 @@ class DemParams(geoslope.PluginParams):
                         physics=self.physics(), bond_rule=self.bond_rule,
                         bond_factor=self.bond_factor, nbs=self.nbs,
                         sbs=self.sbs, tolerance=self.tolerance,
+                        match_unit_weight=self.match_unit_weight,
                         settle_tolerance=self.settle_tolerance, max_steps=self.max_steps)
 
 

@@ -15,7 +15,13 @@ import numpy as np
 import geoslope
 from geoslope.bond_strength import cohesion_bond_strength
 from geoslope_dem.model import DemModel, Physics
-from geoslope_dem.packing import expand, inside_polygon, polygon_walls, random_disks
+from geoslope_dem.packing import (
+    expand,
+    inside_polygon,
+    polygon_area,
+    polygon_walls,
+    random_disks,
+)
 
 KEPT_WALLS = ("base", "left", "right")
 
@@ -27,6 +33,8 @@ class SlopeRun:
     bond_rule "cohesion": NBS = SBS = bond_factor · c · thickness · ℓ (geoslope.bond_strength;
     bond_factor 1 is DESIGN.md's rule, other values a calibration);
     "given": `nbs`, `sbs`; "none": no bonds (a cohesionless control).
+    match_unit_weight: scale the masses once settled so that the packing weighs what the
+    scene's unit weight says (`match_unit_weight`).
     """
 
     rmin: float = 0.05
@@ -43,6 +51,7 @@ class SlopeRun:
     max_steps: int = 200_000
     gravity: tuple[float, float] = (0.0, -9.81)
     thickness: float = 1.0
+    match_unit_weight: bool = True
 
 
 def raised_polygon(scene: geoslope.Scene, overfill: float) -> np.ndarray:
@@ -98,6 +107,20 @@ def remove_loose(model: DemModel, min_bonds: int = 2) -> int:
         model.remove(~loose)
 
 
+def match_unit_weight(model: DemModel, scene: geoslope.Scene, g: float) -> float:
+    """Scale the masses so the packing's bulk unit weight is the scene's γ; returns the factor.
+
+    The bulk unit weight of the packing is g · Σm / (area of `Scene.polygon()` ·
+    thickness) (N/m³); each particle's mass is then multiplied by γ of its layer over
+    that bulk value, so layers of one packing density get their own γ.
+    """
+    bulk = g * model.mass.sum() / (polygon_area(scene.polygon()) * model.thickness)
+    gamma = np.array([layer.material.unit_weight for layer in scene.layers])
+    factor = gamma[scene.layer_index(model.x)] / bulk
+    model.set_mass(model.mass * factor)
+    return float(np.mean(factor))
+
+
 def _converge(model: DemModel, tol: float, max_steps: int, stage: str) -> int:
     ratio, steps = model.cycle_to_equilibrium(tol, max_steps, desc=stage)
     if not ratio < tol:
@@ -141,6 +164,8 @@ def build_slope(scene: geoslope.Scene, seed: int, run: SlopeRun) -> geoslope.Par
     above = model.x[:, 1] > scene.ground_y(model.x[:, 0])
     model.remove(~above)
     shortfall = ground_shortfall(model.x, model.rad, scene, 4.0 * run.rmax)
+    mass_factor = (match_unit_weight(model, scene, float(np.hypot(*run.gravity)))
+                   if run.match_unit_weight else 1.0)
     nbs, sbs, bond_info = bond_strengths(model, run, scene.material.cohesion)
     n_bonds = model.bond_touching(nbs, sbs) if run.bond_rule != "none" else 0
     n_loose = remove_loose(model) if run.bond_rule != "none" else 0
@@ -155,6 +180,7 @@ def build_slope(scene: geoslope.Scene, seed: int, run: SlopeRun) -> geoslope.Par
             "bonds_installed": n_bonds, "loose_particles_removed": n_loose,
             "escaped_particles_removed": int(escaped.sum()),
             "trimmed_particles": int(above.sum()), "overfill": run.overfill,
+            "unit_weight_mass_factor": mass_factor,
             "ground_shortfall_m": shortfall,
             "bonds_broken": model.broken, "dt_s": model.dt,
             "settle_steps": settle_steps, "equilibrium_steps": eq_steps,

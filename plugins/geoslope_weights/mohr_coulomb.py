@@ -10,8 +10,12 @@ contact stands for:
 - E1 = −(Fc · S′) · arm, as in the paper's weights (positive when it holds the mass
   back; summed over a complete cut it is the driving moment of the mass's weight);
 - E2pre = (c · ℓ_k · thickness + tanφ · Fn′) · arm for a bonded contact, the
-  Mohr–Coulomb strength of its share of the surface; Fn′ = max(−Fc · N′, 0) is the
-  compressive force normal to the surface;
+  Mohr–Coulomb strength of its share of the surface. Fn′ is the compressive force
+  normal to the surface on that share: the signed normal forces −Fc · N′ of the
+  crossings within ``normal_band`` mean radii along the surface, summed, spread over
+  their surface lengths ℓ and clipped at 0 (a normal stress averaged over a few
+  particles, so that a bonded contact in tension offsets its compressed neighbours
+  instead of counting as zero);
 - E2post = (residual_cohesion · c · ℓ_k · thickness + tanφ · Fn′) · arm, the strength
   once it has yielded; an unbonded contact starts yielded (E3 = 1) with
   E2pre = E2post = tanφ · Fn′ · arm;
@@ -45,6 +49,9 @@ class MohrCoulombParams(geoslope.PluginParams):
     impact_factor: float = Field(
         1.0, gt=0.0, description="multiplier on passed-on load for the breakage check "
         "(paper §4.2.1; 1 = quasi-static transfer), -")
+    normal_band: float = Field(
+        4.0, ge=0.0, description="width of the band along the surface over which the "
+        "normal force is averaged before clipping, in mean particle radii (0 = per contact)")
     load_passing: Literal["run", "edge"] = Field(
         "run", description="'run': a run of yielded edges passes its net overload; "
         "'edge': each yielded edge passes its own (the paper's rule)")
@@ -72,6 +79,28 @@ def surface_lengths(positions: np.ndarray, ends: tuple[float, float] | None) -> 
     cuts = np.r_[lo, 0.5 * (s[1:] + s[:-1]), hi]
     out = np.empty(k)
     out[order] = np.diff(cuts)
+    return out
+
+
+def band_average(positions: np.ndarray, values: np.ndarray, lengths: np.ndarray,
+                 width: float) -> np.ndarray:
+    """(K,) ``values`` (K,) averaged over a band of ``width`` (m) along the surface.
+
+    Each entry becomes ℓ_k × Σ values / Σ ℓ over the entries whose arc position
+    (K,) lies within width/2 of its own: a per-length average, so the band sums
+    are conserved on a uniform spacing. ``width = 0`` returns ``values``.
+    """
+    if width <= 0.0 or len(positions) < 2:
+        return np.asarray(values, np.float64).copy()
+    order = np.argsort(positions, kind="stable")
+    s = positions[order]
+    cum_v = np.r_[0.0, np.cumsum(values[order])]
+    cum_l = np.r_[0.0, np.cumsum(lengths[order])]
+    lo = np.searchsorted(s, s - 0.5 * width, "left")
+    hi = np.searchsorted(s, s + 0.5 * width, "right")
+    out = np.empty(len(s))
+    out[order] = (cum_v[hi] - cum_v[lo]) / np.maximum(cum_l[hi] - cum_l[lo], 1e-300) \
+        * lengths[order]
     return out
 
 
@@ -110,13 +139,16 @@ class MohrCoulombWeights(geoslope.WeightModel):
         e1 = -np.einsum("ij,ij->i", fc, s_dir) * arm
         crossings = surface.ground_crossings(scene)
         ends = None if crossings is None else tuple(surface.arc_position(crossings))
-        ell = surface_lengths(surface.arc_position(points), ends)
+        position = surface.arc_position(points)
+        ell = surface_lengths(position, ends)
         layer = scene.layer_index(points)
         cohesion = np.array([lay.material.cohesion for lay in scene.layers])[layer]
         tan_phi = np.array([lay.material.tan_phi for lay in scene.layers])[layer]
         bonded = state.bonded[c]
         cohesive = np.where(bonded, cohesion * ell * state.thickness * arm, 0.0)
-        friction = tan_phi * np.maximum(-np.einsum("ij,ij->i", fc, n_out), 0.0) * arm
+        width = self.params.normal_band * float(state.radius.mean())
+        normal = band_average(position, -np.einsum("ij,ij->i", fc, n_out), ell, width)
+        friction = tan_phi * np.maximum(normal, 0.0) * arm
         return geoslope.EdgeWeights(
             e1=e1, e2_pre=cohesive + friction,
             e2_post=self.params.residual_cohesion * cohesive + friction,

@@ -1,0 +1,117 @@
+"""Mohr–Coulomb weights and 'run' load passing (docs/method.md §"Mohr–Coulomb weights")."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from geoslope_weights.mohr_coulomb import (
+    MohrCoulombParams,
+    MohrCoulombWeights,
+    band_average,
+    surface_lengths,
+)
+
+import geoslope
+from geoslope.path_search import trace_sequences
+from geoslope.plugins import get_registry
+from geoslope.strength_reduction import reduce_strength
+
+DATA = Path(__file__).parents[1] / "data" / "slope_small.h5"
+SCENE = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0)
+CIRCLES = [((1.25, 3.5), 2.76), ((1.5, 3.75), 3.0), ((1.25, 3.75), 3.01), ((2.0, 3.25), 2.5)]
+LAW = geoslope.SofteningLaw()
+
+
+class Never(geoslope.FailureCriterion):
+    """Leaves the decision to the engine's own rule (no intact edge left to take a load)."""
+
+    name = "never"
+
+    def slid(self, e1, broken, load, capacity, ptr, factor):
+        return np.zeros(len(ptr) - 1, bool)
+
+
+def test_surface_lengths_partition_the_span():
+    pos = np.array([0.3, 0.1, 0.7, 0.4])
+    ell = surface_lengths(pos, (0.0, 1.0))
+    assert ell.sum() == pytest.approx(1.0)
+    # midpoints 0.2, 0.35, 0.55: 0.1 -> [0, .2], 0.3 -> [.2, .35], 0.4 -> [.35, .55], 0.7 -> [.55, 1]
+    np.testing.assert_allclose(ell, [0.15, 0.2, 0.45, 0.2])
+    np.testing.assert_allclose(surface_lengths(np.arange(5.0), None), np.ones(5))
+
+
+def test_band_average_conserves_a_uniform_sum_and_smooths():
+    pos = np.arange(20) * 0.1
+    ell = np.full(20, 0.1)
+    v = np.where(np.arange(20) % 2 == 0, 3.0, -1.0)   # alternating tension and compression
+    out = band_average(pos, v, ell, width=0.35)         # k-1, k, k+1 in every interior band
+    np.testing.assert_allclose(out[1:-1], [v[k - 1:k + 2].mean() for k in range(1, 19)])
+    assert np.ptp(out[1:-1]) < np.ptp(v) / 2
+    np.testing.assert_array_equal(band_average(pos, v, ell, 0.0), v)
+
+
+@pytest.fixture(scope="module")
+def weighed():
+    state = geoslope.ParticleState.load(DATA)
+    builder = get_registry().get("graph", "void-cells")
+    graph = builder(builder.Params()).build(state)
+    surfaces = [geoslope.CircularSurface(c, r) for c, r in CIRCLES]
+    seqs = trace_sequences(graph, state, SCENE, surfaces)
+    assert all(s.valid for s in seqs)
+    return state, surfaces, seqs
+
+
+def arc_inside_ground(surface, scene, n=200_001):
+    """Length (m) of the circle below the ground line, by fine sampling."""
+    t = np.linspace(np.pi, 2 * np.pi, n)
+    x = surface.center[0] + surface.radius * np.cos(t)
+    y = surface.center[1] + surface.radius * np.sin(t)
+    return np.count_nonzero(y < scene.ground_y(x)) * (t[1] - t[0]) * surface.radius
+
+
+def test_cohesion_sums_to_c_times_the_surface_length(weighed):
+    # perfectly brittle weights keep only friction after yield, so E2pre - E2post is the
+    # cohesive part: c · ℓ_k · arm over bonded contacts, Σ = c · L · r up to unbonded ones
+    state, surfaces, seqs = weighed
+    c = SCENE.material.cohesion
+    model = MohrCoulombWeights(MohrCoulombParams(residual_cohesion=0.0))
+    for surface, seq in zip(surfaces, seqs, strict=True):
+        w = model.weights(state, seq, surface, SCENE)
+        bonded = state.bonded[seq.contacts].mean()
+        expected = c * arc_inside_ground(surface, SCENE) * surface.radius * bonded
+        assert (w.e2_pre - w.e2_post).sum() == pytest.approx(expected, rel=0.05)
+        np.testing.assert_array_equal(w.e3, ~state.bonded[seq.contacts])
+        assert np.all(w.e2_post <= w.e2_pre) and np.all(w.e2_post >= 0)
+
+
+def test_plastic_run_passing_slides_at_the_surface_limit(weighed):
+    # with E2post = E2pre a yielded run keeps its capacity: the engine's own rule slides
+    # the sequence exactly when ΣE1 > ΣE2pre / F, whatever the force-chain pattern
+    state, surfaces, seqs = weighed
+    model = MohrCoulombWeights()
+    weights = [model.weights(state, s, c, SCENE) for s, c in zip(seqs, surfaces, strict=True)]
+    limit = np.array([w.e2_pre.sum() / w.e1.sum() for w in weights])
+    res = reduce_strength(weights, Never(), LAW, impact_factor=1.0, passing="run")
+    np.testing.assert_allclose(res.fs, limit, atol=0.0011)
+    # each broken edge shedding its own overload wastes the spare capacity of the others
+    edge = reduce_strength(weights, Never(), LAW, impact_factor=1.0, passing="edge")
+    assert np.all(edge.fs <= limit + 0.0011)
+    assert np.any(edge.fs < limit - 0.05)
+
+
+def test_brittle_yield_lies_between_residual_and_peak(weighed):
+    state, surfaces, seqs = weighed
+    model = MohrCoulombWeights(MohrCoulombParams(residual_cohesion=0.5))
+    weights = [model.weights(state, s, c, SCENE) for s, c in zip(seqs, surfaces, strict=True)]
+    criterion = get_registry().get("criterion", "moment-balance")()
+    fs = reduce_strength(weights, criterion, LAW, passing="run").fs
+    peak = np.array([w.e2_pre.sum() / w.e1.sum() for w in weights])
+    residual = np.array([w.e2_post.sum() / w.e1.sum() for w in weights])
+    assert np.all(fs >= residual - 0.0011) and np.all(fs <= peak + 0.0011)
+
+
+def test_run_passing_needs_the_fixed_point_mode(weighed):
+    state, surfaces, seqs = weighed
+    w = [MohrCoulombWeights().weights(state, seqs[0], surfaces[0], SCENE)]
+    with pytest.raises(ValueError, match="passing 'run' needs mode 'fixed-point'"):
+        reduce_strength(w, Never(), LAW, mode="progressive", passing="run")
