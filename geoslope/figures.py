@@ -11,9 +11,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
-from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: E402
+from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm  # noqa: E402
 
-__all__ = ["FS_BANDS", "plot_packing", "plot_surface", "plot_fs_map", "study_figures"]
+__all__ = ["FS_BANDS", "plot_packing", "plot_surface", "plot_fs_map", "plot_reference_surfaces",
+           "study_figures"]
 
 FS_BANDS = np.array([0.0, 1.0, 1.25, 1.5, 1.75, 2.25, 2.5, 3.0, 1e9])
 """Band edges of the paper's FS map (Fig. 14): red, orange, yellow, green, cyan, blue, > 3."""
@@ -26,19 +27,28 @@ FS_NORM = BoundaryNorm(FS_BANDS, FS_CMAP.N)
 
 
 def plot_packing(ax, state, highlight=None, face="#c8c8c8", edge="#8a8a8a",
-                 highlight_face="#e8b27d") -> None:
-    """Disks of a packing; `highlight` (N,) bool colours a subset (e.g. the sliding mass)."""
+                 highlight_face="#e8b27d", values=None, cmap="viridis", norm=None):
+    """Disks of a packing; returns their collection (for a colour bar).
+
+    `highlight` (N,) bool colours a subset (e.g. the sliding mass); `values` (N,)
+    colours every disk through `cmap` and `norm` instead.
+    """
     colours = np.array([face] * state.n_particles, dtype=object)
     if highlight is not None:
         colours[np.asarray(highlight, bool)] = highlight_face
     d = 2 * state.radius
-    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=state.xy,
-                                        offset_transform=ax.transData, facecolors=colours,
-                                        edgecolors=edge, linewidths=0.2))
+    disks = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=state.xy,
+                              offset_transform=ax.transData, edgecolors=edge, linewidths=0.2)
+    if values is None:
+        disks.set_facecolors(colours)
+    else:
+        disks.set(array=np.asarray(values), cmap=cmap, norm=norm)
+    ax.add_collection(disks)
     for seg in state.walls.segments:
         ax.plot(seg[:, 0], seg[:, 1], color="k", lw=1.5)
     ax.set_aspect("equal")
     ax.autoscale_view()
+    return disks
 
 
 def plot_surface(ax, surface, scene, **kw) -> None:
@@ -94,6 +104,61 @@ def _overlays(res, variant):
     return out
 
 
+def plot_reference_surfaces(ax, res, scene, against=None) -> None:
+    """Every reference's `critical` surface, one colour each, labelled with its FS.
+
+    With `against` (a SlipSurface), each label also gives the surface's mean and
+    maximum distance from it (`geoslope.surface_distance`).
+    """
+    from geoslope.surface_distance import surface_distance
+
+    refs = [(n, r) for n, r in res.references.items() if r.critical is not None]
+    for (name, r), colour in zip(refs, plt.cm.tab10(np.arange(len(refs)) % 10), strict=True):
+        label = f"{name} critical ({r.critical.kind}), FS {r.fs_min:.2f}"
+        if against is not None:
+            try:
+                d = surface_distance(r.critical, against, scene)
+                label += f"; {d.mean:.2f} m mean, {d.max:.2f} m max from graph's"
+            except ValueError:  # one of them has no part inside the slope
+                pass
+        plot_surface(ax, r.critical, scene, color=colour, lw=1.6, label=label)
+
+
+PARTICLE_DISPLACEMENT = "particle_displacement"
+"""A reference whose ``arrays`` hold this key, (N, 2) in m, colours the packing of the
+critical-surfaces figure by its displacement magnitude (the DEM references do)."""
+
+
+def _critical_surfaces(res, outdir: Path, dpi: int) -> list[Path]:
+    """Packing (coloured by a reference's displacement, if any) with every critical surface."""
+    main = res.variants[0] if res.variants else None
+    graph = None if main is None or main.critical is None else res.surfaces[main.critical]
+    if not any(r.critical is not None for r in res.references.values()):
+        return []
+    fields = [(n, r.arrays[PARTICLE_DISPLACEMENT]) for n, r in res.references.items()
+              if len(r.arrays.get(PARTICLE_DISPLACEMENT, ())) == res.state.n_particles]
+    fig, ax = plt.subplots(figsize=(11, 5))
+    if fields:
+        name, u = fields[0]
+        mag = np.hypot(u[:, 0], u[:, 1])
+        top = max(float(mag.max()), 1e-9)
+        disks = plot_packing(ax, res.state, values=np.clip(mag, top * 1e-3, None),
+                             cmap="viridis", norm=LogNorm(top * 1e-3, top), edge="none")
+        fig.colorbar(disks, ax=ax, shrink=0.8, label=f"displacement |u| (m), {name}")
+    else:
+        plot_packing(ax, res.state)
+    _ground(ax, res.study.scene)
+    if graph is not None:
+        plot_surface(ax, graph, res.study.scene, color="k", lw=2.2,
+                     label=f"graph critical ({main.name}), FS {main.fs_min:.2f}")
+    plot_reference_surfaces(ax, res, res.study.scene, against=graph)
+    ax.set_title("critical surfaces of the graph method and of each reference")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8)
+    return [_save(fig, outdir / "critical_surfaces.png", dpi)]
+
+
 def _save(fig, path: Path, dpi: int) -> Path:
     """Write to a temporary name, then rename: no truncated figure survives a crash."""
     tmp = path.with_name(path.stem + ".partial" + path.suffix)
@@ -128,6 +193,7 @@ def study_figures(res, outdir: Path, dpi: int = 150) -> list[Path]:
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="lower right", fontsize=8)
         written.append(_save(fig, outdir / "packing.png", dpi))
+        written += _critical_surfaces(res, outdir, dpi)
     if res.graph is not None and res.variants:
         n = len(res.variants)
         cols = min(n, 2)
