@@ -302,8 +302,8 @@ def _models_in(tp: Any) -> list[type[BaseModel]]:
     return [m for arg in typing.get_args(tp) for m in _models_in(arg)]
 
 
-def _closest_keys(model: type[BaseModel], loc: tuple) -> list[str]:
-    """Valid keys closest to the unknown key ``loc[-1]`` of a study section of `model`."""
+def _valid_keys(model: type[BaseModel], loc: tuple) -> list[str]:
+    """The keys allowed next to the unknown key ``loc[-1]`` of a section of `model`."""
     models = [model]
     for part in loc[:-1]:
         if isinstance(part, int):
@@ -311,11 +311,7 @@ def _closest_keys(model: type[BaseModel], loc: tuple) -> list[str]:
         inner = [m for cur in models if part in cur.model_fields
                  for m in _models_in(cur.model_fields[part].annotation)]
         models = inner or models  # no model inside: a union tag in the location
-    keys = sorted({k for m in models for k in m.model_fields})
-    if not keys or not isinstance(loc[-1], str):
-        return []
-    close = difflib.get_close_matches(loc[-1], keys, n=3, cutoff=0.6)
-    return close or keys
+    return sorted({k for m in models for k in m.model_fields})
 
 
 def _pydantic_errors(exc: ValidationError, prefix: tuple,
@@ -325,9 +321,9 @@ def _pydantic_errors(exc: ValidationError, prefix: tuple,
         loc = tuple(x for x in e["loc"] if not (isinstance(x, str) and x.startswith("function-")))
         msg = e["msg"]
         if e["type"] == "extra_forbidden":
-            keys = _closest_keys(model, loc)
-            close = len(keys) <= 3 and keys
-            msg = "unknown key" + (f"; did you mean {' or '.join(map(repr, keys))}?" if close
+            keys = _valid_keys(model, loc)
+            close = difflib.get_close_matches(str(loc[-1]), keys, n=3, cutoff=0.6)
+            msg = "unknown key" + (f"; did you mean {' or '.join(map(repr, close))}?" if close
                                    else f"; valid keys here: {', '.join(keys)}" if keys else "")
         elif "input" in e and e["type"] not in ("missing",):
             msg = f"{msg} (got {e['input']!r})"
