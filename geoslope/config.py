@@ -19,6 +19,7 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from geoslope.methods import DEFAULT_METHOD, METHODS, with_method
 from geoslope.paths import StudyPath
 from geoslope.plugins import PluginError, PluginRegistry, get_registry
 from geoslope.roles import Plugin
@@ -31,11 +32,11 @@ DEFAULT_PLUGINS: dict[str, str | None] = {
     "source": None,
     "graph": "void-cells",
     "surfaces": "circular",
-    "weights": "paper",
-    "softening": "none",
-    "criterion": "broken-fraction",
+    **{role: METHODS[DEFAULT_METHOD][role]["plugin"]
+       for role in ("weights", "softening", "criterion")},
 }
 VARIANT_ROLES = ("weights", "softening", "criterion")
+VARIANT_KEYS = (*VARIANT_ROLES, "method", "reduction")
 
 
 class StudyError(ValueError):
@@ -155,6 +156,9 @@ class StudyConfig(_Strict):
 
     seed: int = Field(1, ge=0)
     title: str = ""
+    method: str = Field(DEFAULT_METHOD, description="graph-method preset filling weights / "
+                        "softening / criterion / reduction.mode (geoslope.methods); explicit "
+                        "sections override it")
     scene: SceneConfig = SceneConfig()
     source: dict[str, Any] | None = None
     graph: dict[str, Any] | None = None
@@ -165,22 +169,31 @@ class StudyConfig(_Strict):
     criterion: dict[str, Any] | None = None
     reduction: ReductionConfig = ReductionConfig()
     references: list[dict[str, Any]] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _known_method(self) -> StudyConfig:
+        if self.method not in METHODS:
+            raise ValueError(f"method: unknown method {self.method!r}; choices: "
+                             f"{', '.join(METHODS)}")
+        return self
     variants: list[dict[str, Any]] = Field(
         default_factory=list,
         description="comparison study: each variant names itself and overrides "
-                    "weights / softening / criterion; the packing and graph are reused")
+                    "method / weights / softening / criterion / reduction; the packing and "
+                    "graph are reused")
     outputs: OutputsConfig = OutputsConfig()
     limits: LimitsConfig = LimitsConfig()
 
 
 @dataclass
 class Variant:
-    """One analysis setting of a study: its weight model, softening model and criterion."""
+    """One analysis setting of a study: weight model, softening model, criterion, reduction."""
 
     name: str
     weights: Plugin
     softening: Plugin
     criterion: Plugin
+    reduction: ReductionConfig = field(default_factory=ReductionConfig)
 
 
 @dataclass
@@ -420,6 +433,9 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
         raise StudyError(source, [("", "expected a mapping of sections, "
                                        f"got {type(data).__name__}")])
     data = apply_overrides(data, list(overrides), source)
+    method_errors: list[tuple[tuple, str]] = []
+    if data.get("source") is not None:  # the graph method runs: fill in its preset
+        data = _with_method(data, (), method_errors)
     lines, duplicates = _compose(text)
     where = _Locator(lines, _override_paths(list(overrides)))
     base_dir = path.parent if path else None
@@ -427,7 +443,7 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
     errors: list[tuple[tuple | str, str]] = [
         (f"line {again}: {'.'.join(map(str, p))}",
          f"duplicated key (first on line {first}); YAML would silently keep this value")
-        for p, first, again in duplicates]
+        for p, first, again in duplicates] + method_errors
     try:
         cfg = StudyConfig.model_validate(data, context={"base_dir": base_dir})
     except ValidationError as exc:
@@ -454,14 +470,27 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
         if not isinstance(name, str) or not name:
             errors.append((("variants", k, "name"), "missing: a name for this variant"))
         for key in v:
-            if key not in VARIANT_ROLES:
+            if key not in VARIANT_KEYS:
                 errors.append((("variants", k, key),
-                               f"unknown key; a variant may set {', '.join(VARIANT_ROLES)}"))
+                               f"unknown key; a variant may set {', '.join(VARIANT_KEYS)}"))
+        if "method" in v:
+            v = _with_method(v, ("variants", k), errors)
         chosen = {role: (plugins[role] if role not in v else
                          _plugin(registry, role, v[role], ("variants", k, role), errors,
                                  base_dir, DEFAULT_PLUGINS[role]))
                   for role in VARIANT_ROLES}
-        variants.append(Variant(str(name), **chosen))
+        reduction = cfg.reduction
+        if isinstance(v.get("reduction"), dict):
+            try:
+                reduction = ReductionConfig.model_validate(
+                    {**cfg.reduction.model_dump(), **v["reduction"]})
+            except ValidationError as exc:
+                errors.extend(_pydantic_errors(exc, ("variants", k, "reduction"),
+                                               ReductionConfig))
+        elif "reduction" in v:
+            errors.append((("variants", k, "reduction"), "expected a mapping of reduction "
+                           "settings"))
+        variants.append(Variant(str(name), **chosen, reduction=reduction))
     names = [v.name for v in variants]
     if len(set(names)) != len(names):
         errors.append((("variants",), f"variant names must be unique, got {names}"))
@@ -473,10 +502,31 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
         raise StudyError(source, [(where(p), m) for p, m in errors])
     if not variants and graph_method:
         variants = [Variant("main", plugins["weights"], plugins["softening"],
-                            plugins["criterion"])]
+                            plugins["criterion"], cfg.reduction)]
+    for k, v in enumerate(variants):
+        if v.weights.load_passing == "run" and v.reduction.mode != "fixed-point":
+            key = ("variants", k, "reduction", "mode") if cfg.variants else ("reduction", "mode")
+            errors.append((key, f"weights {v.weights.name!r} pass load by yielded runs, which "
+                                "needs mode 'fixed-point'"))
+    if errors:
+        raise StudyError(source, [(where(p), m) for p, m in errors])
     return Study(config=cfg, text=text, path=path, scene=scene, source=plugins["source"],
                  graph=plugins["graph"], surfaces=plugins["surfaces"], variants=variants,
                  references=[r for r in refs if r is not None], overrides=list(overrides))
+
+
+def _with_method(sections: dict, path: tuple, errors: list) -> dict:
+    """``sections`` with its ``method`` preset (`geoslope.methods`) filled in; a bad name is
+    reported at ``path + ("method",)``. Variants drop the key (the study's is a field)."""
+    sections = dict(sections)
+    method = sections.pop("method", DEFAULT_METHOD) if path else sections.get("method",
+                                                                              DEFAULT_METHOD)
+    try:
+        return with_method(sections, method)
+    except (KeyError, TypeError):
+        errors.append((path + ("method",), f"unknown method {method!r}; choices: "
+                       f"{', '.join(METHODS)}"))
+        return sections
 
 
 def load_study(path: str | Path, overrides: list[str] = (),

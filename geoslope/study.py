@@ -221,6 +221,8 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
         "weights_params": variant.weights.params.model_dump(mode="json"),
         "softening_params": variant.softening.params.model_dump(mode="json"),
         "criterion_params": variant.criterion.params.model_dump(mode="json"),
+        "reduction": reduction.model_dump(mode="json"),
+        "load_passing": variant.weights.load_passing,
     }
     return VariantResult(variant.name, fs, status, vfs, broken, settings)
 
@@ -279,7 +281,7 @@ def run_study(study: Study, checkpoint: Path | None = None,
             bar = progress_bar(len(study.variants), "variants", "variant")
             for variant in study.variants:
                 variants.append(analyse(variant, state, study.scene, surfaces, sequences,
-                                        graph.n_vertices, cfg.reduction))
+                                        graph.n_vertices, variant.reduction))
                 bar.update()
             bar.close()
         _done(timings, "reduction", "; ".join(

@@ -13,6 +13,7 @@ import pytest
 from pydantic_core import PydanticUndefined
 
 from geoslope.config import DEFAULT_PLUGINS, ReductionConfig
+from geoslope.methods import DEFAULT_METHOD
 from geoslope.plugins import get_registry
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
@@ -66,11 +67,19 @@ def test_liggghts_source_table_matches_the_schema():
 
 
 @pytest.mark.parametrize("claim, actual", [
-    (r"impact factor \(default (\d+)", lambda: default(plugin("weights", "paper").Params,
-                                                        "impact_factor")),
-    (r"failure criterion\s+decides \(default `([\w-]+)`", lambda: DEFAULT_PLUGINS["criterion"]),
-    (r"decides \(default `broken-fraction`: ≥ ([\d.]+) of",
+    (r"impact factor \((\d+) in the `paper` weights",
+     lambda: default(plugin("weights", "paper").Params, "impact_factor")),
+    (r"\| `([\w-]+)` \(default\) \|", lambda: DEFAULT_METHOD),
+    (r"\| `[\w-]+` \(default\) \| `[\w-]+` \| `([\w-]+)` \|",
+     lambda: DEFAULT_PLUGINS["criterion"]),
+    (r"\(`broken-fraction`: ≥ ([\d.]+) of",
      lambda: default(plugin("criterion", "broken-fraction").Params, "threshold")),
+    (r"`normal_band` \(default (\d+)\)",
+     lambda: default(plugin("weights", "mohr-coulomb").Params, "normal_band")),
+    (r"default `residual_cohesion` (\d+)",
+     lambda: default(plugin("weights", "mohr-coulomb").Params, "residual_cohesion")),
+    (r"the impact factor defaults to (\d+)",
+     lambda: default(plugin("weights", "mohr-coulomb").Params, "impact_factor")),
     (r"- `([\w-]+)` \(default\)", lambda: default(ReductionConfig, "mode")),
 ])
 def test_method_defaults_match_the_code(claim, actual):
