@@ -28,7 +28,7 @@ surfaces:
 references: [{{plugin: bishop}}]
 outputs: {{dir: out, figures: false}}
 """
-LINE = re.compile(r"^\[\d\d:\d\d:\d\d\] \S")
+LINE = re.compile(r"^\[\d\d:\d\d:\d\d\] +\S")
 
 
 @pytest.fixture
@@ -111,3 +111,22 @@ def test_show_reads_results_and_state_and_gives_nan_reasons(study, tmp_path, cap
         h5["references/bishop"].attrs["notes"] = "bishop: no circle converged"
     assert main(["show", str(out / "results.h5")]) == 0
     assert "reference bishop: FS n/a (bishop: no circle converged)" in capsys.readouterr().out
+
+
+def test_line_progress_for_long_loops(monkeypatch, capsys):
+    from geoslope import progress
+
+    monkeypatch.setenv("GEOSLOPE_PROGRESS_INTERVAL", "0")
+    progress.configure("lines")
+    try:
+        with progress.progress_bar(total=200, desc="settle", unit="step") as bar:
+            bar.update(100)
+            bar.set_postfix(ratio="3.1e-04", refresh=False)
+            bar.update(100)
+    finally:
+        progress.configure(None)
+    lines = capsys.readouterr().err.splitlines()
+    assert all(LINE.match(x) for x in lines) and len(lines) == 3, lines
+    assert "settle: 100/200 step (50 %)" in lines[0]
+    assert "settle: 200/200 step (100 %), ratio 3.1e-04" in lines[1]
+    assert lines[2].endswith("(done)")
