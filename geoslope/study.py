@@ -17,6 +17,7 @@ import numpy as np
 
 from geoslope.config import Study, Variant
 from geoslope.edge_sequence import EdgeSequence
+from geoslope.progress import note, progress_bar
 from geoslope.roles import ReferenceResult
 from geoslope.slip_surface import SlipSurface
 from geoslope.state import ParticleState
@@ -82,8 +83,6 @@ class StudyResult:
 @contextmanager
 def _stage(timings: dict, name: str):
     """Time a stage; the stage line says when it starts and what it gave (`_done`)."""
-    from geoslope.progress import note
-
     note(f"{name} ...")
     t0 = time.perf_counter()
     yield
@@ -91,8 +90,6 @@ def _stage(timings: dict, name: str):
 
 
 def _done(timings: dict, name: str, summary: str) -> None:
-    from geoslope.progress import note
-
     note(f"{name} done in {timings[name]:.1f} s: {summary}")
 
 
@@ -130,11 +127,11 @@ def preflight(study: Study, outdir: Path | None = None,
     """Everything that can be checked from the study alone, before any work.
 
     The files the particle source reads (`ParticleSource.check`), the sizes the study
-    implies against ``limits`` (trial surfaces, estimated particles), the slope
-    against the particle size, the output folder (`outdir`,
-    named `outdir_key` in errors) and, for generators that do not need the packing,
-    the trial surfaces themselves (at least one must cut the slope). Raises
-    `StudyError` listing every problem; returns those trial surfaces, or None.
+    implies against ``limits`` (trial surfaces, estimated particles), the slope against
+    the particle size, the output folder (`outdir`, named `outdir_key` in errors) and,
+    for generators that do not need the packing, the trial surfaces themselves (at
+    least one must cut the slope). Raises `StudyError` listing every problem; returns
+    those trial surfaces, or None.
     """
     cfg, scene = study.config, study.scene
     errors: list[tuple[tuple | str, str]] = []
@@ -178,8 +175,6 @@ def preflight(study: Study, outdir: Path | None = None,
             errors.append((("surfaces",), str(exc).removeprefix("surfaces: ")))
     if errors:
         raise study.error(errors)
-    from geoslope.progress import note
-
     facts = []
     if surfaces is not None:
         facts.append(f"{len(surfaces)} trial surfaces cut the slope"
@@ -238,8 +233,6 @@ def run_study(study: Study, checkpoint: Path | None = None,
     ``source: {plugin: state-file, path: <checkpoint>}``. Results files and figures
     are written by `geoslope.output`. Each stage prints a line (`geoslope.progress`).
     """
-    from geoslope.progress import progress_bar
-
     cfg = study.config
     timings: dict[str, float] = {}
     state = graph = None
