@@ -62,7 +62,7 @@ def cmd_run(args) -> int:
         return 2
     outdir = args.output if args.output else study.config.outputs.dir
     surfaces = preflight(study, outdir, f"-o {outdir}" if args.output else ("outputs", "dir"))
-    removed = prepare_output_dir(outdir, keep=study.input_files())
+    removed = prepare_output_dir(outdir, keep=study.input_files() | {Path(args.study)})
     if removed:
         note(f"removed the outputs of an earlier run in {outdir}: "
              + ", ".join(p.name for p in removed))
