@@ -11,8 +11,9 @@ Steps (all on the positions at the start of the trial):
    particles touch a wall (a mass that slides along the domain's boundary);
 3. **surface**: a polyline through the band (median point of each x bin, ended on
    the ground at both sides) and a least-squares circle through the band points;
-4. **cross-check**: the fraction of the bonds broken in the trial that lie within a
-   band half-width of the polyline.
+4. **cross-check** with the bonds broken in the trial: the fraction of the band's
+   bonded contacts that broke, and the fraction of all broken bonds that lie within
+   a band half-width of the polyline.
 
 Units: m. Shapes: N particles, M contacts, K band points.
 """
@@ -38,8 +39,9 @@ class FailureSurface:
 
     moved : (N,) bool, particles of the sliding mass. threshold : |u| splitting moved
     from bed (m). points : (K, 2) band points (m). walls : names of the walls the mass
-    touches. polyline, circle : the surface. broken_near : fraction of the trial's
-    broken bonds within `half_width` (m) of the polyline (NaN if none broke).
+    touches. polyline, circle : the surface. band_broken : fraction of the band's
+    initially bonded contacts whose bond broke. broken_near : fraction of the trial's
+    broken bonds within `half_width` (m) of the polyline. Both NaN when undefined.
     """
 
     moved: np.ndarray
@@ -48,6 +50,7 @@ class FailureSurface:
     walls: tuple[str, ...]
     polyline: geoslope.PolylineSurface
     circle: geoslope.CircularSurface
+    band_broken: float
     broken_near: float
     half_width: float
 
@@ -188,10 +191,12 @@ def extract_failure_surface(state: geoslope.ParticleState, displacement: np.ndar
                          f"({moved.sum()} particles, |u| > {threshold:.3g} m) to the bed")
     polyline = band_polyline(points, scene, width)
     half = 0.5 * width
+    band = state.bonded & (moved[state.i] != moved[state.j])
+    band_broken = float(broken[band].mean()) if band.any() else float("nan")
     if broken.any():
         near = np.abs(polyline.signed_distance(state.point[broken])) <= half
         broken_near = float(near.mean())
     else:
         broken_near = float("nan")
     return FailureSurface(moved, threshold, points, walls, polyline,
-                          fit_circle(points, scene.facing), broken_near, half)
+                          fit_circle(points, scene.facing), band_broken, broken_near, half)

@@ -68,12 +68,16 @@ def test_broken_bonds_on_the_surface_count_as_near(packing):
     centre = np.array([2.5, 4.0])
     radius = float(np.hypot(*(TOE - centre)))
     u, _ = rotation(state.xy, centre, radius)
-    off = np.abs(np.hypot(*(state.point - centre).T) - radius)
-    on_surface = state.bonded & (off < 0.5 * state.radius.mean())
-    assert extract_failure_surface(state, u, on_surface, scene).broken_near == 1.0
+    inside = np.hypot(*(state.xy - centre).T) < radius
+    crossing = state.bonded & (inside[state.i] != inside[state.j])
+    f = extract_failure_surface(state, u, crossing, scene)
+    assert f.band_broken == 1.0 and f.broken_near == 1.0
     far = state.bonded & (state.point[:, 0] > 6.0)
-    mixed = extract_failure_surface(state, u, on_surface | far, scene).broken_near
-    assert mixed == pytest.approx(on_surface.sum() / (on_surface | far).sum(), abs=0.05)
+    mixed = extract_failure_surface(state, u, crossing | far, scene)
+    assert mixed.band_broken == 1.0
+    assert mixed.broken_near == pytest.approx(crossing.sum() / (crossing | far).sum(), abs=0.02)
+    half = extract_failure_surface(state, u, crossing & (state.point[:, 0] < 3.0), scene)
+    assert 0.2 < half.band_broken < 0.8
 
 
 def test_a_mass_sliding_on_the_base_follows_the_wall(packing):
