@@ -448,6 +448,10 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
         cfg = StudyConfig.model_validate(data, context={"base_dir": base_dir})
     except ValidationError as exc:
         errors.extend(_pydantic_errors(exc, (), StudyConfig))
+        bad = {p[0] for p, _ in errors if isinstance(p, tuple) and p}
+        for role, default in DEFAULT_PLUGINS.items():  # the plugin sections' errors as well
+            if isinstance(data.get(role), dict) and role not in bad:
+                _plugin(registry, role, data[role], (role,), errors, base_dir, default)
         raise StudyError(source, [(where(p), m) for p, m in errors]) from None
 
     plugins: dict[str, Plugin | None] = {}
