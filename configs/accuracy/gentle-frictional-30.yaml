@@ -1,0 +1,47 @@
+# Accuracy suite, validation part (VALIDATION): gentle, nearly cohesionless, high friction.
+# H = 8 m, β = 30°, φ = 35°, c/(γH) = 0.02; run by benchmarks/accuracy_suite.py
+# (docs/validation.md, "Accuracy suite"); alone:  geoslope run configs/accuracy/gentle-frictional-30.yaml
+# Theory and LEM on this scene (geoslope_lem, 50 slices, own search): log-spiral upper bound
+# (Chen 1975 toe mechanism, strength reduced by F as Michalowski 2002) 1.609; Bishop 1.611
+# (centre (6.65, 25.14), r 21.24); Spencer 1.609; Bishop's minimum over this grid 1.616.
+# Particles: radii rmin-rmax = (2/3-4/3)·r̄, H/r̄ = 67 (paper case 80; r̄ larger where the
+# domain would need more than ≈ 5,000); density 2229 kg/m³ = 2170 · γ / 18.5 kN/m³ as in the paper case.
+# Grid: centres H/30 apart within ±0.4 H of the LEM critical centre (not below the crest),
+# radii H/24 apart within ±0.3 H of its radius; ≈ 3258 circles cut the slope.
+title: "validation: gentle-frictional-30 (H 8 m, 30°, c 3.04 kPa, φ 35°)"
+seed: 1
+
+scene:
+  height: 8
+  angle: 30
+  toe: [8.7, 4]
+  width: 33.9
+  base: 0.0
+  material: {unit_weight: 19e3, cohesion: 3.04e3, friction_angle: 35, young: 20.0e6, poisson: 0.2}
+
+source:
+  plugin: numba-dem
+  rmin: 0.0794
+  rmax: 0.1588
+  density: 2229.0
+  kn: 2.0e7
+  ks: 0.4e7
+  friction: 0.1
+  bond_rule: cohesion
+  bond_factor: 3.0
+
+graph: {plugin: void-cells}
+
+surfaces:
+  plugin: circular
+  centers: {x: [3.45, 9.85, 0.267], y: [22.74, 28.34, 0.267]}
+  radii: {range: [18.84, 23.64, 0.333]}
+
+sequences: {band: 3.0}
+
+references:
+  - {plugin: bishop}
+  - {plugin: spencer}
+  - {plugin: dem-strength-reduction}
+
+outputs: {dir: results/accuracy/gentle-frictional-30, figures: true, dpi: 150}

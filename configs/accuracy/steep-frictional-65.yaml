@@ -1,0 +1,49 @@
+# Accuracy suite, validation part (VALIDATION): steep, frictional and cohesive.
+# H = 8 m, β = 65°, φ = 30°, c/(γH) = 0.1; run by benchmarks/accuracy_suite.py
+# (docs/validation.md, "Accuracy suite"); alone:  geoslope run configs/accuracy/steep-frictional-65.yaml
+# Theory and LEM on this scene (geoslope_lem, 50 slices, own search): log-spiral upper bound
+# (Chen 1975 toe mechanism, strength reduced by F as Michalowski 2002) 1.164; Bishop 1.146
+# (centre (4.92, 12.47), r 9.15); Spencer 1.192; Bishop's minimum over this grid 1.199.
+# Particles: radii rmin-rmax = (2/3-4/3)·r̄, H/r̄ = 80 (paper case 80; r̄ larger where the
+# domain would need more than ≈ 5,000); density 2229 kg/m³ = 2170 · γ / 18.5 kN/m³ as in the paper case.
+# Grid: centres H/30 apart within ±0.4 H of the LEM critical centre (not below the crest),
+# radii H/24 apart within ±0.3 H of its radius; ≈ 2560 circles cut the slope.
+# Bishop's critical circle dips below the toe ground in front of the toe; the circular
+# generator drops such circles (they leave and re-enter the ground), hence the grid's higher minimum.
+title: "validation: steep-frictional-65 (H 8 m, 65°, c 15.2 kPa, φ 30°)"
+seed: 1
+
+scene:
+  height: 8
+  angle: 65
+  toe: [8.4, 4]
+  width: 23.5
+  base: 0.0
+  material: {unit_weight: 19e3, cohesion: 15.2e3, friction_angle: 30, young: 20.0e6, poisson: 0.2}
+
+source:
+  plugin: numba-dem
+  rmin: 0.0669
+  rmax: 0.1337
+  density: 2229.0
+  kn: 2.0e7
+  ks: 0.4e7
+  friction: 0.1
+  bond_rule: cohesion
+  bond_factor: 3.0
+
+graph: {plugin: void-cells}
+
+surfaces:
+  plugin: circular
+  centers: {x: [1.72, 8.12, 0.267], y: [12.0, 15.67, 0.267]}
+  radii: {range: [6.75, 11.55, 0.333]}
+
+sequences: {band: 3.0}
+
+references:
+  - {plugin: bishop}
+  - {plugin: spencer}
+  - {plugin: dem-strength-reduction}
+
+outputs: {dir: results/accuracy/steep-frictional-65, figures: true, dpi: 150}
