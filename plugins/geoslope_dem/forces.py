@@ -93,12 +93,13 @@ def pair_forces(x, v, w, rad, pi, pj, fn, fs, bonded, nbs, sbs, prm, f, mom):
 
 
 @njit(cache=True)
-def wall_forces(x, v, w, rad, seg, wp, wq, fsw, fwall, prm, f, mom):
-    """Add particle–wall forces for the listed pairs; walls are fixed line segments.
+def wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm, f, mom):
+    """Add particle–wall forces for the listed pairs; walls are rigid line segments.
 
     Parameters
     ----------
-    seg : (W, 2, 2) wall end points (m). wp, wq : (Q,) candidate particle–wall pairs
+    seg : (W, 2, 2) wall end points (m). wvel : (W, 2) wall velocities (m/s), for the
+        sliding velocity. wp, wq : (Q,) candidate particle–wall pairs
         (`geoslope_dem.contacts.wall_pairs`). fsw : (N, W) shear force on each particle
         from each wall along t = (-n_y, n_x), n from the particle to the wall (N), updated.
     fwall : (N, W, 2) force each wall exerts on each particle (N), overwritten.
@@ -124,7 +125,7 @@ def wall_forces(x, v, w, rad, seg, wp, wq, fsw, fwall, prm, f, mom):
         tx = -ny
         ty = nx
         fnk = kn * ov
-        vt = v[a, 0] * tx + v[a, 1] * ty + w[a] * rad[a]
+        vt = (v[a, 0] - wvel[q, 0]) * tx + (v[a, 1] - wvel[q, 1]) * ty + w[a] * rad[a]
         fsk = fsw[a, q] - ks * vt * dt
         if abs(fsk) > mu * fnk:
             fsk = mu * fnk if fsk > 0.0 else -mu * fnk

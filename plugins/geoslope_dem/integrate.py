@@ -1,7 +1,8 @@
 """Time stepping: leapfrog (central differences) with PFC local non-viscous damping.
 
-One step: positions ``x += v dt``; rebuild the Verlet list if a particle moved
-more than skin/2 since the last build; forces at the new positions; velocities
+One step: positions ``x += v dt`` and wall end points ``+= wall velocity dt``; rebuild
+the Verlet list if a particle's displacement plus the largest wall displacement since
+the last build exceeds skin/2; forces at the new positions; velocities
 ``v += (F - damp |F| sign(v)) / m dt`` with F including gravity (same for spins).
 Forces are therefore always those of the current positions.
 """
@@ -63,17 +64,18 @@ def _accelerate(v, w, mass, inertia, free, f, mom, prm):
 
 
 @njit(cache=True)
-def run_steps(nsteps, x, v, w, rad, mass, inertia, free, x_build, skin,
-              pi, pj, fn, fs, bonded, nbs, sbs, seg, wp, wq, fsw, fwall, prm, f, mom):
+def run_steps(nsteps, x, v, w, rad, mass, inertia, free, x_build, seg_build, skin,
+              pi, pj, fn, fs, bonded, nbs, sbs, seg, wvel, wp, wq, fsw, fwall, prm, f, mom):
     """Advance `nsteps` steps in place.
 
     Parameters
     ----------
     nsteps : int. x, v (N, 2), w (N,): state, updated. rad, mass, inertia (N,).
-    free : (N,) bool, particles that move. x_build : (N, 2) positions at the last
-        list build, updated. skin : Verlet skin (m).
+    free : (N,) bool, particles that move. x_build : (N, 2) positions and seg_build :
+        (W, 2, 2) wall end points at the last list build, updated. skin : Verlet skin (m).
     pi ... sbs : the pair list and its history (see `geoslope_dem.forces`).
-    seg, wp, wq, fsw, fwall : walls and their candidate pairs (see `wall_forces`).
+    seg, wvel, wp, wq, fsw, fwall : walls, their velocities and candidate pairs (see
+        `wall_forces`); seg is moved by wvel.
     prm : physics parameters.
     f, mom : (N, 2), (N,) work arrays; on return the contact + wall forces (N)
         and moments (N m) of the last step.
@@ -86,8 +88,21 @@ def run_steps(nsteps, x, v, w, rad, mass, inertia, free, x_build, skin,
     broken = 0
     rebuilds = 0
     dt = prm[DT]
+    wspeed = 0.0
+    for q in range(wvel.shape[0]):
+        wspeed = max(wspeed, np.sqrt(wvel[q, 0] ** 2 + wvel[q, 1] ** 2))
+    wshift = 0.0  # largest wall displacement since the list build (m); walls translate
+    for q in range(seg.shape[0]):
+        wshift = max(wshift, np.sqrt((seg[q, 0, 0] - seg_build[q, 0, 0]) ** 2
+                                     + (seg[q, 0, 1] - seg_build[q, 0, 1]) ** 2))
     for _ in range(nsteps):
-        if 4.0 * _move(x, v, free, dt, x_build) > skin * skin:
+        if wspeed > 0.0:
+            for q in range(seg.shape[0]):
+                for e in range(2):
+                    seg[q, e, 0] += wvel[q, 0] * dt
+                    seg[q, e, 1] += wvel[q, 1] * dt
+            wshift += wspeed * dt
+        if 4.0 * (np.sqrt(_move(x, v, free, dt, x_build)) + wshift) ** 2 > skin * skin:
             npi, npj = neighbour_pairs(x, rad, skin)
             fs, bonded, nbs, sbs = carry_history(x.shape[0], pi, pj, fs, bonded, nbs, sbs,
                                                  npi, npj)
@@ -95,11 +110,13 @@ def run_steps(nsteps, x, v, w, rad, mass, inertia, free, x_build, skin,
             fn = np.zeros(pi.shape[0])
             wp, wq = wall_pairs(x, rad, seg, skin)
             x_build[:] = x
+            seg_build[:] = seg
+            wshift = 0.0
             rebuilds += 1
         f[:] = 0.0
         mom[:] = 0.0
         broken += pair_forces(x, v, w, rad, pi, pj, fn, fs, bonded, nbs, sbs, prm, f, mom)
-        wall_forces(x, v, w, rad, seg, wp, wq, fsw, fwall, prm, f, mom)
+        wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm, f, mom)
         _accelerate(v, w, mass, inertia, free, f, mom, prm)
     return pi, pj, fn, fs, bonded, nbs, sbs, wp, wq, broken, rebuilds
 

@@ -83,6 +83,7 @@ class DemModel:
         self.f = np.zeros((n, 2))
         self.mom = np.zeros(n)
         self.seg = np.zeros((0, 2, 2))
+        self.wvel = np.zeros((0, 2))
         self.wall_names: list[str] = []
         self.set_walls(np.asarray(walls, np.float64).reshape(-1, 2, 2), wall_names)
         self.pi = np.zeros(0, np.int64)
@@ -97,18 +98,27 @@ class DemModel:
 
     # -- setup ---------------------------------------------------------------------------
     def set_walls(self, seg: np.ndarray, names: list[str]) -> None:
-        """Replace the walls; walls kept by name keep their shear history."""
+        """Replace the walls; walls kept by name keep their shear history and velocity."""
         old = {nm: k for k, nm in enumerate(self.wall_names)}
         fsw = np.zeros((len(self.x), len(seg)))
+        wvel = np.zeros((len(seg), 2))
         for k, nm in enumerate(names):
             if nm in old:
                 fsw[:, k] = self.fsw[:, old[nm]]
+                wvel[k] = self.wvel[old[nm]]
         self.seg = np.ascontiguousarray(seg, np.float64)
         self.wall_names = list(names)
         self.fsw = fsw
+        self.wvel = wvel
         self.fwall = np.zeros((len(self.x), len(seg), 2))
         if hasattr(self, "x_build"):
             self.rebuild()
+
+    def set_wall_velocity(self, velocity: dict[str, tuple[float, float]]) -> None:
+        """Velocities (m/s) of the walls named in `velocity`; walls translate with them
+        during `cycle` (the others keep theirs, zero unless set)."""
+        for nm, vel in velocity.items():
+            self.wvel[self.wall_names.index(nm)] = vel
 
     def set_mass(self, mass: np.ndarray) -> None:
         """Set masses (kg), disk moments of inertia and the time step from them."""
@@ -140,6 +150,7 @@ class DemModel:
         self.fn = np.zeros(len(pi))
         self.wp, self.wq = wall_pairs(self.x, self.rad, self.seg, self.skin)
         self.x_build = self.x.copy()
+        self.seg_build = self.seg.copy()
 
     def set_pairs(self, i, j, fs, bonded, nbs, sbs) -> None:
         """Impose pair history (e.g. from a saved state's contacts, sorted or not)."""
@@ -193,9 +204,9 @@ class DemModel:
         (self.pi, self.pj, self.fn, self.fs, self.bonded, self.nbs, self.sbs, self.wp, self.wq,
          broken, _) = run_steps(
             int(nsteps), self.x, self.v, self.w, self.rad, self.mass, self.inertia, self.free,
-            self.x_build, self.skin, self.pi, self.pj, self.fn, self.fs, self.bonded,
-            self.nbs, self.sbs, self.seg, self.wp, self.wq, self.fsw, self.fwall, self.prm,
-            self.f, self.mom)
+            self.x_build, self.seg_build, self.skin, self.pi, self.pj, self.fn, self.fs,
+            self.bonded, self.nbs, self.sbs, self.seg, self.wvel, self.wp, self.wq, self.fsw,
+            self.fwall, self.prm, self.f, self.mom)
         self.steps += int(nsteps)
         self.broken += int(broken)
         ratio, ke, ovmax, vmax = self.diagnostics()

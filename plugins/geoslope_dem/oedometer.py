@@ -22,11 +22,12 @@ from dataclasses import dataclass
 import numpy as np
 
 import geoslope
+from geoslope_dem.lab import BOX_WALLS, box_stresses, check_converged, fitted_strain, packed_box
 from geoslope_dem.model import DemModel
-from geoslope_dem.packing import expand, polygon_area, polygon_walls, random_disks
+from geoslope_dem.packing import polygon_area, polygon_walls
 from geoslope_dem.slope import SlopeRun
 
-BOX_WALLS = ["base", "right", "lid", "left"]
+__all__ = ["BOX_WALLS", "Moduli", "box_moduli", "oedometer_moduli", "relief_scale"]
 
 
 @dataclass(frozen=True)
@@ -42,23 +43,9 @@ class Moduli:
     n_particles: int
 
 
-def _stresses(model: DemModel, width: float, height: float) -> tuple[float, float]:
-    """(σxx, σyy) on the box walls (Pa), compression positive."""
-    react = model.wall_reactions()
-    sxx = 0.5 * (react[1, 0] - react[3, 0]) / (height * model.thickness)
-    syy = 0.5 * (react[2, 1] - react[0, 1]) / (width * model.thickness)
-    return float(sxx), float(syy)
-
-
 def _set_lid(model: DemModel, width: float, height: float) -> None:
     poly = np.array([[0.0, 0.0], [width, 0.0], [width, height], [0.0, height]])
     model.set_walls(polygon_walls(poly), BOX_WALLS)
-
-
-def _check(ratio: float, tol: float, max_steps: int, stage: str) -> None:
-    if not ratio < tol:
-        raise ValueError(f"oedometer {stage}: unbalanced-force ratio {ratio:.3g} above tol = "
-                         f"{tol:g} after max_steps = {max_steps}; raise max_steps or tol")
 
 
 def box_moduli(model: DemModel, width: float, height: float, pressure: float, nbs: float,
@@ -77,7 +64,7 @@ def box_moduli(model: DemModel, width: float, height: float, pressure: float, nb
     model.set_friction(model.prm_friction(), wall_friction=0.0)
     model.set_gravity((0.0, 0.0))
     h = height
-    while _stresses(model, width, h)[1] < pressure:
+    while box_stresses(model, width, h)[1] < pressure:
         if h < 0.8 * height:
             raise ValueError(f"oedometer: {pressure:g} Pa not reached at 20 % strain")
         h -= load_step * height
@@ -85,15 +72,15 @@ def box_moduli(model: DemModel, width: float, height: float, pressure: float, nb
         # until the lid first touches there are no forces, and the ratio is undefined
         model.cycle_to_equilibrium(tol, max_steps, desc="oedometer load")
     ratio, _ = model.cycle_to_equilibrium(tol, max_steps, desc="oedometer load")
-    _check(ratio, tol, max_steps, "load")
+    check_converged("unbalanced-force ratio", ratio, tol, max_steps, "oedometer load")
     model.bond_touching(nbs, sbs)
-    sxx0, syy0 = _stresses(model, width, h)
+    sxx0, syy0 = box_stresses(model, width, h)
     x0 = model.x.copy()
     _set_lid(model, width, h * (1.0 + strain))
     ratio, _ = model.cycle_to_equilibrium(tol, max_steps, desc="oedometer unload")
-    _check(ratio, tol, max_steps, "unload")
-    sxx1, syy1 = _stresses(model, width, h * (1.0 + strain))
-    eyy = float(np.polyfit(x0[:, 1], model.x[:, 1] - x0[:, 1], 1)[0])
+    check_converged("unbalanced-force ratio", ratio, tol, max_steps, "oedometer unload")
+    sxx1, syy1 = box_stresses(model, width, h * (1.0 + strain))
+    eyy = -fitted_strain(x0, model.x)[1]
     m = (syy0 - syy1) / eyy
     lam = (sxx0 - sxx1) / (syy0 - syy1)
     nu = lam / (1.0 + lam)
@@ -103,13 +90,8 @@ def box_moduli(model: DemModel, width: float, height: float, pressure: float, nb
 
 def oedometer_moduli(run: SlopeRun, seed: int, nbs: float, sbs: float, size: float = 4.0,
                      pressure: float = 50e3, strain: float = 2e-4, tol: float = 1e-5) -> Moduli:
-    """`box_moduli` of a `size` × `size` m box packed like `run` (radius expansion, seeded)."""
-    poly = np.array([[0.0, 0.0], [size, 0.0], [size, size], [0.0, size]])
-    xy, radius = random_disks(poly, run.rmin, run.rmax, run.porosity,
-                              np.random.default_rng(seed))
-    model = DemModel(xy, radius, run.physics, polygon_walls(poly), BOX_WALLS, (0.0, 0.0),
-                     run.thickness)
-    expand(model, radius)
+    """`box_moduli` of a `size` × `size` m box packed like `run` (`lab.packed_box`, seeded)."""
+    model = packed_box(run, size, size, seed)
     return box_moduli(model, size, size, pressure, nbs, sbs, strain, tol=tol,
                       max_steps=run.max_steps)
 
