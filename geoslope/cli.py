@@ -29,6 +29,13 @@ def _load(args):
     return load_study(args.study, args.set or [])
 
 
+def _output(args, study) -> tuple[Path, tuple | str]:
+    """The output folder (-o, else outputs.dir) and how errors name it."""
+    if args.output:
+        return args.output, f"-o {args.output}"
+    return study.config.outputs.dir, ("outputs", "dir")
+
+
 def _fs(value: float, why: str) -> str:
     return f"{value:.3f}" if math.isfinite(value) else f"n/a ({why})"
 
@@ -37,7 +44,7 @@ def cmd_validate(args) -> int:
     from geoslope.study import preflight
 
     study = _load(args)
-    preflight(study, study.config.outputs.dir)
+    preflight(study, *_output(args, study))
     roles = [("source", study.source), ("graph", study.graph), ("surfaces", study.surfaces)]
     print(f"{args.study}: OK")
     for role, p in roles:
@@ -60,8 +67,8 @@ def cmd_run(args) -> int:
         print(f"{args.study}: nothing to do: the study has neither a source nor references",
               file=sys.stderr)
         return 2
-    outdir = args.output if args.output else study.config.outputs.dir
-    surfaces = preflight(study, outdir, f"-o {outdir}" if args.output else ("outputs", "dir"))
+    outdir, outdir_key = _output(args, study)
+    surfaces = preflight(study, outdir, outdir_key)
     removed = prepare_output_dir(outdir, keep=study.input_files() | {Path(args.study)})
     if removed:
         note(f"removed the outputs of an earlier run in {outdir}: "
@@ -189,10 +196,9 @@ def build_parser() -> argparse.ArgumentParser:
         s.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
                        help="override a config value (repeatable), e.g. scene.height=5 or "
                             "references.0.plugin=bishop")
-        if name == "run":
-            s.add_argument("-o", "--output", type=Path,
-                           help="output folder (default: outputs.dir, relative to the study); "
-                                "the outputs of an earlier run there are replaced")
+        s.add_argument("-o", "--output", type=Path,
+                       help="output folder (default: outputs.dir, relative to the study); "
+                            "the outputs of an earlier run there are replaced")
     command("plugins", "list installed plugins by role")
     s = command("show", "summarise a results file (results.h5) or a state file (state.h5)")
     s.add_argument("results", type=Path, help="an HDF5 file written by geoslope")

@@ -130,3 +130,13 @@ def test_line_progress_for_long_loops(monkeypatch, capsys):
     assert "settle: 100/200 step (50 %)" in lines[0]
     assert "settle: 200/200 step (100 %), ratio 3.1e-04" in lines[1]
     assert lines[2].endswith("(done)")
+
+
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_output_option_that_names_a_file_is_refused(study, tmp_path, command, capsys):
+    target = tmp_path / "a_file"
+    target.write_text("not a folder")
+    assert main([command, str(study), "-o", str(target)]) == 2
+    assert f"-o {target}: cannot write the results: {target} exists and is not a folder" in \
+        capsys.readouterr().err
+    assert target.read_text() == "not a folder"
