@@ -1,0 +1,329 @@
+"""Accuracy suite (issue 11): the graph method against LEM, limit analysis and DEM, per slope.
+
+    python benchmarks/accuracy_suite.py [--slopes NAME|PATH ...] [--seeds 1 2 3]
+        [--variants mohr-coulomb paper ...] [--quick] [--csv PATH] [--markdown] [--cache DIR]
+
+Every study of configs/accuracy/ (or the given ones) runs once per DEM seed through the study
+runner (`geoslope.study.run_study`): one packing, graph and set of edge sequences per seed,
+shared by every graph-method variant (a `geoslope.methods` preset each, the study's
+``variants:``), and the references of the study (Bishop and Spencer with their own circle
+searches and per circle, the DEM strength reduction on the same packing). The log-spiral upper
+bound (`geoslope_lem.logspiral`, Chen 1975 / Michalowski 2002) comes from the scene alone.
+
+One table, per slope and variant: graph FS mean ± sd over the seeds and its CV; Bishop (own
+search), Bishop's minimum over the study's circles, Spencer, log-spiral, DEM strength
+reduction (mean over seeds); graph / Bishop and graph / DEM-SRM; Spearman ρ of graph and
+Bishop FS over the circles where both are finite (mean over seeds); and how far the mean
+minimum over random 30 % subsets of the scored circles lies above the full minimum (%, mean
+over seeds; `geoslope.agreement`). Each study's title says whether it is in the calibration
+or the validation part (docs/validation.md, "Accuracy suite").
+
+``--quick`` doubles the particle radii (a quarter of the particles), the centre and radius
+steps of the grid, and loosens the DEM strength reduction's bisection to 0.05: for trying
+the machinery, not for numbers. Each (slope, seed) result is cached in ``--cache`` under a
+hash of its resolved study (a rerun skips finished ones), and each packing under a hash of
+its scene, source and seed, so a new variant reuses the DEM work; delete the folder after
+changing the code. Stage lines and progress go to stderr, the table to stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import hashlib
+import json
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from geoslope.agreement import spearman, subsample_min_drift
+from geoslope.config import StudyError, load_study
+from geoslope.methods import METHODS
+from geoslope.progress import note
+from geoslope.study import run_study
+
+ROOT = Path(__file__).resolve().parents[1]
+SUITE = ROOT / "configs" / "accuracy"
+CACHE = ROOT / "benchmarks" / ".cache" / "accuracy-suite"
+PARTS = ("calibration", "validation")
+QUICK = 2.0  # --quick: radii and grid steps multiplied by this
+SUBSAMPLE = 0.3
+REFERENCES = ("bishop", "spencer", "dem-strength-reduction")
+
+
+@dataclass
+class Slope:
+    """One study of the suite: its file, name, part and raw YAML mapping."""
+
+    name: str
+    path: Path
+    part: str
+    raw: dict
+
+
+def load_slope(spec: str) -> Slope:
+    """A suite study by name (configs/accuracy/NAME.yaml) or by path; its part from the title."""
+    path = Path(spec) if spec.endswith((".yaml", ".yml")) else SUITE / f"{spec}.yaml"
+    raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+    part = str(raw.get("title", "")).split(":", 1)[0].strip().lower()
+    if part not in PARTS:
+        raise SystemExit(f"{path}: the title must start with 'calibration:' or 'validation:'")
+    return Slope(path.stem, path, part, raw)
+
+
+def _scaled_range(rng: list[float], k: float) -> list[float]:
+    return [rng[0], rng[1], rng[2] * k]
+
+
+def quick_overrides(raw: dict) -> list[str]:
+    """``--set`` items of --quick: radii and grid steps × QUICK, a coarser DEM bisection."""
+    out = []
+    src = raw.get("source") or {}
+    for key in ("rmin", "rmax"):
+        if key in src:
+            out.append(f"source.{key}={src[key] * QUICK!r}")
+    surf = raw.get("surfaces") or {}
+    for axis in ("x", "y"):
+        if axis in surf.get("centers", {}):
+            out.append(f"surfaces.centers.{axis}="
+                       f"{json.dumps(_scaled_range(surf['centers'][axis], QUICK))}")
+    radii = surf.get("radii")
+    if isinstance(radii, dict) and "range" in radii:
+        out.append(f"surfaces.radii.range={json.dumps(_scaled_range(radii['range'], QUICK))}")
+    elif isinstance(radii, dict):
+        out.append(f"surfaces.radii.step={radii.get('step', 0.25) * QUICK!r}")
+        out.append(f"surfaces.radii.extra={max(1, int(radii.get('extra', 10) // QUICK))}")
+    for k, ref in enumerate(raw.get("references", [])):
+        if ref.get("plugin") == "dem-strength-reduction":
+            out.append(f"references.{k}.precision=0.05")
+    return out
+
+
+def study_overrides(slope: Slope, seed: int, variants: list[str], quick: bool) -> list[str]:
+    """The suite's ``--set`` items for one (slope, seed): seed, variants, no DEM surface rerun."""
+    out = [f"seed={seed}",
+           "variants=" + json.dumps([{"name": v, "method": v} for v in variants])]
+    for k, ref in enumerate(slope.raw.get("references", [])):
+        if ref.get("plugin") == "dem-strength-reduction":
+            out.append(f"references.{k}.surface_steps=0")  # the suite needs FS only
+    return out + (quick_overrides(slope.raw) if quick else [])
+
+
+def digest(obj) -> str:
+    """Short hash of a JSON-able object."""
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Path) -> dict:
+    """Run (or read from `cache`) one slope at one DEM seed; returns its record.
+
+    Record: ``slope, seed, part, key, error`` (None, or why there is no graph result, e.g. the
+    DEM slope did not stand), ``fs_min`` per variant, ``refs`` (FS per reference), ``counts``,
+    ``seconds``; and arrays ``fs`` / ``status`` per variant and ``bishop`` (per circle).
+    """
+    overrides = study_overrides(slope, seed, variants, quick)
+    study = load_study(slope.path, overrides)
+    cfg = study.config.model_dump(mode="json", exclude={"outputs"})
+    key = digest(cfg)
+    folder = cache / slope.name
+    record_path = folder / f"seed{seed}-{key}.json"
+    if record_path.exists():
+        record = json.loads(record_path.read_text())
+        with np.load(record_path.with_suffix(".npz")) as arrays:
+            record["arrays"] = dict(arrays)
+        note(f"{slope.name} seed {seed}: cached ({record_path.name})")
+        return record
+    folder.mkdir(parents=True, exist_ok=True)
+    checkpoint = folder / f"state-{digest([cfg['scene'], cfg['source'], seed])}.h5"
+    if checkpoint.exists():  # the packing of an earlier run: no DEM work
+        study = load_study(slope.path, overrides + [
+            "source=" + json.dumps({"plugin": "state-file", "path": str(checkpoint)})])
+        note(f"{slope.name} seed {seed}: packing from {checkpoint.name}")
+    record: dict = {"slope": slope.name, "seed": seed, "part": slope.part, "key": key,
+                    "error": None, "fs_min": {}, "refs": {}, "counts": {}}
+    arrays: dict[str, np.ndarray] = {}
+    t0 = time.perf_counter()
+    try:
+        res = run_study(study, checkpoint=None if checkpoint.exists() else checkpoint)
+    except ValueError as exc:  # the DEM slope does not stand, or no surface to score
+        record["error"] = str(exc).splitlines()[0]
+        note(f"{slope.name} seed {seed}: no result: {record['error']}")
+    else:
+        for v in res.variants:
+            record["fs_min"][v.name] = v.fs_min
+            arrays[f"{v.name}.fs"], arrays[f"{v.name}.status"] = v.fs, v.status
+        for name, ref in res.references.items():
+            record["refs"][name] = ref.fs_min
+        if "bishop" in res.references:
+            arrays["bishop"] = res.references["bishop"].fs
+        record["counts"] = res.counts
+    record["seconds"] = time.perf_counter() - t0
+    np.savez(folder / f"seed{seed}-{key}.partial.npz", **arrays)
+    (folder / f"seed{seed}-{key}.partial.npz").replace(record_path.with_suffix(".npz"))
+    tmp = record_path.with_suffix(".partial")
+    tmp.write_text(json.dumps(record, indent=1, default=float))
+    tmp.replace(record_path)  # the record last: it marks the pair finished
+    record["arrays"] = arrays
+    return record
+
+
+def log_spiral(slope: Slope) -> float:
+    """Log-spiral upper bound on the FS of the slope's scene (NaN: not a homogeneous simple
+    slope with c > 0 and φ > 0)."""
+    from geoslope_lem.logspiral import log_spiral_fs
+
+    sc = load_study(slope.path).config.scene
+    if sc.ground is not None or sc.layers or sc.water_table is not None:
+        return float("nan")
+    m = sc.material
+    try:
+        return log_spiral_fs(sc.height, sc.angle, m.cohesion, m.friction_angle, m.unit_weight)
+    except ValueError:
+        return float("nan")
+
+
+def scored(fs: np.ndarray, status: np.ndarray) -> np.ndarray:
+    """Per-surface FS for `subsample_min_drift`: NaN invalid (2), +inf > F_max (1)."""
+    return np.where(status == 1, np.inf, np.where(status == 2, np.nan, fs))
+
+
+def _mean(values) -> float:
+    x = np.array([v for v in values if v is not None], float)
+    x = x[np.isfinite(x)]
+    return float(x.mean()) if len(x) else float("nan")
+
+
+def summarise(slope: Slope, records: list[dict], variants: list[str]) -> list[dict]:
+    """One row per variant of `slope` from its per-seed records (module docstring)."""
+    ok = [r for r in records if r["error"] is None]
+    refs = {name: _mean(r["refs"].get(name) for r in ok) for name in REFERENCES}
+    bishop_grid = _mean(np.nanmin(r["arrays"]["bishop"]) if "bishop" in r["arrays"] and
+                        np.isfinite(r["arrays"]["bishop"]).any() else None for r in ok)
+    srm = np.array([r["refs"].get("dem-strength-reduction", np.nan) for r in ok], float)
+    rows = []
+    for v in variants:
+        fs = np.array([r["fs_min"].get(v, np.nan) for r in ok], float)
+        rho, drift = [], []
+        for r in ok:
+            a = r["arrays"]
+            if f"{v}.fs" not in a:
+                continue
+            if "bishop" in a:
+                rho.append(spearman(a[f"{v}.fs"], a["bishop"]))
+            drift.append(subsample_min_drift(scored(a[f"{v}.fs"], a[f"{v}.status"]),
+                                             SUBSAMPLE, seed=r["seed"]))
+        good = fs[np.isfinite(fs)]
+        mean = float(good.mean()) if len(good) else float("nan")
+        sd = float(good.std(ddof=1)) if len(good) > 1 else float("nan")
+        rows.append({
+            "part": slope.part, "slope": slope.name, "variant": v,
+            "seeds": len(records), "seeds_ok": len(good), "no_slide": len(fs) - len(good),
+            "errors": "; ".join(f"seed {r['seed']}: {r['error']}" for r in records
+                                if r["error"]),
+            "graph_mean": mean, "graph_sd": sd, "graph_cv": sd / mean,
+            "graph_per_seed": ";".join(f"{x:.4f}" for x in fs),
+            "bishop": refs["bishop"], "bishop_grid": bishop_grid, "spencer": refs["spencer"],
+            "log_spiral": log_spiral(slope), "dem_srm": _mean(srm),
+            "dem_srm_sd": float(np.nanstd(srm, ddof=1)) if np.isfinite(srm).sum() > 1
+            else float("nan"),
+            "graph_bishop": mean / refs["bishop"], "graph_dem_srm": mean / _mean(srm),
+            "spearman": _mean(rho), "drift30_pct": 100 * _mean(drift),
+        })
+    return rows
+
+
+def _num(fmt: str, value: float) -> str:
+    return fmt.format(value) if np.isfinite(value) else "—"
+
+
+def _graph(row: dict) -> str:
+    cell = _num("{:.3f}", row["graph_mean"])
+    if np.isfinite(row["graph_sd"]):
+        cell += f" ± {row['graph_sd']:.3f}"
+    if row["no_slide"]:
+        cell = (cell + "; " if row["seeds_ok"] else "") + f"> F_max: {row['no_slide']}"
+    if row["seeds_ok"] + row["no_slide"] < row["seeds"]:
+        cell += f"; no result: {row['seeds'] - row['seeds_ok'] - row['no_slide']}"
+    return cell
+
+
+COLUMNS = [  # header, cell of a row
+    ("part", lambda r: r["part"]), ("slope", lambda r: r["slope"]),
+    ("variant", lambda r: r["variant"]), ("graph FS (mean ± sd)", _graph),
+    ("CV %", lambda r: _num("{:.1f}", 100 * r["graph_cv"])),
+    ("Bishop", lambda r: _num("{:.3f}", r["bishop"])),
+    ("Bishop, grid", lambda r: _num("{:.3f}", r["bishop_grid"])),
+    ("Spencer", lambda r: _num("{:.3f}", r["spencer"])),
+    ("log-spiral", lambda r: _num("{:.3f}", r["log_spiral"])),
+    ("DEM-SRM", lambda r: _num("{:.3f}", r["dem_srm"])),
+    ("graph / Bishop", lambda r: _num("{:.3f}", r["graph_bishop"])),
+    ("graph / DEM-SRM", lambda r: _num("{:.3f}", r["graph_dem_srm"])),
+    ("ρ Bishop", lambda r: _num("{:.2f}", r["spearman"])),
+    ("30 % drift %", lambda r: _num("{:+.1f}", r["drift30_pct"])),
+]
+
+
+def format_table(rows: list[dict], markdown: bool) -> str:
+    """The suite's table, as markdown or as aligned plain text."""
+    cells = [[h for h, _ in COLUMNS]] + [[cell(r) for _, cell in COLUMNS] for r in rows]
+    if markdown:
+        lines = ["| " + " | ".join(c) + " |" for c in cells]
+        lines.insert(1, "|" + "---|" * len(COLUMNS))
+        return "\n".join(lines)
+    widths = [max(len(c[i]) for c in cells) for i in range(len(COLUMNS))]
+    return "\n".join("  ".join(c[i].ljust(widths[i]) for i in range(len(c))) for c in cells)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--slopes", nargs="+", help="names in configs/accuracy/ or study paths "
+                    "(default: every study there)")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--variants", nargs="+", default=list(METHODS), choices=list(METHODS),
+                    help="graph-method presets (geoslope.methods)")
+    ap.add_argument("--quick", action="store_true", help="reduced sizes (module docstring)")
+    ap.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
+    ap.add_argument("--markdown", action="store_true", help="print a markdown table")
+    ap.add_argument("--cache", type=Path, default=CACHE, help=f"result cache (default {CACHE})")
+    args = ap.parse_args(argv)
+    specs = args.slopes or sorted(p.stem for p in SUITE.glob("*.yaml"))
+    slopes = sorted((load_slope(s) for s in specs), key=lambda s: (PARTS.index(s.part), s.name))
+    for part in PARTS:
+        names = [s.name for s in slopes if s.part == part]
+        print(f"{part} part: {', '.join(names) or '(none)'}")
+    rows, t0 = [], time.perf_counter()
+    n, k = len(slopes) * len(args.seeds), 0
+    for slope in slopes:
+        records = []
+        for seed in args.seeds:
+            k += 1
+            note(f"[{k}/{n}] {slope.name} ({slope.part}) seed {seed}")
+            try:
+                records.append(run_one(slope, seed, args.variants, args.quick, args.cache))
+            except StudyError as exc:
+                print(exc, file=sys.stderr)
+                return 2
+        rows += summarise(slope, records, args.variants)
+    print()
+    print(format_table(rows, args.markdown))
+    for r in rows:
+        if r["errors"] and r["variant"] == args.variants[0]:
+            print(f"\n{r['slope']}: {r['errors']}")
+    print(f"\n{len(slopes)} slopes × {len(args.seeds)} seeds"
+          + (" (--quick sizes)" if args.quick else "")
+          + f", {time.perf_counter() - t0:.0f} s (cached pairs cost nothing)")
+    if args.csv:
+        args.csv.parent.mkdir(parents=True, exist_ok=True)
+        with args.csv.open("w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

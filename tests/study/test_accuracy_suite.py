@@ -1,0 +1,99 @@
+"""The accuracy suite: its studies (configs/accuracy/) and benchmarks/accuracy_suite.py."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from geoslope.config import load_study
+
+ROOT = Path(__file__).resolve().parents[2]
+SUITE = ROOT / "configs" / "accuracy"
+
+
+def _suite_module():
+    spec = importlib.util.spec_from_file_location("accuracy_suite",
+                                                  ROOT / "benchmarks" / "accuracy_suite.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault(spec.name, module)  # dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_paper_case_of_the_suite_is_configs_paper_case():
+    mine = yaml.safe_load((SUITE / "paper-case.yaml").read_text())
+    paper = yaml.safe_load((ROOT / "configs" / "paper-case.yaml").read_text())
+    for section in ("scene", "source", "graph", "surfaces", "sequences"):
+        assert mine.get(section) == paper.get(section), section
+
+
+def test_suite_studies_validate_and_span_the_issue_ranges():
+    suite = _suite_module()
+    slopes = [suite.load_slope(str(p)) for p in sorted(SUITE.glob("*.yaml"))]
+    parts = {s.name: s.part for s in slopes}
+    calibration = [n for n, p in parts.items() if p == "calibration"]
+    assert "paper-case" in calibration and len(calibration) <= 2
+    others = [s for s in slopes if s.name != "paper-case"]
+    assert len(others) >= 6
+    beta, phi, ratio = [], [], []
+    for s in others:
+        sc = load_study(s.path).config.scene
+        assert s.raw["title"].startswith(s.part + ":")
+        beta.append(sc.angle)
+        phi.append(sc.material.friction_angle)
+        ratio.append(sc.material.cohesion / (sc.material.unit_weight * sc.height))
+    assert min(beta) <= 30 and max(beta) >= 75
+    assert min(phi) <= 5 and max(phi) >= 35
+    assert min(ratio) <= 0.02 + 1e-9 and max(ratio) >= 0.25 - 1e-9
+
+
+TINY = """
+title: "validation: tiny (H 2 m, 60°)"
+scene: {height: 2.0, angle: 60.0, toe: [1.5, 1.0], width: 9.0}
+source: {plugin: numba-dem, bond_factor: 3.0}
+surfaces:
+  plugin: circular
+  centers: {x: [0.5, 3.0, 0.25], y: [3.0, 5.5, 0.25]}
+  radii: {through_toe: true, extra: 6, step: 0.15}
+references:
+  - {plugin: bishop}
+  - {plugin: spencer}
+  - {plugin: dem-strength-reduction, steps: 4000}
+"""
+
+
+@pytest.mark.slow
+def test_suite_runs_caches_and_reuses_the_packing(tmp_path, capsys):
+    suite = _suite_module()
+    study = tmp_path / "tiny.yaml"
+    study.write_text(TINY)
+    cache, table = tmp_path / "cache", tmp_path / "table.csv"
+    args = ["--slopes", str(study), "--seeds", "1", "--quick", "--cache", str(cache)]
+    assert suite.main(args + ["--csv", str(table), "--markdown"]) == 0
+    first = capsys.readouterr()
+    assert "validation part: tiny" in first.out and "calibration part: (none)" in first.out
+    rows = list(csv.DictReader(table.open()))
+    assert [r["variant"] for r in rows] == list(suite.METHODS)
+    row = rows[0]
+    assert float(row["bishop"]) > 1 and np.isfinite(float(row["spencer"]))
+    assert float(row["log_spiral"]) == pytest.approx(suite.log_spiral(suite.load_slope(
+        str(study))))
+    graph = float(row["graph_mean"])
+    assert np.isfinite(graph) and float(row["graph_bishop"]) == pytest.approx(
+        graph / float(row["bishop"]))
+    assert -1 <= float(row["spearman"]) <= 1 and float(row["drift30_pct"]) >= 0
+    assert "| validation | tiny |" in first.out
+    # a rerun reads the cache; another variant set reuses the packing, no DEM build
+    assert suite.main(args + ["--markdown"]) == 0
+    again = capsys.readouterr()
+    assert "cached" in again.err and again.out.split("\n\n")[1] == first.out.split("\n\n")[1]
+    assert suite.main(args + ["--variants", "mohr-coulomb"]) == 0
+    other = capsys.readouterr()
+    assert "packing from state-" in other.err
+    assert len(list((cache / "tiny").glob("state-*.h5"))) == 1
