@@ -70,9 +70,8 @@ def cmd_run(args) -> int:
     outdir, outdir_key = _output(args, study)
     surfaces = preflight(study, outdir, outdir_key)
     removed = prepare_output_dir(outdir, keep=study.input_files() | {Path(args.study)})
-    if removed:
-        note(f"removed the outputs of an earlier run in {outdir}: "
-             + ", ".join(p.name for p in removed))
+    note(f"outputs go to {outdir}" + ("; removed what an earlier run left there: "
+                                      + ", ".join(p.name for p in removed) if removed else ""))
     res = run_study(study, checkpoint=outdir / "state.h5" if study.source else None,
                     surfaces=surfaces)
     written = write_outputs(res, outdir)
