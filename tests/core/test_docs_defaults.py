@@ -89,3 +89,16 @@ def test_method_defaults_match_the_code(claim, actual):
     value = actual()
     assert (float(documented) == float(value) if isinstance(value, float) else
             documented == value), (documented, value)
+
+
+def test_softening_table_defaults_match_the_schemas():
+    rows = table("softening.md", "| plugin | parameters | law | ratio(D) |")
+    checked = 0
+    for name, cell in rows.items():
+        params = plugin("softening", name).Params
+        documented = dict(re.findall(r"`(\w+)`[^;]*?default ([\d.]+)", cell))
+        assert set(documented) == set(params.model_fields), (name, cell)
+        for key, value in documented.items():
+            assert default(params, key) == float(value), (name, key)
+            checked += 1
+    assert checked == 3
