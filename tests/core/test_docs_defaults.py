@@ -102,3 +102,13 @@ def test_softening_table_defaults_match_the_schemas():
             assert default(params, key) == float(value), (name, key)
             checked += 1
     assert checked == 3
+
+
+def test_readme_limits_are_the_defaults():
+    from geoslope.config import LimitsConfig
+
+    text = (DOCS.parent / "README.md").read_text()
+    found = re.search(r"`limits: \{surfaces: (\d+), particles: (\d+)\}` by default", text)
+    assert found, "README no longer states the default limits"
+    assert (int(found.group(1)), int(found.group(2))) == (
+        default(LimitsConfig, "surfaces"), default(LimitsConfig, "particles"))
