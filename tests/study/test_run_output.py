@@ -140,3 +140,21 @@ def test_output_option_that_names_a_file_is_refused(study, tmp_path, command, ca
     assert f"-o {target}: cannot write the results: {target} exists and is not a folder" in \
         capsys.readouterr().err
     assert target.read_text() == "not a folder"
+
+
+def test_a_reference_without_fs_says_why(study, tmp_path, monkeypatch, capsys):
+    import numpy as np
+
+    from geoslope.plugins import get_registry
+
+    def no_answer(self, scene, surfaces, state, seed):
+        n = len(surfaces)
+        return geoslope.ReferenceResult(fs=np.full(n, np.nan), flags=np.ones(n, np.int64),
+                                        fs_min=float("nan"), notes="no slide up to F = 4.0")
+
+    monkeypatch.setattr(get_registry().get("references", "bishop"), "evaluate", no_answer)
+    assert main(["run", str(study), "-o", str(tmp_path / "nan")]) == 0
+    captured = capsys.readouterr()
+    assert re.search(r"^reference: bishop +n/a  no slide up to F = 4.0$", captured.out, re.M)
+    assert "reference:bishop done in" in captured.err
+    assert "no FS (no slide up to F = 4.0)" in captured.err
