@@ -32,9 +32,9 @@ surfaces:
 
 sequences: {band: 3.0}
 
-weights: {plugin: paper, impact_factor: 2.0, friction: macro}
-softening: {plugin: none}
-criterion: {plugin: broken-fraction, threshold: 0.9}
+# The graph method: Mohr–Coulomb weights on the packing's contact forces (docs/method.md §5);
+# `method: paper` is the paper's method read literally, for comparison.
+method: mohr-coulomb
 reduction: {start: 0.5, step: 0.01, stop: 5.0, tolerance: 0.001}
 
 references:

@@ -24,7 +24,7 @@ from geoslope.roles import (
 )
 from geoslope.scene import Layer, Material, Scene, slope_scene
 from geoslope.slip_surface import CircularSurface, PolylineSurface, SlipSurface
-from geoslope.state import ParticleState, Walls, contact_force_vectors
+from geoslope.state import ExtraGroup, ParticleState, Walls, contact_force_vectors
 from geoslope.surface_distance import SurfaceDistance, surface_distance
 from geoslope.void_graph import OUTSIDE, VoidGraph
 
@@ -32,7 +32,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Agreement", "CircularSurface",
-    "EdgeSequence", "EdgeWeights", "FailureCriterion", "GraphBuilder",
+    "EdgeSequence", "EdgeWeights", "ExtraGroup", "FailureCriterion", "GraphBuilder",
     "InputFile", "StudyPath",
     "Layer", "Material", "OUTSIDE", "ParticleSource", "ParticleState", "Plugin",
     "PluginParams", "PolylineSurface", "ReferenceMethod", "ReferenceResult", "Scene",

@@ -16,7 +16,7 @@ from typing import Any
 import h5py
 import numpy as np
 
-from geoslope.state import ParticleState, Walls
+from geoslope.state import ExtraGroup, ParticleState, Walls
 from geoslope.void_graph import VoidGraph
 
 __all__ = ["write_state", "read_state", "write_graph", "read_graph", "atomic_h5",
@@ -67,6 +67,21 @@ def write_state(g: h5py.Group, s: ParticleState) -> None:
     _put(w, "segments", s.walls.segments, "m")
     _put(w, "force", s.walls.force, "N")
     w.attrs["names"] = json.dumps(s.walls.names)
+    st.attrs["extras"] = json.dumps(sorted(s.extras))
+    for name, extra in s.extras.items():
+        e = g.require_group(name)
+        for key, value in extra.attrs.items():
+            e.attrs[key] = value if isinstance(value, (int, float, str, bool)) \
+                else json.dumps(value, default=str)
+        for key, arr in extra.arrays.items():
+            _put(e, key, arr, extra.units.get(key))
+
+
+def _read_extra(g: h5py.Group) -> ExtraGroup:
+    return ExtraGroup(attrs=dict(g.attrs.items()),
+                      arrays={k: v[()] for k, v in g.items() if isinstance(v, h5py.Dataset)},
+                      units={k: v.attrs["units"] for k, v in g.items()
+                             if isinstance(v, h5py.Dataset) and "units" in v.attrs})
 
 
 def read_state(g: h5py.Group) -> ParticleState:
@@ -79,6 +94,7 @@ def read_state(g: h5py.Group) -> ParticleState:
         gravity=st.attrs["gravity"], thickness=float(st.attrs["thickness"]),
         walls=Walls(w["segments"][()], w["force"][()], json.loads(w.attrs["names"])),
         provenance=json.loads(st.attrs.get("provenance", "{}")),
+        extras={name: _read_extra(g[name]) for name in json.loads(st.attrs.get("extras", "[]"))},
     )
 
 

@@ -16,6 +16,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from geoslope.edge_sequence import EdgeSequence, EdgeWeights
     from geoslope.scene import Scene
     from geoslope.slip_surface import SlipSurface
@@ -58,6 +60,12 @@ class ParticleSource(Plugin):
 
     def load(self, scene: Scene, seed: int) -> ParticleState:
         raise NotImplementedError
+
+    def figures(self, state: ParticleState, outdir: Path, dpi: int) -> list[Path]:
+        """PNG figures of what the source added to `state` (e.g. its calibration, from
+        ``state.extras``), written into `outdir` when a study's figures are on; returns
+        their paths. None by default."""
+        return []
 
     def check(self, scene: Scene) -> None:
         """Check the files the source reads, before any work; ValueError naming file and line.

@@ -24,7 +24,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ParticleState", "Walls", "contact_force_vectors", "distance_to_segments"]
+__all__ = ["ExtraGroup", "ParticleState", "Walls", "contact_force_vectors",
+           "distance_to_segments"]
 
 
 def distance_to_segments(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
@@ -80,6 +81,25 @@ class Walls:
         return distance_to_segments(np.atleast_2d(points), self.segments)
 
 
+RESERVED_GROUPS = ("state", "contacts", "walls", "graph", "surfaces", "sequences", "map",
+                   "variants", "references", "timings")
+"""Group names of the results file itself, refused as `ParticleState.extras` names."""
+
+
+@dataclass
+class ExtraGroup:
+    """Arrays and attributes a particle source adds to the results (e.g. its calibration),
+    written under ``/<name>`` of the results file and of ``state.h5``.
+
+    attrs : JSON-able scalars, strings or lists. arrays : name -> numpy array.
+    units : array name -> unit string (optional, stored as the dataset's ``units``).
+    """
+
+    attrs: dict = field(default_factory=dict)
+    arrays: dict = field(default_factory=dict)
+    units: dict = field(default_factory=dict)
+
+
 @dataclass
 class ParticleState:
     """Disks, contacts and walls of a 2D packing.
@@ -118,6 +138,9 @@ class ParticleState:
         Wall segments and their reactions.
     provenance : dict
         Free-form, JSON-able: source plugin, seed, bond-strength rule, ...
+    extras : dict[str, ExtraGroup]
+        Named groups the source adds to the results file (``/<name>``); see
+        docs/results-format.md. Names must not be those of the file's own groups.
     """
 
     xy: np.ndarray
@@ -138,6 +161,7 @@ class ParticleState:
     thickness: float = 1.0
     walls: Walls = field(default_factory=Walls)
     provenance: dict = field(default_factory=dict)
+    extras: dict = field(default_factory=dict)
 
     CONTACT_FIELDS = ("i", "j", "point", "normal", "fn", "fs", "bonded", "nbs", "sbs")
 
@@ -179,6 +203,12 @@ class ParticleState:
         self.thickness = float(self.thickness)
         if not isinstance(self.walls, Walls):
             raise TypeError("walls: expected a geoslope.Walls")
+        for name, group in self.extras.items():
+            if name in RESERVED_GROUPS or not name.isidentifier():
+                raise ValueError(f"extras: group name {name!r} is reserved or not an "
+                                 f"identifier (reserved: {', '.join(RESERVED_GROUPS)})")
+            if not isinstance(group, ExtraGroup):
+                raise TypeError(f"extras[{name!r}]: expected a geoslope.ExtraGroup")
 
     @property
     def n_particles(self) -> int:
