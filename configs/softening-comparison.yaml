@@ -14,6 +14,9 @@ scene:
 
 source: {plugin: numba-dem, bond_rule: cohesion, bond_factor: 3.0}
 
+# the paper's weights (docs/method.md §5), whose post-break friction the laws soften
+method: paper-fixed-point
+
 surfaces:
   plugin: circular
   centers: {x: [2.0, 8.0, 0.2], y: [9.0, 13.0, 0.2]}
