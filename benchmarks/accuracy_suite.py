@@ -53,6 +53,8 @@ PARTS = ("calibration", "validation")
 QUICK = 2.0  # --quick: radii and grid steps multiplied by this
 SUBSAMPLE = 0.3
 REFERENCES = ("bishop", "spencer", "dem-strength-reduction")
+DEM_KEYS = ("bonds_installed", "bonds_broken", "p95_displacement_after_wall_removal_m")
+SLUMP = 0.05  # a packing whose p95 displacement after wall removal exceeds SLUMP · H slumped
 
 
 @dataclass
@@ -123,7 +125,9 @@ def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Pa
 
     Record: ``slope, seed, part, key, error`` (None, or why there is no graph result, e.g. the
     DEM slope did not stand), ``fs_min`` per variant, ``refs`` (FS per reference), ``counts``,
-    ``seconds``; and arrays ``fs`` / ``status`` per variant and ``bishop`` (per circle).
+    ``dem`` (bonds installed / broken and p95 displacement after wall removal, and any
+    calibration entries of the packing's provenance), ``seconds``; and arrays ``fs`` /
+    ``status`` per variant and ``bishop`` (per circle).
     """
     overrides = study_overrides(slope, seed, variants, quick)
     study = load_study(slope.path, overrides)
@@ -161,6 +165,9 @@ def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Pa
         if "bishop" in res.references:
             arrays["bishop"] = res.references["bishop"].fs
         record["counts"] = res.counts
+        prov = res.state.provenance
+        record["dem"] = {k: prov[k] for k in DEM_KEYS if k in prov} | {
+            k: v for k, v in prov.items() if k.startswith("calibrat")}
     record["seconds"] = time.perf_counter() - t0
     np.savez(folder / f"seed{seed}-{key}.partial.npz", **arrays)
     (folder / f"seed{seed}-{key}.partial.npz").replace(record_path.with_suffix(".npz"))
@@ -204,6 +211,15 @@ def summarise(slope: Slope, records: list[dict], variants: list[str]) -> list[di
     bishop_grid = _mean(np.nanmin(r["arrays"]["bishop"]) if "bishop" in r["arrays"] and
                         np.isfinite(r["arrays"]["bishop"]).any() else None for r in ok)
     srm = np.array([r["refs"].get("dem-strength-reduction", np.nan) for r in ok], float)
+    height = load_study(slope.path).config.scene.height
+    slumped = [r["seed"] for r in ok if r.get("dem", {}).get(
+        "p95_displacement_after_wall_removal_m", 0.0) > SLUMP * height]
+    no_sequence = [r["seed"] for r in ok if r["counts"].get("valid_sequences", 1) == 0]
+    dem = "; ".join(
+        f"seed {r['seed']}: {r['counts'].get('particles', '?')} particles, bonds broken "
+        f"{r['dem'].get('bonds_broken', '?')} / {r['dem'].get('bonds_installed', '?')}, p95 "
+        f"displacement {r['dem'].get('p95_displacement_after_wall_removal_m', np.nan):.3f} m"
+        for r in ok if "dem" in r)
     rows = []
     for v in variants:
         fs = np.array([r["fs_min"].get(v, np.nan) for r in ok], float)
@@ -221,9 +237,12 @@ def summarise(slope: Slope, records: list[dict], variants: list[str]) -> list[di
         sd = float(good.std(ddof=1)) if len(good) > 1 else float("nan")
         rows.append({
             "part": slope.part, "slope": slope.name, "variant": v,
-            "seeds": len(records), "seeds_ok": len(good), "no_slide": len(fs) - len(good),
+            "seeds": len(records), "seeds_ok": len(good),
+            "no_slide": len(fs) - len(good) - len(no_sequence), "failed": len(records) - len(ok),
             "errors": "; ".join(f"seed {r['seed']}: {r['error']}" for r in records
                                 if r["error"]),
+            "slumped_seeds": " ".join(map(str, slumped)),
+            "no_sequence_seeds": " ".join(map(str, no_sequence)), "dem": dem,
             "graph_mean": mean, "graph_sd": sd, "graph_cv": sd / mean,
             "graph_per_seed": ";".join(f"{x:.4f}" for x in fs),
             "bishop": refs["bishop"], "bishop_grid": bishop_grid, "spencer": refs["spencer"],
@@ -241,18 +260,25 @@ def _num(fmt: str, value: float) -> str:
 
 
 def _graph(row: dict) -> str:
-    cell = _num("{:.3f}", row["graph_mean"])
-    if np.isfinite(row["graph_sd"]):
-        cell += f" ± {row['graph_sd']:.3f}"
+    parts = []
+    if row["seeds_ok"]:
+        parts.append(f"{row['graph_mean']:.3f}" + (f" ± {row['graph_sd']:.3f}"
+                                                     if np.isfinite(row["graph_sd"]) else ""))
     if row["no_slide"]:
-        cell = (cell + "; " if row["seeds_ok"] else "") + f"> F_max: {row['no_slide']}"
-    if row["seeds_ok"] + row["no_slide"] < row["seeds"]:
-        cell += f"; no result: {row['seeds'] - row['seeds_ok'] - row['no_slide']}"
-    return cell
+        parts.append(f"> F_max: {row['no_slide']} seed(s)")
+    if row["no_sequence_seeds"]:
+        parts.append(f"no valid sequence: seed {row['no_sequence_seeds']}")
+    if row["failed"]:
+        parts.append(f"no result: {row['failed']} seed(s)")
+    return "; ".join(parts) or "—"
+
+
+def _slope(row: dict) -> str:
+    return row["slope"] + (" (DEM slumped)" if row["slumped_seeds"] else "")
 
 
 COLUMNS = [  # header, cell of a row
-    ("part", lambda r: r["part"]), ("slope", lambda r: r["slope"]),
+    ("part", lambda r: r["part"]), ("slope", _slope),
     ("variant", lambda r: r["variant"]), ("graph FS (mean ± sd)", _graph),
     ("CV %", lambda r: _num("{:.1f}", 100 * r["graph_cv"])),
     ("Bishop", lambda r: _num("{:.3f}", r["bishop"])),
@@ -310,9 +336,10 @@ def main(argv: list[str] | None = None) -> int:
         rows += summarise(slope, records, args.variants)
     print()
     print(format_table(rows, args.markdown))
+    print(f"\nDEM packings (slumped: p95 displacement after wall removal > {SLUMP} H):")
     for r in rows:
-        if r["errors"] and r["variant"] == args.variants[0]:
-            print(f"\n{r['slope']}: {r['errors']}")
+        if r["variant"] == args.variants[0]:
+            print(f"- {r['slope']}: " + "; ".join(x for x in (r["dem"], r["errors"]) if x))
     print(f"\n{len(slopes)} slopes × {len(args.seeds)} seeds"
           + (" (--quick sizes)" if args.quick else "")
           + f", {time.perf_counter() - t0:.0f} s (cached pairs cost nothing)")
