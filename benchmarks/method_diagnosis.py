@@ -59,6 +59,8 @@ SETTINGS = [
      None),
     ("mohr-coulomb, per-contact normal force (normal_band 0)", "mohr-coulomb",
      {"normal_band": 0.0}, None, None),
+    ("mohr-coulomb, tension cut-off (no friction, full cohesion in tension)", "mohr-coulomb",
+     {"tension": "cutoff"}, None, None),
     ("mohr-coulomb, brittle (residual_cohesion 0.8)", "mohr-coulomb",
      {"residual_cohesion": 0.8}, None, None),
     ("**mohr-coulomb (default)**", "mohr-coulomb", {}, None, None),

@@ -9,16 +9,17 @@ contact stands for:
 
 - E1 = −(Fc · S′) · arm, as in the paper's weights (positive when it holds the mass
   back; summed over a complete cut it is the driving moment of the mass's weight);
-- E2pre = (c · ℓ_k · thickness + tanφ · Fn′) · arm for a bonded contact, the
-  Mohr–Coulomb strength of its share of the surface. Fn′ is the compressive force
-  normal to the surface on that share: the signed normal forces −Fc · N′ of the
-  crossings within ``normal_band`` mean radii along the surface, summed, spread over
-  their surface lengths ℓ and clipped at 0 (a normal stress averaged over a few
-  particles, so that a bonded contact in tension offsets its compressed neighbours
-  instead of counting as zero);
-- E2post = (residual_cohesion · c · ℓ_k · thickness + tanφ · Fn′) · arm, the strength
-  once it has yielded; an unbonded contact starts yielded (E3 = 1) with
-  E2pre = E2post = tanφ · Fn′ · arm;
+- E2pre = max(c · ℓ_k · thickness + tanφ · Fn′, 0) · arm for a bonded contact, the
+  Mohr–Coulomb strength of its share of the surface. Fn′ is the force normal to the
+  surface on that share, compression positive: the signed normal forces −Fc · N′ of
+  the crossings within ``normal_band`` mean radii along the surface, summed and spread
+  over their surface lengths ℓ (a normal stress averaged over a few particles, so that
+  a bonded contact in tension offsets its compressed neighbours). A tensile Fn′ lowers
+  the strength along the envelope to 0 at its apex (``tension = "envelope"``, the
+  material of limit equilibrium and limit analysis) or is cut off to 0 (``"cutoff"``);
+- E2post = max(residual_cohesion · c · ℓ_k · thickness + tanφ · Fn′, 0) · arm, the
+  strength once it has yielded; an unbonded contact starts yielded (E3 = 1) with
+  E2pre = E2post = max(tanφ · Fn′, 0) · arm;
 - ℓ_k: the contacts' projections on the surface (``surface.arc_position``) are
   sorted, and each contact takes the stretch of surface between the midpoints to
   its neighbours; the two end contacts reach to the surface's ground crossings.
@@ -52,6 +53,10 @@ class MohrCoulombParams(geoslope.PluginParams):
     normal_band: float = Field(
         4.0, ge=0.0, description="width of the band along the surface over which the "
         "normal force is averaged before clipping, in mean particle radii (0 = per contact)")
+    tension: Literal["envelope", "cutoff"] = Field(
+        "envelope", description="a tensile normal force: 'envelope' lowers the strength along "
+        "the Mohr–Coulomb line c + σ·tanφ (to 0 at its apex), as limit equilibrium and limit "
+        "analysis do; 'cutoff' keeps the cohesion and takes no friction")
     load_passing: Literal["run", "edge"] = Field(
         "run", description="'run': a run of yielded edges passes its net overload; "
         "'edge': each yielded edge passes its own (the paper's rule)")
@@ -148,10 +153,13 @@ class MohrCoulombWeights(geoslope.WeightModel):
         cohesive = np.where(bonded, cohesion * ell * state.thickness * arm, 0.0)
         width = self.params.normal_band * float(state.radius.mean())
         normal = band_average(position, -np.einsum("ij,ij->i", fc, n_out), ell, width)
-        friction = tan_phi * np.maximum(normal, 0.0) * arm
+        if self.params.tension == "cutoff":
+            normal = np.maximum(normal, 0.0)
+        friction = tan_phi * normal * arm
+        residual = self.params.residual_cohesion * cohesive
         return geoslope.EdgeWeights(
-            e1=e1, e2_pre=cohesive + friction,
-            e2_post=self.params.residual_cohesion * cohesive + friction,
+            e1=e1, e2_pre=np.maximum(cohesive + friction, 0.0),
+            e2_post=np.maximum(residual + friction, 0.0),
             e3=~bonded, tension=state.fn[c] < 0)
 
 

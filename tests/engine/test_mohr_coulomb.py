@@ -35,7 +35,7 @@ def test_surface_lengths_partition_the_span():
     pos = np.array([0.3, 0.1, 0.7, 0.4])
     ell = surface_lengths(pos, (0.0, 1.0))
     assert ell.sum() == pytest.approx(1.0)
-    # midpoints 0.2, 0.35, 0.55: 0.1 -> [0, .2], 0.3 -> [.2, .35], 0.4 -> [.35, .55], 0.7 -> [.55, 1]
+    # cuts at 0, .2, .35, .55, 1: 0.3 -> [.2, .35], 0.1 -> [0, .2], 0.7 -> [.55, 1], 0.4 -> ...
     np.testing.assert_allclose(ell, [0.15, 0.2, 0.45, 0.2])
     np.testing.assert_allclose(surface_lengths(np.arange(5.0), None), np.ones(5))
 
@@ -70,11 +70,12 @@ def arc_inside_ground(surface, scene, n=200_001):
 
 
 def test_cohesion_sums_to_c_times_the_surface_length(weighed):
-    # perfectly brittle weights keep only friction after yield, so E2pre - E2post is the
-    # cohesive part: c · ℓ_k · arm over bonded contacts, Σ = c · L · r up to unbonded ones
+    # perfectly brittle weights keep only friction after yield and the tension cut-off
+    # keeps the friction >= 0, so E2pre - E2post is the cohesive part: c · ℓ_k · arm over
+    # bonded contacts, Σ = c · L · r up to the unbonded ones
     state, surfaces, seqs = weighed
     c = SCENE.material.cohesion
-    model = MohrCoulombWeights(MohrCoulombParams(residual_cohesion=0.0))
+    model = MohrCoulombWeights(MohrCoulombParams(residual_cohesion=0.0, tension="cutoff"))
     for surface, seq in zip(surfaces, seqs, strict=True):
         w = model.weights(state, seq, surface, SCENE)
         bonded = state.bonded[seq.contacts].mean()
@@ -82,6 +83,11 @@ def test_cohesion_sums_to_c_times_the_surface_length(weighed):
         assert (w.e2_pre - w.e2_post).sum() == pytest.approx(expected, rel=0.05)
         np.testing.assert_array_equal(w.e3, ~state.bonded[seq.contacts])
         assert np.all(w.e2_post <= w.e2_pre) and np.all(w.e2_post >= 0)
+        # on the Mohr–Coulomb envelope tension only lowers the strength, down to 0
+        envelope = MohrCoulombWeights(MohrCoulombParams(residual_cohesion=0.0))
+        we = envelope.weights(state, seq, surface, SCENE)
+        assert np.all(we.e2_pre <= w.e2_pre + 1e-9) and np.all(we.e2_pre >= 0)
+        assert np.any(we.e2_pre < w.e2_pre - 1e-6)
 
 
 def test_plastic_run_passing_slides_at_the_surface_limit(weighed):
