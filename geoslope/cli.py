@@ -1,4 +1,4 @@
-"""Command line: geoslope run | validate | plugins | show."""
+"""Command line: geoslope run | sweep | validate | plugins | show."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ Stability of cohesive granular slopes from the particle scale up.
 
   geoslope validate STUDY.yaml    check a study (and every file it names), run nothing
   geoslope run STUDY.yaml -o DIR  run it: DIR/results.h5 and figures
+  geoslope sweep STUDY.yaml -o DIR  run its sweep's cases on Dask: DIR/summary.csv
   geoslope show DIR/results.h5    summarise a results (or state) file
   geoslope plugins                list the installed plugins by role
 
@@ -63,6 +64,8 @@ def cmd_run(args) -> int:
     from geoslope.study import preflight, run_study
 
     study = _load(args)
+    if study.config.seeds is not None or study.config.sweep is not None:
+        return cmd_sweep(args)  # an ensemble or a sweep runs through the same executor
     if study.source is None and not study.references:
         print(f"{args.study}: nothing to do: the study has neither a source nor references",
               file=sys.stderr)
@@ -78,6 +81,37 @@ def cmd_run(args) -> int:
     print(summary_table(res))
     print("wrote: " + ", ".join(str(p) for p in written))
     return 0
+
+
+def cmd_sweep(args) -> int:
+    """Run the cases of a sweep (or an ensemble, ``seeds: N``) on Dask; print the summary."""
+    import importlib.util
+
+    import pandas as pd
+
+    from geoslope.sweep import ensemble_table, run_sweep
+
+    outdir, _ = _output(args, _load(args))
+    res = run_sweep(args.study, outdir, args.set or [], getattr(args, "scheduler", None),
+                    getattr(args, "workers", None))
+    table = res.summary
+    cols = [c for c in table.columns if c not in ("case", "error", "results")
+            and not (c.startswith("time_") and c != "time_s")]
+    with pd.option_context("display.width", 200, "display.max_columns", 40,
+                           "display.float_format", "{:.3f}".format):
+        print(table[cols].to_string(index=False))
+        ens = ensemble_table(table)
+        if ens is not None:
+            print("\nover seeds:")
+            print(ens.drop(columns=["seeds", "fs_per_seed"]).to_string(index=False))
+    print(f"\n{len(table)} cases: {res.ran} run, {res.skipped} skipped (finished before), "
+          f"{len(res.failed)} failed; {res.wall_time:.1f} s")
+    for r in res.failed:
+        print(f"  failed {r['id']} {r['keys']}: {r['error'].splitlines()[0]}")
+    if importlib.util.find_spec("pyarrow") is None:
+        print("summary as CSV only (install pyarrow for Parquet)")
+    print("wrote: " + ", ".join(str(p) for p in res.written))
+    return 1 if res.failed else 0
 
 
 def cmd_plugins(args) -> int:
@@ -198,6 +232,16 @@ def build_parser() -> argparse.ArgumentParser:
         s.add_argument("-o", "--output", type=Path,
                        help="output folder (default: outputs.dir, relative to the study); "
                             "the outputs of an earlier run there are replaced")
+    s = command("sweep", "run a study's sweep (seeds, value lists, variants) on Dask")
+    s.add_argument("study", type=Path, help="study YAML file with a sweep section or seeds: N")
+    s.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                   help="override a config value of every case (repeatable)")
+    s.add_argument("-o", "--output", type=Path,
+                   help="sweep folder (default: outputs.dir); finished cases there are skipped")
+    s.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on the Dask cluster at ADDRESS (default: a new LocalCluster)")
+    s.add_argument("--workers", type=int, metavar="N",
+                   help="workers of the LocalCluster (default: one a core)")
     command("plugins", "list installed plugins by role")
     s = command("show", "summarise a results file (results.h5) or a state file (state.h5)")
     s.add_argument("results", type=Path, help="an HDF5 file written by geoslope")
@@ -214,7 +258,7 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(levelname)s %(name)s: %(message)s", force=True)
     progress.configure("quiet" if args.quiet else None)
     handler = {"run": cmd_run, "validate": cmd_validate, "plugins": cmd_plugins,
-               "show": cmd_show}[args.command]
+               "show": cmd_show, "sweep": cmd_sweep}[args.command]
     try:
         return handler(args)
     except StudyError as exc:

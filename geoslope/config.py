@@ -141,6 +141,7 @@ class OutputsConfig(_Strict):
     dir: StudyPath = Field(Path("results"), description="output folder")
     figures: bool = True
     dpi: int = Field(150, ge=30, le=1200)
+    vtk: bool = Field(False, description="also write VTK files for ParaView (docs/sweeps.md)")
 
 
 class LimitsConfig(_Strict):
@@ -149,6 +150,36 @@ class LimitsConfig(_Strict):
     surfaces: int = Field(50_000, gt=0, description="largest number of trial surfaces")
     particles: int = Field(50_000, gt=0, description="largest estimated number of particles "
                            "a particle source may make")
+
+
+class SweepConfig(_Strict):
+    """A study expanded into cases (docs/sweeps.md): every combination of the seeds, the
+    value lists and the variants; each case is a full study run."""
+
+    seeds: int | list[int] | None = Field(None, description="N: seeds seed .. seed+N-1; or "
+                                          "a list of seeds")
+    values: dict[str, list[Any]] = Field(default_factory=dict, description="key path (as for "
+                                         "--set) -> the values it takes, one case each")
+    variants: dict[str, dict[str, Any]] = Field(default_factory=dict, description="name -> "
+                                                "{key path: value}, one case each")
+
+    @model_validator(mode="after")
+    def _cases(self) -> SweepConfig:
+        if isinstance(self.seeds, int) and self.seeds < 1:
+            raise ValueError(f"seeds: expected N >= 1 or a list of seeds, got {self.seeds}")
+        if isinstance(self.seeds, list) and (not self.seeds or len(set(self.seeds)) !=
+                                             len(self.seeds) or min(self.seeds) < 0):
+            raise ValueError(f"seeds: expected distinct seeds >= 0, got {self.seeds}")
+        keys = [*self.values, *(k for v in self.variants.values() for k in v)]
+        for key in keys:
+            if key.split(".")[0] in ("seed", "seeds", "sweep"):
+                raise ValueError(f"{key}: sweep the seed with sweep.seeds, not as a key path")
+        for key, values in self.values.items():
+            if not values:
+                raise ValueError(f"values.{key}: expected at least one value")
+            if key in {k for v in self.variants.values() for k in v}:
+                raise ValueError(f"values.{key}: also set by a variant; set it in one place")
+        return self
 
 
 class StudyConfig(_Strict):
@@ -183,6 +214,15 @@ class StudyConfig(_Strict):
                     "graph are reused")
     outputs: OutputsConfig = OutputsConfig()
     limits: LimitsConfig = LimitsConfig()
+    seeds: int | None = Field(None, ge=1, description="ensemble: run N DEM seeds (seed .. "
+                              "seed+N-1) and report the FS as mean ± sd (docs/sweeps.md)")
+    sweep: SweepConfig | None = None
+
+    @model_validator(mode="after")
+    def _seeds_once(self) -> StudyConfig:
+        if self.seeds is not None and self.sweep is not None and self.sweep.seeds is not None:
+            raise ValueError("seeds: given twice (seeds and sweep.seeds); keep one")
+        return self
 
 
 @dataclass

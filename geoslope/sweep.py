@@ -1,0 +1,485 @@
+"""Sweeps: one study expanded into cases, each a full study run, on a Dask cluster.
+
+A study's ``sweep:`` section (or ``seeds: N``) expands it over seeds, value lists of
+key paths (the ``--set`` paths) and named variants (sets of key paths); every
+combination is a *case* (docs/sweeps.md). Each case is keyed by the hash of its
+resolved config, so a re-run skips the cases already finished; a failed case is
+recorded with its error and does not stop the others. Cases that differ only after
+the source stage share one packing, computed once as its own task, saved with the
+state-file machinery and read back through the ``state-file`` source.
+
+Output folder::
+
+    summary.csv, summary.parquet   one row a case (Parquet only if pyarrow is installed)
+    ensemble.csv                   when seeds are swept: FS mean ± sd over seeds
+    cases/<id>/                    a case: results.h5, figures, case.json (status, row)
+    packings/<key>.h5              the shared packings
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import itertools
+import json
+import logging
+import os
+import sys
+import time
+import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import yaml
+
+from geoslope import progress
+from geoslope.config import Study, parse_study
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from distributed import Client
+
+__all__ = ["Case", "SweepPlan", "SweepResult", "plan_sweep", "run_sweep", "dask_client",
+           "load_sweep", "resolved_config", "ensemble_table"]
+
+log = logging.getLogger("geoslope")
+
+CASE_FILE = "case.json"
+SUMMARY = "summary"
+OWN_SOURCE = "state-file"
+"""A source that only reads a file: cases using it need no shared packing."""
+
+
+def _yaml(value: Any) -> str:
+    """`value` as a one-line YAML flow value, for a ``key.path=value`` override."""
+    return yaml.safe_dump(value, default_flow_style=True, width=10**9).removesuffix(
+        "\n...\n").strip()
+
+
+def _digest(obj: Any) -> str:
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:12]
+
+
+def _plugin(p) -> dict | None:
+    return None if p is None else {"plugin": p.name, **p.params.model_dump(mode="json")}
+
+
+def resolved_config(study: Study) -> dict:
+    """The config a run depends on, with every plugin's defaults filled in.
+
+    Leaves out what does not change a result: the title, the output folder and the
+    sweep/ensemble sections themselves.
+    """
+    cfg = study.config
+    out = cfg.model_dump(mode="json", include={"seed", "scene", "sequences", "reduction",
+                                               "limits", "outputs"})
+    out["outputs"].pop("dir", None)
+    out.update(source=_plugin(study.source), graph=_plugin(study.graph),
+               surfaces=_plugin(study.surfaces),
+               references=[_plugin(r) for r in study.references],
+               variants=[{"name": v.name, "weights": _plugin(v.weights),
+                          "softening": _plugin(v.softening), "criterion": _plugin(v.criterion),
+                          "reduction": v.reduction.model_dump(mode="json")}
+                         for v in study.variants])
+    return out
+
+
+@dataclass(frozen=True)
+class Case:
+    """One case of a sweep.
+
+    id : hash of the resolved config (`resolved_config`).
+    keys : swept key -> value (``seed``, key paths, ``variant``).
+    overrides : the ``--set`` items that make the case from the study.
+    packing : key of the shared packing it reads, None if it runs its own source.
+    """
+
+    id: str
+    keys: dict[str, Any]
+    overrides: tuple[str, ...]
+    packing: str | None
+
+
+@dataclass
+class SweepPlan:
+    """A sweep expanded: the study text, its cases, the packings they share."""
+
+    path: Path
+    text: str
+    cases: list[Case]
+    packings: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    """packing key -> the overrides of a case that needs it (they fix its source stage)"""
+
+    @property
+    def swept(self) -> list[str]:
+        """The swept keys, in case order."""
+        return list(self.cases[0].keys) if self.cases else []
+
+
+def _axes(study: Study) -> list[list[tuple[str, Any, tuple[str, ...]]]]:
+    """Per swept axis, its points as (key, value shown in the summary, overrides)."""
+    cfg = study.config
+    sweep = cfg.sweep
+    seeds = cfg.seeds if sweep is None or sweep.seeds is None else sweep.seeds
+    axes = []
+    if seeds is not None:
+        seeds = list(range(cfg.seed, cfg.seed + seeds)) if isinstance(seeds, int) else seeds
+        axes.append([("seed", s, (f"seed={s}",)) for s in seeds])
+    if sweep is not None:
+        for key, values in sweep.values.items():
+            axes.append([(key, v if isinstance(v, int | float | str | bool) else _yaml(v),
+                          (f"{key}={_yaml(v)}",)) for v in values])
+        if sweep.variants:
+            axes.append([("variant", name, tuple(f"{k}={_yaml(v)}" for k, v in sets.items()))
+                         for name, sets in sweep.variants.items()])
+    return axes
+
+
+def plan_sweep(path: str | Path, overrides: list[str] = ()) -> SweepPlan:
+    """Expand the study at `path` into cases, validating every case before any work.
+
+    Raises `StudyError` for a study without ``sweep`` or ``seeds``, or a case that does
+    not validate (the message names the case's ``--set`` items).
+    """
+    from geoslope.config import StudyError, load_study
+
+    path = Path(path)
+    base = load_study(path, list(overrides))
+    axes = _axes(base)
+    if not axes:
+        raise StudyError(str(path), [("sweep", "nothing to sweep: give a sweep section "
+                                      "(seeds, values, variants) or seeds: N")])
+    cases: list[Case] = []
+    packings: dict[str, tuple[str, ...]] = {}
+    for point in itertools.product(*axes):
+        case_set = tuple(item for _, _, items in point for item in items)
+        ov = (*overrides, *case_set, "sweep=null", "seeds=null")
+        study = parse_study(base.text, path, ov)
+        packing = None
+        if study.source is not None and study.source.name != OWN_SOURCE:
+            cfg = study.config
+            packing = _digest({"scene": cfg.scene.model_dump(mode="json"), "seed": cfg.seed,
+                               "source": _plugin(study.source)})
+            packings.setdefault(packing, ov)
+        cases.append(Case(_digest(resolved_config(study)), {k: v for k, v, _ in point}, ov,
+                          packing))
+    ids = [c.id for c in cases]
+    if len(set(ids)) != len(ids):
+        same = [c.keys for c in cases if ids.count(c.id) > 1]
+        raise StudyError(str(path), [("sweep", f"cases with the same config: {same[:4]}; "
+                                      "a swept value changes nothing")])
+    return SweepPlan(path, base.text, cases, packings)
+
+
+def make_packing(text: str, path: Path, overrides: tuple[str, ...], dest: Path) -> Path:
+    """Run the source stage of a case and save the packing to `dest` (atomically)."""
+    from geoslope.results import atomic_h5, write_state
+    from geoslope.study import preflight
+
+    progress.configure("quiet")
+    study = parse_study(text, path, overrides)
+    preflight(study)
+    state = study.source.load(study.scene, study.config.seed)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_h5(dest) as h5:
+        write_state(h5, state)
+    return dest
+
+
+def _row(res) -> dict[str, Any]:
+    """A case's summary columns from its `StudyResult`."""
+    cfg = res.study.config
+    row: dict[str, Any] = {}
+    for k, v in enumerate(res.variants):
+        c = v.critical
+        suffix = "" if k == 0 else f"_{v.name}"
+        row[f"fs{suffix}"] = v.fs_min
+        row[f"fs_status{suffix}"] = (f"> {cfg.reduction.stop}" if c is None else
+                                     f"<= {cfg.reduction.start}" if v.status[c] == 3 else "slid")
+    for name, r in res.references.items():
+        row[f"fs_{name}"] = r.fs_min
+    for stage, t in res.timings.items():
+        row[f"time_{stage.replace(':', '_')}_s"] = t
+    return row
+
+
+def _write_json(path: Path, data: dict) -> None:
+    tmp = path.with_name(path.name + ".partial")
+    tmp.write_text(json.dumps(data, indent=1, default=str))
+    os.replace(tmp, path)
+
+
+def _record(case_dir: Path, case: Case, status: str, row: dict, error: str = "",
+            packing: Path | None = None) -> dict:
+    case_dir.mkdir(parents=True, exist_ok=True)
+    record = {"id": case.id, "keys": case.keys, "overrides": list(case.overrides),
+              "packing": str(packing or ""), "status": status, "error": error, "row": row}
+    _write_json(case_dir / CASE_FILE, record)
+    return record
+
+
+def run_case(text: str, path: Path, case: Case, case_dir: Path,
+             packing: Path | None = None) -> dict:
+    """Run one case into `case_dir`; return its record (also written to ``case.json``).
+
+    An error is caught and recorded (status ``failed``), never raised.
+    """
+    from geoslope.output import prepare_output_dir, write_outputs
+    from geoslope.study import preflight, run_study
+
+    progress.configure("quiet")
+    t0 = time.perf_counter()
+    overrides = list(case.overrides)
+    if packing is not None:
+        overrides.append(f"source={{plugin: {OWN_SOURCE}, path: {json.dumps(str(packing))}}}")
+    try:
+        study = parse_study(text, path, overrides)
+        surfaces = preflight(study, case_dir)
+        prepare_output_dir(case_dir)
+        res = run_study(study, surfaces=surfaces)
+        write_outputs(res, case_dir)
+    except Exception as exc:  # a failed case is recorded; the others go on
+        log.debug("case %s failed:\n%s", case.id, traceback.format_exc())
+        return _record(case_dir, case, "failed", {"time_s": time.perf_counter() - t0},
+                       f"{type(exc).__name__}: {exc}", packing)
+    row = {**_row(res), "time_s": time.perf_counter() - t0}
+    return _record(case_dir, case, "ok", row, packing=packing)
+
+
+def _finished(case_dir: Path) -> dict | None:
+    """The record of a case finished by an earlier run, None if it must run."""
+    try:
+        record = json.loads((case_dir / CASE_FILE).read_text())
+    except (OSError, ValueError):
+        return None
+    ok = record.get("status") == "ok" and (case_dir / "results.h5").is_file()
+    return record if ok else None
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None,
+                processes: bool = True) -> Iterator[Client]:
+    """A Dask client: on the cluster at `scheduler`, else on a new `LocalCluster` of
+    `workers` single-threaded workers (default: one a core), shut down on exit."""
+    from distributed import Client, LocalCluster
+
+    quiet = logging.getLogger("distributed")
+    level = quiet.level
+    if not log.isEnabledFor(logging.INFO):  # Dask's own INFO lines only with -v
+        quiet.setLevel(logging.ERROR)
+    try:
+        if scheduler:
+            with Client(scheduler) as client:
+                yield client
+            return
+        n = workers or os.cpu_count() or 1
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
+                          dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+                Client(cluster) as client:
+            yield client
+    finally:
+        quiet.setLevel(level)
+
+
+class _CaseProgress:
+    """One bar over cases (a line per finished case when stderr is a log)."""
+
+    def __init__(self, total: int, mode: str) -> None:
+        self.mode = mode
+        self.total, self.done = total, 0
+        self.bar = progress.progress_bar(total, "cases", "case") if mode == "bars" else None
+
+    def update(self, record: dict) -> None:
+        self.done += 1
+        fs = record["row"].get("fs")
+        what = (f"FS {fs:.3f}" if isinstance(fs, float) and np.isfinite(fs) else
+                record["row"].get("fs_status", "no graph FS")) if record["status"] == "ok" \
+            else f"failed: {record['error'].splitlines()[0][:200]}"
+        keys = ", ".join(f"{k}={v}" for k, v in record["keys"].items())
+        if self.bar is not None:
+            self.bar.update()
+            self.bar.set_postfix_str(f"{keys}: {what}"[:60])
+        elif self.mode == "lines":
+            print(f"[{time.strftime('%H:%M:%S')}]   case {self.done}/{self.total} {keys}: "
+                  f"{what}", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+@dataclass
+class SweepResult:
+    """What `run_sweep` did: the summary table and counts."""
+
+    outdir: Path
+    summary: pd.DataFrame
+    ran: int
+    skipped: int
+    failed: list[dict]
+    wall_time: float
+    written: list[Path]
+
+
+def _case_dir(outdir: Path, case: Case) -> Path:
+    return outdir / "cases" / case.id
+
+
+def run_sweep(path: str | Path, outdir: str | Path, overrides: list[str] = (),
+              scheduler: str | None = None, workers: int | None = None,
+              processes: bool = True, client: Client | None = None) -> SweepResult:
+    """Run every case of the sweep in the study at `path` into `outdir`.
+
+    Cases run on `client` if given, else on the Dask cluster at `scheduler`, else on a
+    new `LocalCluster` (`dask_client`). Finished cases (``cases/<id>/case.json`` says
+    ok) are skipped; failed ones are run again. Writes the summary table.
+    """
+    t0 = time.perf_counter()
+    plan = plan_sweep(path, overrides)
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    records: dict[str, dict] = {}
+    todo = []
+    for case in plan.cases:
+        done = _finished(_case_dir(outdir, case))
+        if done is not None:
+            records[case.id] = done
+        else:
+            todo.append(case)
+    progress.note(f"sweep: {len(plan.cases)} cases ({', '.join(plan.swept)}), "
+                  f"{len(records)} already finished, {len(todo)} to run; "
+                  f"{len({c.packing for c in todo} - {None})} packing(s) to share")
+    mode = progress.mode()
+    if todo:
+        with progress_quiet(), (_use(client) if client is not None else
+                                dask_client(scheduler, workers, processes)) as cl:
+            _submit_all(cl, plan, todo, outdir, records, _CaseProgress(len(todo), mode))
+    failed = [r for r in records.values() if r["status"] != "ok"]
+    summary = _summary(plan, records, outdir)
+    written = _write_tables(summary, outdir, plan)
+    return SweepResult(outdir, summary, len(todo), len(plan.cases) - len(todo), failed,
+                       time.perf_counter() - t0, written)
+
+
+@contextmanager
+def _use(client: Client) -> Iterator[Client]:
+    yield client
+
+
+@contextmanager
+def progress_quiet() -> Iterator[None]:
+    """Silence the cases' stage lines (workers may be threads of this process)."""
+    before = progress.mode()
+    progress.configure("quiet")
+    try:
+        yield
+    finally:
+        progress.configure(before)
+
+
+def _submit_all(client: Client, plan: SweepPlan, todo: list[Case], outdir: Path,
+                records: dict[str, dict], bar: _CaseProgress) -> None:
+    from distributed import as_completed
+
+    packings: dict[str, Any] = {}
+    for key in {c.packing for c in todo} - {None}:
+        dest = outdir / "packings" / f"{key}.h5"
+        packings[key] = dest if dest.is_file() else client.submit(
+            make_packing, plan.text, plan.path, plan.packings[key], dest,
+            key=f"packing-{key}", pure=False)
+    futures = {client.submit(run_case, plan.text, plan.path, case, _case_dir(outdir, case),
+                             packings.get(case.packing), key=f"case-{case.id}", pure=False):
+               case for case in todo}
+    try:
+        for future in as_completed(futures):
+            case = futures[future]
+            try:
+                record = future.result()
+            except Exception as exc:  # the packing failed, or the worker died
+                record = _record(_case_dir(outdir, case), case, "failed", {},
+                                 f"{type(exc).__name__}: {exc}")
+            records[case.id] = record
+            bar.update(record)
+    finally:
+        bar.close()
+        client.cancel(list(futures))
+
+
+def _summary(plan: SweepPlan, records: dict[str, dict], outdir: Path) -> pd.DataFrame:
+    import pandas as pd
+
+    rows = []
+    for case in plan.cases:
+        r = records[case.id]
+        rows.append({"case": case.id, **case.keys, "status": r["status"], **r["row"],
+                     "error": r["error"],
+                     "results": str(_case_dir(Path(), case) / "results.h5")
+                     if r["status"] == "ok" else ""})
+    return pd.DataFrame(rows)
+
+
+def ensemble_table(summary: pd.DataFrame) -> pd.DataFrame | None:
+    """FS over seeds, per combination of the other swept keys: n, mean, sd, min, max of
+    the graph FS and every reference FS, and the per-seed values. None without seeds."""
+    import pandas as pd
+
+    if "seed" not in summary:
+        return None
+    start = list(summary.columns).index("status")
+    others = [k for k in summary.columns[1:start] if k != "seed"]
+    fs_cols = [c for c in summary.columns if c == "fs" or (c.startswith("fs_") and
+                                                         not c.startswith("fs_status"))]
+    ok = summary[summary["status"] == "ok"]
+    rows = []
+    groups = ok.groupby(others, sort=False, dropna=False) if others else [((), ok)]
+    for key, g in groups:
+        key = key if isinstance(key, tuple) else (key,)
+        row: dict[str, Any] = dict(zip(others, key, strict=True))
+        row["n_seeds"] = len(g)
+        for col in fs_cols:
+            v = g[col].astype(float)
+            row.update({f"{col}_mean": v.mean(), f"{col}_sd": v.std(ddof=1) if len(v) > 1
+                        else float("nan"), f"{col}_min": v.min(), f"{col}_max": v.max()})
+        row["seeds"] = " ".join(str(s) for s in g["seed"])
+        row["fs_per_seed"] = " ".join(f"{x:.4f}" for x in g["fs"]) if "fs" in g else ""
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _write_tables(summary: pd.DataFrame, outdir: Path, plan: SweepPlan) -> list[Path]:
+    """summary.csv (and .parquet with pyarrow), ensemble.csv when seeds were swept."""
+    written = []
+
+    def put(name: str, write) -> None:
+        dest = outdir / name
+        tmp = dest.with_name(dest.name + ".partial")
+        write(tmp)
+        os.replace(tmp, dest)
+        written.append(dest)
+
+    put(f"{SUMMARY}.csv", lambda p: summary.to_csv(p, index=False))
+    if importlib.util.find_spec("pyarrow") is not None:
+        put(f"{SUMMARY}.parquet", lambda p: summary.to_parquet(p, index=False))
+    ens = ensemble_table(summary)
+    if ens is not None:
+        put("ensemble.csv", lambda p: ens.to_csv(p, index=False))
+    _write_json(outdir / "sweep.json", {"study": str(plan.path), "swept": plan.swept,
+                                        "cases": [c.id for c in plan.cases]})
+    return written
+
+
+def load_sweep(outdir: str | Path) -> pd.DataFrame:
+    """A sweep's summary table (``summary.parquet`` if present, else ``summary.csv``)."""
+    import pandas as pd
+
+    outdir = Path(outdir)
+    parquet, csv = outdir / f"{SUMMARY}.parquet", outdir / f"{SUMMARY}.csv"
+    if parquet.is_file() and importlib.util.find_spec("pyarrow") is not None:
+        return pd.read_parquet(parquet)
+    if csv.is_file():
+        return pd.read_csv(csv, keep_default_na=False, na_values=[""])
+    raise ValueError(f"{outdir}: no {SUMMARY}.csv; is it the output folder of geoslope sweep?")

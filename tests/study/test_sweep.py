@@ -1,0 +1,153 @@
+"""Sweeps on Dask: cases from seeds × values × variants, resumable, a failed case recorded
+without stopping the others, one packing shared by the cases that differ after the source."""
+
+from __future__ import annotations
+
+import json
+import types
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import geoslope
+import geoslope.plugins
+from geoslope.config import StudyError
+from geoslope.sweep import dask_client, load_sweep, plan_sweep, run_sweep
+
+SMALL = Path(__file__).resolve().parents[1] / "data" / "slope_small.h5"
+BASE = f"""\
+title: small sweep
+seed: 10037
+scene: {{height: 2.0, angle: 60.0, toe: [1.5, 1.0], width: 9.0}}
+source: {{plugin: state-file, path: {SMALL}}}
+surfaces:
+  plugin: circular
+  centers: {{x: [0.5, 3.0, 0.5], y: [3.0, 5.5, 0.5]}}
+  radii: {{through_toe: true, extra: 4, step: 0.3}}
+references: [{{plugin: bishop}}]
+outputs: {{dir: out, figures: false}}
+"""
+# four cases; the last refuses to run (its trial surfaces exceed its limit) in the worker
+SWEEP = BASE + """\
+sweep:
+  variants:
+    none: {softening: {plugin: none}}
+    half-angle: {softening: {plugin: half-angle}}
+    residual: {softening: {plugin: residual-ratio, ratio: 0.5}}
+    too-many: {limits.surfaces: 10}
+"""
+
+
+@pytest.fixture(scope="module")
+def client():
+    """An in-process cluster of two workers, shut down after the module."""
+    with dask_client(workers=2, processes=False) as c:
+        yield c
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "sweep.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_failed_case_recorded_finished_cases_skipped(tmp_path, client):
+    study = write(tmp_path, SWEEP)
+    out = tmp_path / "out"
+    first = run_sweep(study, out, client=client)
+    assert (first.ran, first.skipped) == (4, 0)
+    table = first.summary
+    assert list(table["variant"]) == ["none", "half-angle", "residual", "too-many"]
+    assert list(table["status"]) == ["ok", "ok", "ok", "failed"]
+    [failed] = first.failed
+    assert failed["keys"] == {"variant": "too-many"} and "limits.surfaces" in failed["error"]
+    ok = table[table["status"] == "ok"]
+    assert np.all(np.isfinite(ok["fs"])) and np.all(np.isfinite(ok["fs_bishop"]))
+    assert ok["fs_bishop"].nunique() == 1  # the reference does not depend on the softening
+    assert ok.loc[ok["variant"] == "half-angle", "fs"].item() <= \
+        ok.loc[ok["variant"] == "none", "fs"].item()  # softening lowers the FS
+    assert {"time_s", "time_reduction_s", "time_reference_bishop_s"} <= set(table.columns)
+    for rel in ok["results"]:
+        assert geoslope.load_results(out / rel).fs_min == pytest.approx(
+            ok.loc[ok["results"] == rel, "fs"].item())
+    stamps = {rel: (out / rel).stat().st_mtime_ns for rel in ok["results"]}
+
+    again = run_sweep(study, out, client=client)
+    assert (again.ran, again.skipped) == (1, 3)  # only the failed case runs again
+    assert {rel: (out / rel).stat().st_mtime_ns for rel in ok["results"]} == stamps
+    assert len(again.summary) == 4 and [f["keys"]["variant"] for f in again.failed] == \
+        ["too-many"]
+    back = load_sweep(out)
+    assert list(back["case"]) == list(table["case"])
+    assert np.allclose(back["fs"], table["fs"], equal_nan=True)
+    record = json.loads((out / "cases" / failed["id"] / "case.json").read_text())
+    assert record["status"] == "failed" and record["error"] == failed["error"]
+
+
+class ToySourceParams(geoslope.PluginParams):
+    log: str
+
+
+class ToySource(geoslope.ParticleSource):
+    """Reads the committed packing and notes every call: a stand-in for a DEM run."""
+
+    name = "toy-packing"
+    description = "test source"
+    Params = ToySourceParams
+
+    def load(self, scene, seed):
+        with open(self.params.log, "a") as f:
+            f.write(f"{seed}\n")
+        return geoslope.ParticleState.load(SMALL)
+
+
+@pytest.fixture
+def toy_registry(monkeypatch):
+    reg = geoslope.plugins.PluginRegistry()
+    mod = types.ModuleType("toy_packing")
+    mod.register_particle_sources = geoslope.hookimpl(lambda: [ToySource])
+    reg.register(mod, "toy-packing")
+    monkeypatch.setattr(geoslope.plugins, "_REGISTRY", reg)
+    return reg
+
+
+def test_cases_share_the_packing_of_their_seed(tmp_path, client, toy_registry):
+    calls = tmp_path / "calls.txt"
+    text = BASE.replace(f"{{plugin: state-file, path: {SMALL}}}",
+                        f"{{plugin: toy-packing, log: {calls}}}") + """\
+sweep:
+  seeds: [3, 4]
+  variants:
+    none: {softening: {plugin: none}}
+    half-angle: {softening: {plugin: half-angle}}
+"""
+    res = run_sweep(write(tmp_path, text), tmp_path / "out", client=client)
+    assert list(res.summary["status"]) == ["ok"] * 4, res.failed
+    assert sorted(calls.read_text().split()) == ["3", "4"]  # one source run per seed
+    packings = {json.loads((tmp_path / "out" / r).with_name("case.json").read_text())["packing"]
+                for r in res.summary["results"]}
+    assert len(packings) == 2 and all(Path(p).is_file() for p in packings)
+    ens = (tmp_path / "out" / "ensemble.csv").read_text().splitlines()
+    assert ens[0].startswith("variant,n_seeds,fs_mean,fs_sd") and len(ens) == 3
+
+
+def test_plan_expands_and_validates_before_any_work(tmp_path):
+    plan = plan_sweep(write(tmp_path, BASE + "sweep: {seeds: 3, values: "
+                                      "{reduction.step: [0.01, 0.02]}}\n"))
+    assert [c.keys for c in plan.cases][:2] == [{"seed": 10037, "reduction.step": 0.01},
+                                                {"seed": 10037, "reduction.step": 0.02}]
+    assert len(plan.cases) == 6 and len({c.id for c in plan.cases}) == 6
+    assert plan.packings == {}  # the state-file source reads its file: nothing to share
+    same = plan_sweep(write(tmp_path, BASE + "seeds: 3\n"))
+    assert [c.keys["seed"] for c in same.cases] == [10037, 10038, 10039]
+    assert [c.id for c in same.cases] == [c.id for c in plan.cases[::2]]  # hash of the config
+    for bad, says in ((BASE, "nothing to sweep"),
+                      (BASE + "seeds: 2\nsweep: {seeds: 2}\n", "given twice"),
+                      (BASE + "sweep: {values: {seed: [1, 2]}}\n", "sweep.seeds"),
+                      (BASE + "sweep: {values: {reduction.step: [-1]}}\n",
+                       "--set reduction.step=-1"),
+                      (BASE + "sweep: {values: {reduction.step: [0.01, 0.010]}}\n",
+                       "cases with the same config")):
+        with pytest.raises(StudyError, match=says.replace(".", r"\.")):
+            plan_sweep(write(tmp_path, bad))
