@@ -156,6 +156,14 @@ def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Pa
     except ValueError as exc:  # the DEM slope does not stand, or no surface to score
         record["error"] = str(exc).splitlines()[0]
         note(f"{slope.name} seed {seed}: no result: {record['error']}")
+        surfaces = [] if study.surfaces.needs_state else study.surfaces.generate(study.scene,
+                                                                                 None)
+        for ref in study.references:  # the scene-only references still have an answer
+            if not ref.needs_state:
+                out = ref.evaluate(study.scene, surfaces, None, seed)
+                record["refs"][ref.name] = out.fs_min
+                if ref.name == "bishop":
+                    arrays["bishop"] = out.fs
     else:
         for v in res.variants:
             record["fs_min"][v.name] = v.fs_min
@@ -207,9 +215,9 @@ def _mean(values) -> float:
 def summarise(slope: Slope, records: list[dict], variants: list[str]) -> list[dict]:
     """One row per variant of `slope` from its per-seed records (module docstring)."""
     ok = [r for r in records if r["error"] is None]
-    refs = {name: _mean(r["refs"].get(name) for r in ok) for name in REFERENCES}
+    refs = {name: _mean(r["refs"].get(name) for r in records) for name in REFERENCES}
     bishop_grid = _mean(np.nanmin(r["arrays"]["bishop"]) if "bishop" in r["arrays"] and
-                        np.isfinite(r["arrays"]["bishop"]).any() else None for r in ok)
+                        np.isfinite(r["arrays"]["bishop"]).any() else None for r in records)
     srm = np.array([r["refs"].get("dem-strength-reduction", np.nan) for r in ok], float)
     height = load_study(slope.path).config.scene.height
     slumped = [r["seed"] for r in ok if r.get("dem", {}).get(

@@ -97,3 +97,18 @@ def test_suite_runs_caches_and_reuses_the_packing(tmp_path, capsys):
     other = capsys.readouterr()
     assert "packing from state-" in other.err
     assert len(list((cache / "tiny").glob("state-*.h5"))) == 1
+
+
+@pytest.mark.slow
+def test_a_packing_that_fails_is_a_row_with_the_scene_references(tmp_path, capsys):
+    suite = _suite_module()
+    study = tmp_path / "broken.yaml"
+    study.write_text(TINY.replace("bond_factor: 3.0", "bond_factor: 3.0, max_steps: 50"))
+    table = tmp_path / "table.csv"
+    assert suite.main(["--slopes", str(study), "--seeds", "1", "--quick", "--cache",
+                       str(tmp_path / "cache"), "--csv", str(table)]) == 0
+    out = capsys.readouterr().out
+    row = next(csv.DictReader(table.open()))
+    assert "did not reach" in row["errors"] and "no result: 1 seed(s)" in out
+    assert float(row["bishop"]) > 1 and np.isfinite(float(row["bishop_grid"]))
+    assert row["dem_srm"] == "nan"
