@@ -252,6 +252,11 @@ def run_study(study: Study, checkpoint: Path | None = None,
             with atomic_h5(checkpoint) as h5:
                 write_state(h5, state)
             log.info("packing saved to %s", checkpoint)
+        if state.provenance.get("collapsed"):
+            raise ValueError(f"source {study.source.name}: the slope does not stand: "
+                             f"{state.provenance['collapsed']}; nothing to analyse"
+                             + (f" (the packing is saved in {checkpoint})" if checkpoint else
+                                ""))
     if surfaces is None:
         with _stage(timings, "surfaces"):
             surfaces = study.surfaces.generate(study.scene, state)

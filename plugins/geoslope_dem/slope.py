@@ -24,6 +24,8 @@ from geoslope_dem.packing import (
 )
 
 KEPT_WALLS = ("base", "left", "right")
+COLLAPSE_BROKEN_FRACTION = 0.05
+"""A slope whose face relief breaks more than this fraction of its bonds has collapsed."""
 
 
 @dataclass(frozen=True)
@@ -121,6 +123,31 @@ def match_unit_weight(model: DemModel, scene: geoslope.Scene, g: float) -> float
     return float(np.mean(factor))
 
 
+def collapse_reason(scene: geoslope.Scene, installed: int, broken: int, moved: np.ndarray,
+                    rmax: float, ratio: float, tol: float) -> str:
+    """Why the slope did not stand once its face walls went, "" if it stood.
+
+    Collapsed: it did not come to rest (unbalanced ratio still above `tol`), more than
+    `COLLAPSE_BROKEN_FRACTION` of the `installed` bonds broke, or 5 % of its particles
+    moved (`moved`, (N,) m) more than max(H / 20, 5 r_max) — far beyond the elastic
+    relief of a slope that stands (docs/validation.md, "The DEM slope after its face
+    walls go").
+    """
+    reasons = []
+    if not ratio < tol:
+        reasons.append(f"it did not come to rest (unbalanced-force ratio {ratio:.3g} > {tol:g})")
+    if installed and broken > COLLAPSE_BROKEN_FRACTION * installed:
+        reasons.append(f"{broken} of its {installed} bonds broke "
+                       f"({100 * broken / installed:.0f} % > {100 * COLLAPSE_BROKEN_FRACTION:g} %)")
+    limit = max(scene.height / 20.0, 5.0 * rmax)
+    p95 = float(np.percentile(moved, 95)) if len(moved) else 0.0
+    if p95 > limit:
+        reasons.append(f"5 % of its particles moved more than {p95:.2f} m (limit "
+                       f"max(H/20, 5 r_max) = {limit:.2f} m); the largest move is "
+                       f"{float(moved.max()):.2f} m")
+    return "; ".join(reasons)
+
+
 def _converge(model: DemModel, tol: float, max_steps: int, stage: str) -> int:
     ratio, steps = model.cycle_to_equilibrium(tol, max_steps, desc=stage)
     if not ratio < tol:
@@ -173,9 +200,12 @@ def build_slope(scene: geoslope.Scene, seed: int, run: SlopeRun) -> geoslope.Par
     model.set_walls(side_walls_to_top(model.seg[keep], [names[k] for k in keep], poly),
                     [names[k] for k in keep])
     x0 = model.x.copy()
-    eq_steps = _converge(model, run.tolerance, run.max_steps, "equilibrium")
+    broken_before = model.broken
+    ratio, eq_steps = model.cycle_to_equilibrium(run.tolerance, run.max_steps,
+                                                 desc="equilibrium")
     moved = np.linalg.norm(model.x - x0, axis=1)
-    ratio = model.diagnostics()[0]
+    collapsed = collapse_reason(scene, n_bonds, model.broken - broken_before, moved, run.rmax,
+                                ratio, run.tolerance)
     prov = {"source": "numba-dem", "seed": int(seed), "units": "SI", **bond_info,
             "bonds_installed": n_bonds, "loose_particles_removed": n_loose,
             "escaped_particles_removed": int(escaped.sum()),
@@ -185,6 +215,7 @@ def build_slope(scene: geoslope.Scene, seed: int, run: SlopeRun) -> geoslope.Par
             "bonds_broken": model.broken, "dt_s": model.dt,
             "settle_steps": settle_steps, "equilibrium_steps": eq_steps,
             "unbalanced_ratio": float(ratio),
+            **({"collapsed": collapsed} if collapsed else {}),
             "max_displacement_after_wall_removal_m": float(moved.max()),
             "p95_displacement_after_wall_removal_m": float(np.percentile(moved, 95)),
             "porosity_target": run.porosity, "radius_scale": radius_scale,
