@@ -301,14 +301,42 @@ COLUMNS = [  # header, cell of a row
 ]
 
 
-def format_table(rows: list[dict], markdown: bool) -> str:
-    """The suite's table, as markdown or as aligned plain text."""
-    cells = [[h for h, _ in COLUMNS]] + [[cell(r) for _, cell in COLUMNS] for r in rows]
+def part_summary(rows: list[dict], variants: list[str]) -> list[dict]:
+    """Per part and variant, over its slopes with a graph FS: the acceptance measures."""
+    out = []
+    for part in PARTS:
+        for v in variants:
+            sel = [r for r in rows if r["part"] == part and r["variant"] == v]
+            if not sel:
+                continue
+            ratio = np.array([r["graph_bishop"] for r in sel], float)
+            has = np.isfinite(ratio)
+            dev = np.abs(ratio[has] - 1)
+            out.append({
+                "part": part, "variant": v, "slopes": f"{has.sum()} / {len(sel)}",
+                "within 5 % of Bishop": str(int((dev <= 0.05).sum())),
+                "mean graph / Bishop": _num("{:.3f}", _mean(ratio)),
+                "worst abs(graph / Bishop − 1) %": _num("{:.1f}", 100 * dev.max())
+                if len(dev) else "—",
+                "max CV %": _num("{:.1f}", 100 * _max(r["graph_cv"] for r in sel)),
+                "mean ρ Bishop": _num("{:.2f}", _mean(r["spearman"] for r in sel)),
+                "max 30 % drift %": _num("{:+.1f}", _max(r["drift30_pct"] for r in sel)),
+            })
+    return out
+
+
+def _max(values) -> float:
+    x = np.array(list(values), float)
+    return float(np.nanmax(x)) if np.isfinite(x).any() else float("nan")
+
+
+def format_table(cells: list[list[str]], markdown: bool) -> str:
+    """Rows of cells (the first the header) as markdown or as aligned plain text."""
     if markdown:
         lines = ["| " + " | ".join(c) + " |" for c in cells]
-        lines.insert(1, "|" + "---|" * len(COLUMNS))
+        lines.insert(1, "|" + "---|" * len(cells[0]))
         return "\n".join(lines)
-    widths = [max(len(c[i]) for c in cells) for i in range(len(COLUMNS))]
+    widths = [max(len(c[i]) for c in cells) for i in range(len(cells[0]))]
     return "\n".join("  ".join(c[i].ljust(widths[i]) for i in range(len(c))) for c in cells)
 
 
@@ -343,7 +371,11 @@ def main(argv: list[str] | None = None) -> int:
                 return 2
         rows += summarise(slope, records, args.variants)
     print()
-    print(format_table(rows, args.markdown))
+    cells = [[h for h, _ in COLUMNS]] + [[cell(r) for _, cell in COLUMNS] for r in rows]
+    print(format_table(cells, args.markdown))
+    summary = part_summary(rows, args.variants)
+    print("\nBy part (graph / Bishop: Bishop's own search):")
+    print(format_table([list(summary[0])] + [list(r.values()) for r in summary], args.markdown))
     print(f"\nDEM packings (slumped: p95 displacement after wall removal > {SLUMP} H):")
     for r in rows:
         if r["variant"] == args.variants[0]:
