@@ -188,6 +188,10 @@ def write_outputs(res: StudyResult, outdir: str | Path) -> list[Path]:
         written += study_figures(res, outdir, dpi=res.study.config.outputs.dpi)
         if res.study.source is not None and res.state is not None:
             written += res.study.source.figures(res.state, outdir, res.study.config.outputs.dpi)
+    if res.study.config.outputs.vtk:
+        from geoslope.vtk_export import write_vtk
+
+        written += write_vtk(res, outdir)
     names = [p.name for p in written] + (["state.h5"] if (outdir / "state.h5").is_file() else [])
     (outdir / MANIFEST).write_text("# files the last geoslope run wrote here; the next run in "
                                    "this folder removes them first\n" + "\n".join(names) + "\n")

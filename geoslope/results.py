@@ -11,13 +11,16 @@ import os
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import h5py
 import numpy as np
 
 from geoslope.state import ExtraGroup, ParticleState, Walls
 from geoslope.void_graph import VoidGraph
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["write_state", "read_state", "write_graph", "read_graph", "atomic_h5",
            "Results", "load_results"]
@@ -144,6 +147,48 @@ class Results:
     @property
     def config(self) -> str:
         return str(self.attrs["config"])
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """The per-surface table, one row a trial surface (pandas).
+
+        Columns: ``kind``; ``center_x, center_y, radius`` for circles (m), or ``params``
+        (the stored parameters) for other kinds; ``valid, reason`` of the edge sequence;
+        ``fs, status, status_label, broken_fraction`` of the first graph-method variant
+        (``fs`` NaN unless it slid: see docs/results-format.md), ``fs_graph_<name>``,
+        ``status_graph_<name>`` of the others; ``fs_<reference>, flags_<reference>``.
+        """
+        import pandas as pd
+
+        from geoslope.study import STATUS
+
+        sf = self.surfaces
+        if not sf:
+            return pd.DataFrame()
+        kind = np.char.decode(sf["kind"].astype("S"))
+        cols: dict[str, Any] = {"kind": kind}
+        if np.all(kind == "circle"):
+            cols.update(center_x=sf["params"][:, 0], center_y=sf["params"][:, 1],
+                        radius=sf["params"][:, 2])
+        else:
+            cols["params"] = [row[:n].tolist() for row, n in zip(sf["params"], sf["n_params"],
+                                                                 strict=True)]
+        for key in ("valid", "reason"):
+            if key in sf:
+                cols[key] = np.char.decode(sf[key]) if key == "reason" else sf[key]
+        given = json.loads(self.attrs.get("config_resolved", "{}")).get("variants") or []
+        order = [v["name"] for v in given if v.get("name") in self.variants]
+        order += sorted(set(self.variants) - set(order))  # the study's order, first = main
+        for k, name in enumerate(order):
+            v, tag = self.variants[name], "" if k == 0 else f"_graph_{name}"
+            cols[f"fs{tag}"] = v["fs"]
+            cols[f"status{tag}"] = v["status"]
+            if k == 0:
+                cols["status_label"] = [STATUS[int(x)] for x in v["status"]]
+                cols["broken_fraction"] = v["broken_fraction"]
+        for name, r in self.references.items():
+            cols[f"fs_{name}"] = r["fs"]
+            cols[f"flags_{name}"] = r["flags"]
+        return pd.DataFrame(cols).rename_axis("surface")
 
 
 def _group_dict(g: h5py.Group) -> dict:

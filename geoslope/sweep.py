@@ -196,7 +196,7 @@ def _row(res) -> dict[str, Any]:
     row: dict[str, Any] = {}
     for k, v in enumerate(res.variants):
         c = v.critical
-        suffix = "" if k == 0 else f"_{v.name}"
+        suffix = "" if k == 0 else f"_graph_{v.name}"
         row[f"fs{suffix}"] = v.fs_min
         row[f"fs_status{suffix}"] = (f"> {cfg.reduction.stop}" if c is None else
                                      f"<= {cfg.reduction.start}" if v.status[c] == 3 else "slid")
