@@ -54,7 +54,6 @@ QUICK = 2.0  # --quick: radii and grid steps multiplied by this
 SUBSAMPLE = 0.3
 REFERENCES = ("bishop", "spencer", "dem-strength-reduction")
 DEM_KEYS = ("bonds_installed", "bonds_broken", "p95_displacement_after_wall_removal_m")
-SLUMP = 0.05  # a packing whose p95 displacement after wall removal exceeds SLUMP · H slumped
 
 
 @dataclass
@@ -219,9 +218,6 @@ def summarise(slope: Slope, records: list[dict], variants: list[str]) -> list[di
     bishop_grid = _mean(np.nanmin(r["arrays"]["bishop"]) if "bishop" in r["arrays"] and
                         np.isfinite(r["arrays"]["bishop"]).any() else None for r in records)
     srm = np.array([r["refs"].get("dem-strength-reduction", np.nan) for r in ok], float)
-    height = load_study(slope.path).config.scene.height
-    slumped = [r["seed"] for r in ok if r.get("dem", {}).get(
-        "p95_displacement_after_wall_removal_m", 0.0) > SLUMP * height]
     no_sequence = [r["seed"] for r in ok if r["counts"].get("valid_sequences", 1) == 0]
     dem = "; ".join(
         f"seed {r['seed']}: {r['counts'].get('particles', '?')} particles, bonds broken "
@@ -249,7 +245,6 @@ def summarise(slope: Slope, records: list[dict], variants: list[str]) -> list[di
             "no_slide": len(fs) - len(good) - len(no_sequence), "failed": len(records) - len(ok),
             "errors": "; ".join(f"seed {r['seed']}: {r['error']}" for r in records
                                 if r["error"]),
-            "slumped_seeds": " ".join(map(str, slumped)),
             "no_sequence_seeds": " ".join(map(str, no_sequence)), "dem": dem,
             "graph_mean": mean, "graph_sd": sd, "graph_cv": sd / mean,
             "graph_per_seed": ";".join(f"{x:.4f}" for x in fs),
@@ -281,12 +276,8 @@ def _graph(row: dict) -> str:
     return "; ".join(parts) or "—"
 
 
-def _slope(row: dict) -> str:
-    return row["slope"] + (" (DEM slumped)" if row["slumped_seeds"] else "")
-
-
 COLUMNS = [  # header, cell of a row
-    ("part", lambda r: r["part"]), ("slope", _slope),
+    ("part", lambda r: r["part"]), ("slope", lambda r: r["slope"]),
     ("variant", lambda r: r["variant"]), ("graph FS (mean ± sd)", _graph),
     ("CV %", lambda r: _num("{:.1f}", 100 * r["graph_cv"])),
     ("Bishop", lambda r: _num("{:.3f}", r["bishop"])),
@@ -376,7 +367,7 @@ def main(argv: list[str] | None = None) -> int:
     summary = part_summary(rows, args.variants)
     print("\nBy part (graph / Bishop: Bishop's own search):")
     print(format_table([list(summary[0])] + [list(r.values()) for r in summary], args.markdown))
-    print(f"\nDEM packings (slumped: p95 displacement after wall removal > {SLUMP} H):")
+    print("\nDEM packings (p95 displacement after wall removal), and why a seed has no result:")
     for r in rows:
         if r["variant"] == args.variants[0]:
             print(f"- {r['slope']}: " + "; ".join(x for x in (r["dem"], r["errors"]) if x))
