@@ -1,8 +1,10 @@
 """`lem` plugin family: limit-equilibrium reference methods (method of slices).
 
-Registers the reference methods ``ordinary``, ``bishop``, ``janbu``, ``spencer`` and
-``morgenstern-price``. Each evaluates the study's trial surfaces (circles or polylines) and
-runs its own critical-circle search. Per-surface flags (bit mask, see `FLAGS`):
+Registers the reference methods ``ordinary``, ``bishop``, ``janbu``, ``spencer``,
+``morgenstern-price`` and ``log-spiral`` (the limit-analysis upper bound of a homogeneous
+simple slope, `geoslope_lem.logspiral`; one FS, none per surface). Each slice method
+evaluates the study's trial surfaces (circles or polylines) and runs its own critical-circle
+search. Per-surface flags (bit mask, see `FLAGS`):
 
 =====  ===================  =========================================================
 bit    name                 meaning
@@ -145,6 +147,52 @@ class MorgensternPrice(_SliceMethod):
     Params = MorgensternPriceParams
 
 
+class LogSpiral(geoslope.ReferenceMethod):
+    """The log-spiral upper bound (Chen 1975, Michalowski 2002) on the scene's FS.
+
+    Defined for a homogeneous dry simple slope (one layer, no water table or tension crack,
+    horizontal ground at the toe and the crest, c > 0, φ > 0); elsewhere ``fs_min`` is NaN
+    and the notes say why. ``flags`` is 1 for every given surface (not evaluated per surface).
+    """
+
+    name = "log-spiral"
+    description = "Log-spiral upper bound (limit analysis) of a homogeneous simple slope"
+    reads = {"scene": {"units": "m, N/m³, Pa, deg", "doc": "height, angle, γ, c, φ"}}
+
+    def evaluate(self, scene: geoslope.Scene, surfaces: list[geoslope.SlipSurface],
+                 state: geoslope.ParticleState | None, seed: int) -> geoslope.ReferenceResult:
+        from geoslope_lem.logspiral import log_spiral_fs
+
+        n = len(surfaces)
+        why = _not_simple(scene)
+        fs = float("nan")
+        if why is None:
+            m = scene.layers[0].material
+            dx, dy = np.abs(np.asarray(scene.crest) - np.asarray(scene.toe))
+            try:
+                fs = log_spiral_fs(float(dy), float(np.degrees(np.arctan2(dy, dx))),
+                                   m.cohesion, m.friction_angle, m.unit_weight)
+            except ValueError as exc:
+                why = str(exc)
+        notes = f"{self.name}: " + (f"FS {fs:.4f} (upper bound)" if why is None else
+                                    f"not evaluated: {why}")
+        return geoslope.ReferenceResult(fs=np.full(n, np.nan), flags=np.ones(n, np.int64),
+                                        fs_min=fs, notes=notes)
+
+
+def _not_simple(scene: geoslope.Scene) -> str | None:
+    """Why the log-spiral bound does not apply to `scene` (None: it does)."""
+    if len(scene.layers) != 1 or scene.water_table is not None or scene.tension_crack_depth:
+        return "the scene has layers, a water table or a tension crack"
+    m = scene.layers[0].material
+    if not (m.cohesion > 0 and m.friction_angle > 0):
+        return "needs c > 0 and φ > 0"
+    y = scene.ground[:, 1]
+    if len(y) != 4 or not np.all(np.isin(y, [scene.toe[1], scene.crest[1]])):
+        return "the ground is not a simple slope (flat, one face, flat)"
+    return None
+
+
 @geoslope.hookimpl
 def register_reference_methods():
-    return [Ordinary, Bishop, Janbu, Spencer, MorgensternPrice]
+    return [Ordinary, Bishop, Janbu, Spencer, MorgensternPrice, LogSpiral]

@@ -79,3 +79,21 @@ def test_bad_scene_and_surface_input_name_the_field():
         evaluate_surfaces(geoslope.slope_scene(), ["not a surface"])
     with pytest.raises(ValueError, match="method"):
         Solver("fellenius")
+
+
+def test_log_spiral_reference_is_the_bound_and_says_where_it_does_not_apply():
+    from geoslope_lem.logspiral import log_spiral_fs
+
+    from geoslope.scene import Material
+
+    ref = get_registry(reload=True).get("references", "log-spiral")
+    assert not ref.needs_state
+    scene = geoslope.slope_scene()
+    res = ref(ref.Params()).evaluate(scene, [C((4.0, 9.4), 6.4)], None, 0)
+    m = scene.layers[0].material
+    assert res.fs_min == pytest.approx(log_spiral_fs(6.0, 60.0, m.cohesion, m.friction_angle,
+                                                     m.unit_weight), rel=1e-9)
+    assert res.fs.shape == (1,) and np.isnan(res.fs[0]) and res.flags[0] == 1
+    frictionless = geoslope.slope_scene(material=Material(friction_angle=0.0))
+    res = ref(ref.Params()).evaluate(frictionless, [], None, 0)
+    assert np.isnan(res.fs_min) and "φ > 0" in res.notes
