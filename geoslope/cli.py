@@ -102,8 +102,13 @@ def cmd_sweep(args) -> int:
         print(table[cols].to_string(index=False))
         ens = ensemble_table(table)
         if ens is not None:
-            print("\nover seeds:")
-            print(ens.drop(columns=["seeds", "fs_per_seed"]).to_string(index=False))
+            shown = ens[[c for c in ens.columns if not c.startswith("fs")
+                         and c != "seeds"]].copy()
+            for col in (c.removesuffix("_mean") for c in ens.columns if c.endswith("_mean")):
+                shown[col] = [f"{m:.3f} ± {sd:.3f}" for m, sd in
+                              zip(ens[f"{col}_mean"], ens[f"{col}_sd"], strict=True)]
+            print("\nover seeds (mean ± sd):")
+            print(shown.to_string(index=False))
     print(f"\n{len(table)} cases: {res.ran} run, {res.skipped} skipped (finished before), "
           f"{len(res.failed)} failed; {res.wall_time:.1f} s")
     for r in res.failed:

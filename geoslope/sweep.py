@@ -44,7 +44,7 @@ if TYPE_CHECKING:
     from distributed import Client
 
 __all__ = ["Case", "SweepPlan", "SweepResult", "plan_sweep", "run_sweep", "dask_client",
-           "load_sweep", "resolved_config", "ensemble_table"]
+           "load_sweep", "resolved_config", "ensemble_table", "ensemble_maps"]
 
 log = logging.getLogger("geoslope")
 
@@ -278,7 +278,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None,
             return
         n = workers or os.cpu_count() or 1
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
-                          dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+                          dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
                 Client(cluster) as client:
             yield client
     finally:
@@ -429,17 +429,11 @@ def ensemble_table(summary: pd.DataFrame) -> pd.DataFrame | None:
 
     if "seed" not in summary:
         return None
-    start = list(summary.columns).index("status")
-    others = [k for k in summary.columns[1:start] if k != "seed"]
     fs_cols = [c for c in summary.columns if c == "fs" or (c.startswith("fs_") and
                                                          not c.startswith("fs_status"))]
-    ok = summary[summary["status"] == "ok"]
     rows = []
-    groups = ok.groupby(others, sort=False, dropna=False) if others else [((), ok)]
-    for key, g in groups:
-        key = key if isinstance(key, tuple) else (key,)
-        row: dict[str, Any] = dict(zip(others, key, strict=True))
-        row["n_seeds"] = len(g)
+    for keys, g in _seed_groups(summary):
+        row: dict[str, Any] = {**keys, "n_seeds": len(g)}
         for col in fs_cols:
             v = g[col].astype(float)
             row.update({f"{col}_mean": v.mean(), f"{col}_sd": v.std(ddof=1) if len(v) > 1
@@ -448,6 +442,70 @@ def ensemble_table(summary: pd.DataFrame) -> pd.DataFrame | None:
         row["fs_per_seed"] = " ".join(f"{x:.4f}" for x in g["fs"]) if "fs" in g else ""
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _seed_groups(summary: pd.DataFrame) -> list[tuple[dict, pd.DataFrame]]:
+    """The finished cases by combination of the swept keys other than the seed."""
+    start = list(summary.columns).index("status")
+    others = [k for k in summary.columns[1:start] if k != "seed"]
+    ok = summary[summary["status"] == "ok"]
+    if not others:
+        return [({}, ok)]
+    return [(dict(zip(others, key if isinstance(key, tuple) else (key,), strict=True)), g)
+            for key, g in ok.groupby(others, sort=False, dropna=False)]
+
+
+def ensemble_maps(summary: pd.DataFrame, outdir: Path) -> Path | None:
+    """``ensemble.h5``: per combination of the other swept keys, the median over seeds of
+    the per-vertex FS map, on a common grid (each seed's packing has its own void cells).
+
+    Grid spacing h = 2 × the mean particle radius; a grid point takes, from each seed, the
+    FS of the nearest void cell within h (as in the map: inf where no surface through it
+    slid, NaN where none passes). Groups
+    ``ensemble_<k>`` hold ``x, y`` (m), ``fs_median (ny, nx)`` and ``n_seeds``, the seeds
+    with a value there; attribute ``keys`` (JSON). None without seeds.
+    """
+    import h5py
+    from scipy.spatial import cKDTree
+
+    from geoslope.results import _put, atomic_h5
+
+    if "seed" not in summary:
+        return None
+    dest = outdir / "ensemble.h5"
+    with atomic_h5(dest) as out:
+        for k, (keys, g) in enumerate(_seed_groups(summary)):
+            maps = []
+            for rel in g["results"]:
+                with h5py.File(outdir / rel, "r") as h5:
+                    if "map" not in h5:
+                        continue
+                    maps.append((h5["graph/vertex_xy"][1:], h5["map/vertex_fs"][1:],
+                                 float(np.mean(h5["state/radius"][()]))))
+            if not maps:
+                continue
+            h = 2.0 * float(np.mean([r for _, _, r in maps]))
+            xy = np.concatenate([m[0] for m in maps])
+            x = np.arange(xy[:, 0].min(), xy[:, 0].max() + h, h)
+            y = np.arange(xy[:, 1].min(), xy[:, 1].max() + h, h)
+            grid = np.stack(np.meshgrid(x, y), axis=-1).reshape(-1, 2)
+            values = np.full((len(maps), len(grid)), np.nan)
+            for n, (vxy, vfs, _) in enumerate(maps):
+                dist, idx = cKDTree(vxy).query(grid, distance_upper_bound=h)
+                near = np.isfinite(dist)
+                values[n, near] = vfs[idx[near]]
+            count = (~np.isnan(values)).sum(0)
+            median = np.full(len(grid), np.nan)
+            some = count > 0
+            median[some] = np.nanmedian(values[:, some], axis=0)
+            e = out.create_group(f"ensemble_{k}")
+            e.attrs["keys"] = json.dumps(keys, default=str)
+            e.attrs["spacing"] = h
+            _put(e, "x", x, "m")
+            _put(e, "y", y, "m")
+            _put(e, "fs_median", median.reshape(len(y), len(x)))
+            _put(e, "n_seeds", count.reshape(len(y), len(x)))
+    return dest
 
 
 def _write_tables(summary: pd.DataFrame, outdir: Path, plan: SweepPlan) -> list[Path]:
@@ -467,6 +525,9 @@ def _write_tables(summary: pd.DataFrame, outdir: Path, plan: SweepPlan) -> list[
     ens = ensemble_table(summary)
     if ens is not None:
         put("ensemble.csv", lambda p: ens.to_csv(p, index=False))
+        maps = ensemble_maps(summary, outdir)
+        if maps is not None:
+            written.append(maps)
     _write_json(outdir / "sweep.json", {"study": str(plan.path), "swept": plan.swept,
                                         "cases": [c.id for c in plan.cases]})
     return written

@@ -12,7 +12,8 @@ for the same files. Points are 3D with z = 0 (2D model, per metre of thickness).
   broken (1 broken at failure, 0 intact, -1 not crossed by the critical surface).
 - ``voids.vtu``: the void graph; points are the void cells (the outside, vertex 0, left
   out), lines its dual edges; point data vertex (index), area (m²), boundary and fs,
-  the FS map (NaN where no sequence through the cell slid); cell data contact.
+  the FS map (NaN where no sequence passes or none through the cell slid: the map's inf
+  would spoil ParaView's colour range); cell data contact.
 """
 
 from __future__ import annotations

@@ -7,6 +7,7 @@ import json
 import types
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 
@@ -130,6 +131,13 @@ sweep:
     assert len(packings) == 2 and all(Path(p).is_file() for p in packings)
     ens = (tmp_path / "out" / "ensemble.csv").read_text().splitlines()
     assert ens[0].startswith("variant,n_seeds,fs_mean,fs_sd") and len(ens) == 3
+    with h5py.File(tmp_path / "out" / "ensemble.h5") as h5:  # median map over the seeds
+        for k, variant in enumerate(["none", "half-angle"]):
+            g = h5[f"ensemble_{k}"]
+            assert json.loads(g.attrs["keys"]) == {"variant": variant}
+            fs = res.summary.loc[res.summary["variant"] == variant, "fs"]
+            assert np.nanmin(g["fs_median"][()]) == pytest.approx(fs.iloc[0])
+            assert g["n_seeds"][()].max() == 2
 
 
 def test_plan_expands_and_validates_before_any_work(tmp_path):
