@@ -6,8 +6,8 @@
 # (centre (5.56, 16.85), r 12.96); Spencer 1.281; Bishop's minimum over this grid 1.289.
 # Particles: radii rmin-rmax = (2/3-4/3)·r̄, H/r̄ = 74 (paper case 80; r̄ larger where the
 # domain would need more than ≈ 5,000); density 2229 kg/m³ = 2170 · γ / 18.5 kN/m³ as in the paper case.
-# Grid: centres H/30 apart within ±0.4 H of the LEM critical centre (not below the crest),
-# radii H/24 apart within ±0.3 H of its radius; ≈ 4148 circles cut the slope.
+# Grid: centres H/24 apart within ±0.4 H of the LEM critical centre (not below the crest),
+# radii H/20 apart within ±0.25 H of its radius; ≈ 2162 circles cut the slope.
 title: "calibration: frictional-45 (H 8 m, 45°, c 12.16 kPa, φ 25°)"
 seed: 1
 
@@ -34,8 +34,8 @@ graph: {plugin: void-cells}
 
 surfaces:
   plugin: circular
-  centers: {x: [2.36, 8.76, 0.267], y: [14.45, 20.05, 0.267]}
-  radii: {range: [10.56, 15.36, 0.333]}
+  centers: {x: [2.36, 8.76, 0.333], y: [14.45, 20.05, 0.333]}
+  radii: {range: [10.96, 14.96, 0.4]}
 
 sequences: {band: 3.0}
 

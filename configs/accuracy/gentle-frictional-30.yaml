@@ -3,11 +3,11 @@
 # (docs/validation.md, "Accuracy suite"); alone:  geoslope run configs/accuracy/gentle-frictional-30.yaml
 # Theory and LEM on this scene (geoslope_lem, 50 slices, own search): log-spiral upper bound
 # (Chen 1975 toe mechanism, strength reduced by F as Michalowski 2002) 1.609; Bishop 1.611
-# (centre (6.65, 25.14), r 21.24); Spencer 1.609; Bishop's minimum over this grid 1.616.
+# (centre (6.65, 25.14), r 21.24); Spencer 1.609; Bishop's minimum over this grid 1.617.
 # Particles: radii rmin-rmax = (2/3-4/3)·r̄, H/r̄ = 67 (paper case 80; r̄ larger where the
 # domain would need more than ≈ 5,000); density 2229 kg/m³ = 2170 · γ / 18.5 kN/m³ as in the paper case.
-# Grid: centres H/30 apart within ±0.4 H of the LEM critical centre (not below the crest),
-# radii H/24 apart within ±0.3 H of its radius; ≈ 3258 circles cut the slope.
+# Grid: centres H/24 apart within ±0.4 H of the LEM critical centre (not below the crest),
+# radii H/20 apart within ±0.25 H of its radius; ≈ 1709 circles cut the slope.
 title: "validation: gentle-frictional-30 (H 8 m, 30°, c 3.04 kPa, φ 35°)"
 seed: 1
 
@@ -34,8 +34,8 @@ graph: {plugin: void-cells}
 
 surfaces:
   plugin: circular
-  centers: {x: [3.45, 9.85, 0.267], y: [22.74, 28.34, 0.267]}
-  radii: {range: [18.84, 23.64, 0.333]}
+  centers: {x: [3.45, 9.85, 0.333], y: [22.74, 28.34, 0.333]}
+  radii: {range: [19.24, 23.24, 0.4]}
 
 sequences: {band: 3.0}
 

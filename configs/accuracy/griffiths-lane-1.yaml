@@ -6,8 +6,8 @@
 # (centre (10.13, 27.76), r 23.02); Spencer 1.366; Bishop's minimum over this grid 1.370.
 # Particles: radii rmin-rmax = (2/3-4/3)·r̄, H/r̄ = 67 (paper case 80; r̄ larger where the
 # domain would need more than ≈ 5,000); density 2346 kg/m³ = 2170 · γ / 18.5 kN/m³ as in the paper case.
-# Grid: centres H/30 apart within ±0.4 H of the LEM critical centre (not below the crest),
-# radii H/24 apart within ±0.3 H of its radius; ≈ 5764 circles cut the slope.
+# Grid: centres H/24 apart within ±0.4 H of the LEM critical centre (not below the crest),
+# radii H/20 apart within ±0.25 H of its radius; ≈ 2685 circles cut the slope.
 title: "validation: griffiths-lane-1 (H 10 m, 26.57°, c 10 kPa, φ 20°)"
 seed: 1
 
@@ -34,8 +34,8 @@ graph: {plugin: void-cells}
 
 surfaces:
   plugin: circular
-  centers: {x: [6.13, 14.13, 0.333], y: [24.76, 31.76, 0.333]}
-  radii: {range: [20.02, 26.02, 0.417]}
+  centers: {x: [6.13, 14.13, 0.417], y: [24.76, 31.76, 0.417]}
+  radii: {range: [20.52, 25.52, 0.5]}
 
 sequences: {band: 3.0}
 

@@ -3,11 +3,11 @@
 # (docs/validation.md, "Accuracy suite"); alone:  geoslope run configs/accuracy/low-friction-40.yaml
 # Theory and LEM on this scene (geoslope_lem, 50 slices, own search): log-spiral upper bound
 # (Chen 1975 toe mechanism, strength reduced by F as Michalowski 2002) 1.278; Bishop 1.270
-# (centre (7.90, 15.35), r 11.62); Spencer 1.271; Bishop's minimum over this grid 1.270.
+# (centre (7.90, 15.35), r 11.62); Spencer 1.271; Bishop's minimum over this grid 1.273.
 # Particles: radii rmin-rmax = (2/3-4/3)·r̄, H/r̄ = 74 (paper case 80; r̄ larger where the
 # domain would need more than ≈ 5,000); density 2229 kg/m³ = 2170 · γ / 18.5 kN/m³ as in the paper case.
-# Grid: centres H/30 apart within ±0.4 H of the LEM critical centre (not below the crest),
-# radii H/24 apart within ±0.3 H of its radius; ≈ 6280 circles cut the slope.
+# Grid: centres H/24 apart within ±0.4 H of the LEM critical centre (not below the crest),
+# radii H/20 apart within ±0.25 H of its radius; ≈ 3162 circles cut the slope.
 title: "validation: low-friction-40 (H 8 m, 40°, c 21.28 kPa, φ 10°)"
 seed: 1
 
@@ -34,8 +34,8 @@ graph: {plugin: void-cells}
 
 surfaces:
   plugin: circular
-  centers: {x: [4.7, 11.1, 0.267], y: [12.95, 18.55, 0.267]}
-  radii: {range: [9.22, 14.02, 0.333]}
+  centers: {x: [4.7, 11.1, 0.333], y: [12.95, 18.55, 0.333]}
+  radii: {range: [9.62, 13.62, 0.4]}
 
 sequences: {band: 3.0}
 

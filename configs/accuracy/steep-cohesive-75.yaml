@@ -3,13 +3,11 @@
 # (docs/validation.md, "Accuracy suite"); alone:  geoslope run configs/accuracy/steep-cohesive-75.yaml
 # Theory and LEM on this scene (geoslope_lem, 50 slices, own search): log-spiral upper bound
 # (Chen 1975 toe mechanism, strength reduced by F as Michalowski 2002) 1.254; Bishop 1.248
-# (centre (3.50, 15.17), r 11.86); Spencer 1.262; Bishop's minimum over this grid 1.288.
+# (centre (3.50, 15.17), r 11.86); Spencer 1.262; Bishop's minimum over this grid 1.250.
 # Particles: radii rmin-rmax = (2/3-4/3)·r̄, H/r̄ = 80 (paper case 80; r̄ larger where the
 # domain would need more than ≈ 5,000); density 2229 kg/m³ = 2170 · γ / 18.5 kN/m³ as in the paper case.
-# Grid: centres H/30 apart within ±0.4 H of the LEM critical centre (not below the crest),
-# radii H/24 apart within ±0.3 H of its radius; ≈ 3667 circles cut the slope.
-# Bishop's critical circle dips below the toe ground in front of the toe; the circular
-# generator drops such circles (they leave and re-enter the ground), hence the grid's higher minimum.
+# Grid: centres H/24 apart within ±0.4 H of the LEM critical centre (not below the crest),
+# radii H/20 apart within ±0.25 H of its radius; ≈ 1832 circles cut the slope.
 title: "validation: steep-cohesive-75 (H 8 m, 75°, c 38 kPa, φ 5°)"
 seed: 1
 
@@ -36,8 +34,8 @@ graph: {plugin: void-cells}
 
 surfaces:
   plugin: circular
-  centers: {x: [0.3, 6.7, 0.267], y: [12.77, 18.37, 0.267]}
-  radii: {range: [9.46, 14.26, 0.333]}
+  centers: {x: [0.3, 6.7, 0.333], y: [12.77, 18.37, 0.333]}
+  radii: {range: [9.86, 13.86, 0.4]}
 
 sequences: {band: 3.0}
 

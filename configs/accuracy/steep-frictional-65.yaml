@@ -3,13 +3,11 @@
 # (docs/validation.md, "Accuracy suite"); alone:  geoslope run configs/accuracy/steep-frictional-65.yaml
 # Theory and LEM on this scene (geoslope_lem, 50 slices, own search): log-spiral upper bound
 # (Chen 1975 toe mechanism, strength reduced by F as Michalowski 2002) 1.164; Bishop 1.146
-# (centre (4.92, 12.47), r 9.15); Spencer 1.192; Bishop's minimum over this grid 1.199.
+# (centre (4.92, 12.47), r 9.15); Spencer 1.192; Bishop's minimum over this grid 1.148.
 # Particles: radii rmin-rmax = (2/3-4/3)·r̄, H/r̄ = 80 (paper case 80; r̄ larger where the
 # domain would need more than ≈ 5,000); density 2229 kg/m³ = 2170 · γ / 18.5 kN/m³ as in the paper case.
-# Grid: centres H/30 apart within ±0.4 H of the LEM critical centre (not below the crest),
-# radii H/24 apart within ±0.3 H of its radius; ≈ 2560 circles cut the slope.
-# Bishop's critical circle dips below the toe ground in front of the toe; the circular
-# generator drops such circles (they leave and re-enter the ground), hence the grid's higher minimum.
+# Grid: centres H/24 apart within ±0.4 H of the LEM critical centre (not below the crest),
+# radii H/20 apart within ±0.25 H of its radius; ≈ 1422 circles cut the slope.
 title: "validation: steep-frictional-65 (H 8 m, 65°, c 15.2 kPa, φ 30°)"
 seed: 1
 
@@ -36,8 +34,8 @@ graph: {plugin: void-cells}
 
 surfaces:
   plugin: circular
-  centers: {x: [1.72, 8.12, 0.267], y: [12.0, 15.67, 0.267]}
-  radii: {range: [6.75, 11.55, 0.333]}
+  centers: {x: [1.72, 8.12, 0.333], y: [12.0, 15.67, 0.333]}
+  radii: {range: [7.15, 11.15, 0.4]}
 
 sequences: {band: 3.0}
 
