@@ -88,6 +88,7 @@ def test_failed_case_recorded_finished_cases_skipped(tmp_path, client):
 
 class ToySourceParams(geoslope.PluginParams):
     log: str
+    fail: bool = False
 
 
 class ToySource(geoslope.ParticleSource):
@@ -100,6 +101,8 @@ class ToySource(geoslope.ParticleSource):
     def load(self, scene, seed):
         with open(self.params.log, "a") as f:
             f.write(f"{seed}\n")
+        if self.params.fail:
+            raise RuntimeError("the DEM blew up")
         return geoslope.ParticleState.load(SMALL)
 
 
@@ -138,6 +141,22 @@ sweep:
             fs = res.summary.loc[res.summary["variant"] == variant, "fs"]
             assert np.nanmin(g["fs_median"][()]) == pytest.approx(fs.iloc[0])
             assert g["n_seeds"][()].max() == 2
+
+
+def test_a_failed_packing_fails_its_cases_only(tmp_path, client, toy_registry):
+    """An error outside a case (here its packing task; a dead worker alike) is recorded."""
+    calls = tmp_path / "calls.txt"
+    text = BASE.replace(f"{{plugin: state-file, path: {SMALL}}}",
+                        f"{{plugin: toy-packing, log: {calls}}}") + """\
+sweep:
+  variants:
+    good: {softening: {plugin: none}}
+    bad: {source.fail: true}
+"""
+    res = run_sweep(write(tmp_path, text), tmp_path / "out", client=client)
+    assert list(res.summary["status"]) == ["ok", "failed"]
+    assert res.failed[0]["error"] == "RuntimeError: the DEM blew up"
+    assert res.summary["error"].iloc[1] == "RuntimeError: the DEM blew up"
 
 
 def test_plan_expands_and_validates_before_any_work(tmp_path):
