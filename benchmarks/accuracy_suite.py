@@ -7,8 +7,8 @@ Every study of configs/accuracy/ (or the given ones) runs once per DEM seed thro
 runner (`geoslope.study.run_study`): one packing, graph and set of edge sequences per seed,
 shared by every graph-method variant (a `geoslope.methods` preset each, the study's
 ``variants:``), and the references of the study (Bishop and Spencer with their own circle
-searches and per circle, the DEM strength reduction on the same packing). The log-spiral upper
-bound (`geoslope_lem.logspiral`, Chen 1975 / Michalowski 2002) comes from the scene alone.
+searches and per circle, the log-spiral upper bound of Chen 1975 / Michalowski 2002, the DEM
+strength reduction on the same packing).
 
 One table, per slope and variant: graph FS mean ± sd over the seeds and its CV; Bishop (own
 search), Bishop's minimum over the study's circles, Spencer, log-spiral, DEM strength
@@ -52,7 +52,7 @@ CACHE = ROOT / "benchmarks" / ".cache" / "accuracy-suite"
 PARTS = ("calibration", "validation")
 QUICK = 2.0  # --quick: radii and grid steps multiplied by this
 SUBSAMPLE = 0.3
-REFERENCES = ("bishop", "spencer", "dem-strength-reduction")
+REFERENCES = ("bishop", "spencer", "log-spiral", "dem-strength-reduction")
 DEM_KEYS = ("bonds_installed", "bonds_broken", "p95_displacement_after_wall_removal_m")
 
 
@@ -185,21 +185,6 @@ def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Pa
     return record
 
 
-def log_spiral(slope: Slope) -> float:
-    """Log-spiral upper bound on the FS of the slope's scene (NaN: not a homogeneous simple
-    slope with c > 0 and φ > 0)."""
-    from geoslope_lem.logspiral import log_spiral_fs
-
-    sc = load_study(slope.path).config.scene
-    if sc.ground is not None or sc.layers or sc.water_table is not None:
-        return float("nan")
-    m = sc.material
-    try:
-        return log_spiral_fs(sc.height, sc.angle, m.cohesion, m.friction_angle, m.unit_weight)
-    except ValueError:
-        return float("nan")
-
-
 def scored(fs: np.ndarray, status: np.ndarray) -> np.ndarray:
     """Per-surface FS for `subsample_min_drift`: NaN invalid (2), +inf > F_max (1)."""
     return np.where(status == 1, np.inf, np.where(status == 2, np.nan, fs))
@@ -249,7 +234,7 @@ def summarise(slope: Slope, records: list[dict], variants: list[str]) -> list[di
             "graph_mean": mean, "graph_sd": sd, "graph_cv": sd / mean,
             "graph_per_seed": ";".join(f"{x:.4f}" for x in fs),
             "bishop": refs["bishop"], "bishop_grid": bishop_grid, "spencer": refs["spencer"],
-            "log_spiral": log_spiral(slope), "dem_srm": _mean(srm),
+            "log_spiral": refs["log-spiral"], "dem_srm": _mean(srm),
             "dem_srm_sd": float(np.nanstd(srm, ddof=1)) if np.isfinite(srm).sum() > 1
             else float("nan"),
             "graph_bishop": mean / refs["bishop"], "graph_dem_srm": mean / _mean(srm),

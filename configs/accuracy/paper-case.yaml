@@ -40,6 +40,7 @@ sequences: {band: 3.0}
 references:
   - {plugin: bishop}
   - {plugin: spencer}
+  - {plugin: log-spiral}
   - {plugin: dem-strength-reduction}
 
 outputs: {dir: results/accuracy/paper-case, figures: true, dpi: 150}

@@ -42,6 +42,7 @@ sequences: {band: 3.0}
 references:
   - {plugin: bishop}
   - {plugin: spencer}
+  - {plugin: log-spiral}
   - {plugin: dem-strength-reduction}
 
 outputs: {dir: results/accuracy/steep-frictional-65, figures: true, dpi: 150}

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from geoslope_lem.logspiral import log_spiral_fs
 
 from geoslope.config import load_study
 
@@ -64,6 +65,7 @@ surfaces:
 references:
   - {plugin: bishop}
   - {plugin: spencer}
+  - {plugin: log-spiral}
   - {plugin: dem-strength-reduction, steps: 4000}
 """
 
@@ -82,8 +84,9 @@ def test_suite_runs_caches_and_reuses_the_packing(tmp_path, capsys):
     assert [r["variant"] for r in rows] == list(suite.METHODS)
     row = rows[0]
     assert float(row["bishop"]) > 1 and np.isfinite(float(row["spencer"]))
-    assert float(row["log_spiral"]) == pytest.approx(suite.log_spiral(suite.load_slope(
-        str(study))))
+    # log-spiral upper bound of the 2 m, 60° slope, c 20 kPa, φ 15° (tests/lem)
+    assert float(row["log_spiral"]) == pytest.approx(
+        log_spiral_fs(2.0, 60.0, 20e3, 15.0, 18.5e3), rel=1e-3)
     graph = float(row["graph_mean"])
     assert np.isfinite(graph) and float(row["graph_bishop"]) == pytest.approx(
         graph / float(row["bishop"]))
