@@ -51,6 +51,7 @@ log = logging.getLogger("geoslope")
 CASE_FILE = "case.json"
 SUMMARY = "summary"
 OWN_SOURCE = "state-file"
+PACKING_SECONDS = "source_seconds"
 """A source that only reads a file: cases using it need no shared packing."""
 
 
@@ -183,11 +184,23 @@ def make_packing(text: str, path: Path, overrides: tuple[str, ...], dest: Path) 
     progress.configure("quiet")
     study = parse_study(text, path, overrides)
     preflight(study)
+    t0 = time.perf_counter()
     state = study.source.load(study.scene, study.config.seed)
     dest.parent.mkdir(parents=True, exist_ok=True)
     with atomic_h5(dest) as h5:
         write_state(h5, state)
+        h5.attrs[PACKING_SECONDS] = time.perf_counter() - t0
     return dest
+
+
+def _packing_seconds(path: Path) -> float:
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as h5:
+            return float(h5.attrs.get(PACKING_SECONDS, np.nan))
+    except OSError:
+        return float("nan")
 
 
 def _row(res) -> dict[str, Any]:
@@ -329,6 +342,10 @@ def _case_dir(outdir: Path, case: Case) -> Path:
     return outdir / "cases" / case.id
 
 
+def _packing_path(outdir: Path, key: str) -> Path:
+    return outdir / "packings" / f"{key}.h5"
+
+
 def run_sweep(path: str | Path, outdir: str | Path, overrides: list[str] = (),
               scheduler: str | None = None, workers: int | None = None,
               processes: bool = True, client: Client | None = None) -> SweepResult:
@@ -353,11 +370,11 @@ def run_sweep(path: str | Path, outdir: str | Path, overrides: list[str] = (),
     progress.note(f"sweep: {len(plan.cases)} cases ({', '.join(plan.swept)}), "
                   f"{len(records)} already finished, {len(todo)} to run; "
                   f"{len({c.packing for c in todo} - {None})} packing(s) to share")
-    mode = progress.mode()
     if todo:
+        bar = _CaseProgress(len(todo), progress.mode())  # before the cases are silenced
         with progress_quiet(), (_use(client) if client is not None else
                                 dask_client(scheduler, workers, processes)) as cl:
-            _submit_all(cl, plan, todo, outdir, records, _CaseProgress(len(todo), mode))
+            _submit_all(cl, plan, todo, outdir, records, bar)
     failed = [r for r in records.values() if r["status"] != "ok"]
     summary = _summary(plan, records, outdir)
     written = _write_tables(summary, outdir, plan)
@@ -387,7 +404,7 @@ def _submit_all(client: Client, plan: SweepPlan, todo: list[Case], outdir: Path,
 
     packings: dict[str, Any] = {}
     for key in {c.packing for c in todo} - {None}:
-        dest = outdir / "packings" / f"{key}.h5"
+        dest = _packing_path(outdir, key)
         packings[key] = dest if dest.is_file() else client.submit(
             make_packing, plan.text, plan.path, plan.packings[key], dest,
             key=f"packing-{key}", pure=False)
@@ -415,8 +432,10 @@ def _summary(plan: SweepPlan, records: dict[str, dict], outdir: Path) -> pd.Data
     rows = []
     for case in plan.cases:
         r = records[case.id]
+        shared = {} if case.packing is None else {
+            "time_packing_s": _packing_seconds(_packing_path(outdir, case.packing))}
         rows.append({"case": case.id, **case.keys, "status": r["status"], **r["row"],
-                     "error": r["error"],
+                     **shared, "error": r["error"],
                      "results": str(_case_dir(Path(), case) / "results.h5")
                      if r["status"] == "ok" else ""})
     return pd.DataFrame(rows)

@@ -10,6 +10,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+import yaml
 
 import geoslope
 import geoslope.plugins
@@ -132,6 +133,7 @@ sweep:
     packings = {json.loads((tmp_path / "out" / r).with_name("case.json").read_text())["packing"]
                 for r in res.summary["results"]}
     assert len(packings) == 2 and all(Path(p).is_file() for p in packings)
+    assert (res.summary["time_packing_s"] > 0).all()
     ens = (tmp_path / "out" / "ensemble.csv").read_text().splitlines()
     assert ens[0].startswith("variant,n_seeds,fs_mean,fs_sd") and len(ens) == 3
     with h5py.File(tmp_path / "out" / "ensemble.h5") as h5:  # median map over the seeds
@@ -178,3 +180,16 @@ def test_plan_expands_and_validates_before_any_work(tmp_path):
                        "cases with the same config")):
         with pytest.raises(StudyError, match=says.replace(".", r"\.")):
             plan_sweep(write(tmp_path, bad))
+
+
+def test_sweep_seeds_is_the_paper_case_over_8_seeds_and_4_laws():
+    configs = Path(__file__).resolve().parents[2] / "configs"
+    plan = plan_sweep(configs / "sweep-seeds.yaml")
+    assert len(plan.cases) == 32 and len(plan.packings) == 8  # one packing a seed
+    assert {c.keys["seed"] for c in plan.cases} == set(range(1, 9))
+    assert len({c.keys["variant"] for c in plan.cases}) == 4
+    sweep = yaml.safe_load((configs / "sweep-seeds.yaml").read_text())
+    paper = yaml.safe_load((configs / "paper-case.yaml").read_text())
+    for key in ("seed", "scene", "source", "graph", "surfaces", "sequences", "method",
+                "reduction"):
+        assert sweep[key] == paper[key], key
