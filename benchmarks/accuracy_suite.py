@@ -340,6 +340,11 @@ def main(argv: list[str] | None = None) -> int:
         for seed in args.seeds:
             k += 1
             note(f"[{k}/{n}] {slope.name} ({slope.part}) seed {seed}")
+            if records and str(records[0]["error"]).startswith("calibration:"):
+                # the calibration's specimen has its own seed: every DEM seed fails alike
+                records.append(records[0] | {"seed": seed})
+                note(f"{slope.name} seed {seed}: skipped, {records[0]['error'][:60]}...")
+                continue
             try:
                 records.append(run_one(slope, seed, args.variants, args.quick, args.cache))
             except StudyError as exc:
