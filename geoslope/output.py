@@ -127,13 +127,23 @@ def write_results(res: StudyResult, path: str | Path) -> Path:
     return path
 
 
+def describe_surface(surface) -> str:
+    """One short line for a slip surface: a circle's [cx cy r], a polyline's ends (m)."""
+    if surface is None:
+        return "-"
+    if surface.kind == "circle":
+        return f"circle {np.round(surface.params, 3)}"
+    p = np.asarray(surface.params, float).reshape(-1, 2)
+    return (f"{surface.kind}, {len(p)} vertices, ({p[0, 0]:.2f}, {p[0, 1]:.2f}) to "
+            f"({p[-1, 0]:.2f}, {p[-1, 1]:.2f})")
+
+
 def summary_table(res: StudyResult) -> str:
     """Plain-text summary: FS per variant and reference, counts, timings."""
     rows = [f"{'analysis':28s} {'FS':>8s}  critical surface"]
     for v in res.variants:
         c = v.critical
-        surf = "-" if c is None else \
-            f"{res.surfaces[c].kind} {np.round(res.surfaces[c].params, 3)}"
+        surf = "-" if c is None else describe_surface(res.surfaces[c])
         if c is None:
             fs = f"{'>' + str(res.study.config.reduction.stop):>8s}"
         elif v.status[c] == 3:
@@ -142,7 +152,7 @@ def summary_table(res: StudyResult) -> str:
             fs = f"{v.fs_min:8.3f}"
         rows.append(f"{'graph: ' + v.name:28s} {fs}  {surf}")
     for name, r in res.references.items():
-        surf = "-" if r.critical is None else f"{r.critical.kind} {np.round(r.critical.params, 3)}"
+        surf = describe_surface(r.critical)
         if np.isfinite(r.fs_min):
             rows.append(f"{'reference: ' + name:28s} {r.fs_min:8.3f}  {surf}")
         else:
