@@ -1,4 +1,4 @@
-"""Command line: geoslope run | sweep | validate | plugins | show."""
+"""Command line: geoslope run | sweep | chart | validate | plugins | show."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ Stability of cohesive granular slopes from the particle scale up.
   geoslope validate STUDY.yaml    check a study (and every file it names), run nothing
   geoslope run STUDY.yaml -o DIR  run it: DIR/results.h5 and figures
   geoslope sweep STUDY.yaml -o DIR  run its sweep's cases on Dask: DIR/summary.csv
+  geoslope chart STUDY.yaml -o DIR  every method timed and scored: DIR/speed_accuracy.png
   geoslope show DIR/results.h5    summarise a results (or state) file
   geoslope plugins                list the installed plugins by role
 
@@ -117,6 +118,45 @@ def cmd_sweep(args) -> int:
         print("summary as CSV only (install pyarrow for Parquet)")
     print("wrote: " + ", ".join(str(p) for p in res.written))
     return 1 if res.failed else 0
+
+
+def _size(text: str) -> float | str:
+    """A particle size of --sizes: H / r̄, or 'study'."""
+    from geoslope.speed_accuracy import STUDY_SIZE
+
+    if text == STUDY_SIZE:
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected H / r̄ (a number) or {STUDY_SIZE!r}, got "
+                                         f"{text!r}") from None
+
+
+def cmd_chart(args) -> int:
+    """Time and score every method of a study; write DIR/speed_accuracy.{csv,png}."""
+    from dataclasses import replace
+
+    from geoslope import speed_accuracy as sa
+    from geoslope.study import output_dir_problem
+
+    options = sa.QUICK if args.quick else sa.ChartOptions()
+    given = {k: tuple(v) if isinstance(v, list) else v for k, v in (
+        ("seeds", args.seeds), ("sizes", args.sizes), ("dem_sizes", args.dem_sizes),
+        ("densities", args.densities), ("lem_grids", args.lem_grids),
+        ("reference_grid", args.reference_grid), ("reference", args.reference))
+        if v is not None}
+    options = replace(options, **given)
+    options.check()
+    study = _load(args)
+    outdir = args.output or study.config.outputs.dir
+    if problem := output_dir_problem(outdir):
+        raise ValueError(f"-o {outdir}: cannot write the chart: {problem}")
+    chart = sa.speed_accuracy(args.study, args.set or [], options)
+    print(sa.format_table(chart))
+    written = sa.write_chart(chart, outdir, study.config.outputs.dpi)
+    print("wrote: " + ", ".join(str(p) for p in written))
+    return 0
 
 
 def cmd_plugins(args) -> int:
@@ -247,6 +287,34 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run on the Dask cluster at ADDRESS (default: a new LocalCluster)")
     s.add_argument("--workers", type=int, metavar="N",
                    help="workers of the LocalCluster (default: one a core)")
+    s = command("chart", "time every method the study can run at several resolutions and "
+                         "score it against the converged reference: speed against accuracy")
+    s.add_argument("study", type=Path, help="study YAML file with a particle source")
+    s.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                   help="override a config value of every run (repeatable)")
+    s.add_argument("-o", "--output", type=Path,
+                   help="folder of speed_accuracy.csv and .png (default: outputs.dir)")
+    s.add_argument("--seeds", type=int, nargs="+", metavar="SEED",
+                   help="DEM seeds of the graph and DEM rows (default 1 2 3)")
+    s.add_argument("--sizes", type=_size, nargs="+", metavar="H/R",
+                   help="graph method's particle sizes H / mean radius, or 'study' "
+                        "(default 20 30 45 60 90 study)")
+    s.add_argument("--dem-sizes", type=_size, nargs="+", metavar="H/R",
+                   help="DEM references' particle sizes (default 30 45 study)")
+    s.add_argument("--densities", type=float, nargs="+", metavar="FRACTION",
+                   help="fractions of the trial surfaces scored at the study's own size "
+                        "(default 1 0.3 0.1)")
+    s.add_argument("--lem-grids", type=int, nargs="+", metavar="N",
+                   help="searches of the limit-equilibrium methods: N × N centres × N radii "
+                        "(default 5 10 15 25)")
+    s.add_argument("--reference-grid", type=int, metavar="N",
+                   help="the reference's search, N × N centres × N radii (default 40)")
+    s.add_argument("--reference", metavar="METHOD",
+                   help="the limit-equilibrium method whose finest search is the reference "
+                        "(default bishop)")
+    s.add_argument("--quick", action="store_true",
+                   help="2 seeds, sizes 20 30 study, DEM at 20, densities 1 0.3, searches 5 15, "
+                        "reference 25 (options given explicitly win)")
     command("plugins", "list installed plugins by role")
     s = command("show", "summarise a results file (results.h5) or a state file (state.h5)")
     s.add_argument("results", type=Path, help="an HDF5 file written by geoslope")
@@ -263,7 +331,7 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(levelname)s %(name)s: %(message)s", force=True)
     progress.configure("quiet" if args.quiet else None)
     handler = {"run": cmd_run, "validate": cmd_validate, "plugins": cmd_plugins,
-               "show": cmd_show, "sweep": cmd_sweep}[args.command]
+               "show": cmd_show, "sweep": cmd_sweep, "chart": cmd_chart}[args.command]
     try:
         return handler(args)
     except StudyError as exc:
