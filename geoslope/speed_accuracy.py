@@ -15,10 +15,10 @@ search of one limit-equilibrium method (default Bishop; `ChartOptions.reference`
   surface is not read, ``surface_steps = 0``).
 
 Graph and DEM rows are the mean over ``seeds`` (DEM seeds), with the standard deviation.
-Times are wall-clock seconds with Numba caches warm (each scene-only method runs once
-untimed first). The error is ``|FS − FS_ref| / FS_ref``. The Pareto front is the set of
-rows no other row beats in both time and error (the reference row, scored against itself,
-is left out).
+Times are wall-clock seconds with Numba caches warm (each scene-only method, and the
+graph method at the coarsest size, runs once untimed first). The error is
+``|FS − FS_ref| / FS_ref``. The Pareto front is the set of rows no other row beats in both
+time and error (the reference row, scored against itself, is left out).
 """
 
 from __future__ import annotations
@@ -306,6 +306,13 @@ def _graph_runs(plans: dict, base: Study, options: ChartOptions) -> tuple[dict, 
     packings: dict = {}
     runs: dict[tuple, list[dict]] = {}  # (variant, size, density) -> per-seed runs
     failed: dict[tuple, list[str]] = {}
+    coarsest = max(plans, key=lambda k: (plans[k][0].source.radius_range() or (0, 0))[1])
+    note("chart: warming the Numba caches (one untimed run at the coarsest size)")
+    try:
+        study, surfaces = plans[coarsest]
+        run_study(study, surfaces=surfaces)
+    except ValueError:
+        pass  # a slope that does not stand has compiled its kernels all the same
     variants = [v.name for v in base.variants]
     label = {v: (f"graph method ({base.config.method})" if not base.is_comparison else
                  f"graph method ({v})") for v in variants}
