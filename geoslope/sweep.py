@@ -11,9 +11,10 @@ state-file machinery and read back through the ``state-file`` source.
 Output folder::
 
     summary.csv, summary.parquet   one row a case (Parquet only if pyarrow is installed)
-    ensemble.csv                   when seeds are swept: FS mean ± sd over seeds
+    ensemble.csv, ensemble.h5      when seeds are swept: FS mean ± sd, median map over seeds
     cases/<id>/                    a case: results.h5, figures, case.json (status, row)
     packings/<key>.h5              the shared packings
+    sweep.json                     the study, the swept keys, the case ids
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import os
 import sys
 import time
 import traceback
+import uuid
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -51,8 +53,9 @@ log = logging.getLogger("geoslope")
 CASE_FILE = "case.json"
 SUMMARY = "summary"
 OWN_SOURCE = "state-file"
-PACKING_SECONDS = "source_seconds"
 """A source that only reads a file: cases using it need no shared packing."""
+PACKING_SECONDS = "source_seconds"
+"""Root attribute of a shared packing file: seconds its source stage took."""
 
 
 def _yaml(value: Any) -> str:
@@ -372,7 +375,7 @@ def run_sweep(path: str | Path, outdir: str | Path, overrides: list[str] = (),
                   f"{len({c.packing for c in todo} - {None})} packing(s) to share")
     if todo:
         bar = _CaseProgress(len(todo), progress.mode())  # before the cases are silenced
-        with progress_quiet(), (_use(client) if client is not None else
+        with _quiet_cases(), (_use(client) if client is not None else
                                 dask_client(scheduler, workers, processes)) as cl:
             _submit_all(cl, plan, todo, outdir, records, bar)
     failed = [r for r in records.values() if r["status"] != "ok"]
@@ -388,7 +391,7 @@ def _use(client: Client) -> Iterator[Client]:
 
 
 @contextmanager
-def progress_quiet() -> Iterator[None]:
+def _quiet_cases() -> Iterator[None]:
     """Silence the cases' stage lines (workers may be threads of this process)."""
     before = progress.mode()
     progress.configure("quiet")
@@ -402,15 +405,16 @@ def _submit_all(client: Client, plan: SweepPlan, todo: list[Case], outdir: Path,
                 records: dict[str, dict], bar: _CaseProgress) -> None:
     from distributed import as_completed
 
+    run = uuid.uuid4().hex[:8]  # task keys of this run: a re-run never gets a stale result
     packings: dict[str, Any] = {}
     for key in {c.packing for c in todo} - {None}:
         dest = _packing_path(outdir, key)
         packings[key] = dest if dest.is_file() else client.submit(
             make_packing, plan.text, plan.path, plan.packings[key], dest,
-            key=f"packing-{key}", pure=False)
+            key=f"packing-{key}-{run}", pure=False)
     futures = {client.submit(run_case, plan.text, plan.path, case, _case_dir(outdir, case),
-                             packings.get(case.packing), key=f"case-{case.id}", pure=False):
-               case for case in todo}
+                             packings.get(case.packing), key=f"case-{case.id}-{run}",
+                             pure=False): case for case in todo}
     try:
         for future in as_completed(futures):
             case = futures[future]
