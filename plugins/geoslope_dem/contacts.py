@@ -1,8 +1,8 @@
 """Contact detection: a cell list builds a Verlet neighbour list of particle pairs.
 
 A pair (a, b), a < b, enters the list when the gap between the two disks is below
-`skin` (m). The list is sorted by (a, b), and the per-pair history (shear force,
-bond state and strengths) is carried from the previous list to the new one.
+`skin` (m). The list is sorted by (a, b), and the per-pair history (shear force, rolling
+moment, bond state and strengths) is carried from the previous list to the new one.
 The list stays valid while no particle has moved more than ``skin / 2`` since the
 build, which the integrator checks every step.
 """
@@ -109,15 +109,17 @@ def neighbour_pairs(x: np.ndarray, rad: np.ndarray, skin: float):
 
 
 @njit(cache=True)
-def carry_history(n: int, old_i, old_j, old_fs, old_bonded, old_nbs, old_sbs, new_i, new_j):
-    """Copy shear force and bond data of pairs present in both lists (both sorted by (i, j)).
+def carry_history(n: int, old_i, old_j, old_fs, old_mr, old_bonded, old_nbs, old_sbs, new_i,
+                  new_j):
+    """Copy shear force, rolling moment and bond data of pairs present in both lists (both
+    sorted by (i, j)).
 
     Pairs missing from the new list lose their history (a bonded pair can only
     drop out once its gap exceeds the skin, far beyond any bond's stretch at NBS).
 
     Returns
     -------
-    fs, bonded, nbs, sbs : arrays over the new pairs.
+    fs, mr, bonded, nbs, sbs : arrays over the new pairs.
     """
     ptr = np.zeros(n + 1, np.int64)
     for k in range(old_i.shape[0]):
@@ -125,6 +127,7 @@ def carry_history(n: int, old_i, old_j, old_fs, old_bonded, old_nbs, old_sbs, ne
     ptr = np.cumsum(ptr)
     p = new_i.shape[0]
     fs = np.zeros(p)
+    mr = np.zeros(p)
     bonded = np.zeros(p, np.bool_)
     nbs = np.zeros(p)
     sbs = np.zeros(p)
@@ -133,11 +136,12 @@ def carry_history(n: int, old_i, old_j, old_fs, old_bonded, old_nbs, old_sbs, ne
         for q in range(ptr[a], ptr[a + 1]):
             if old_j[q] == new_j[k]:
                 fs[k] = old_fs[q]
+                mr[k] = old_mr[q]
                 bonded[k] = old_bonded[q]
                 nbs[k] = old_nbs[q]
                 sbs[k] = old_sbs[q]
                 break
-    return fs, bonded, nbs, sbs
+    return fs, mr, bonded, nbs, sbs
 
 
 @njit(cache=True)

@@ -16,6 +16,15 @@ contact bond, ``bond_mu > 0`` adds Coulomb friction to the bond's shear strength
 as PFC's parallel bonds do); when ``-fn >= nbs`` or ``|fs|`` reaches the shear
 strength it breaks for good and the pair becomes a frictional contact,
 ``|fs| <= mu fn`` and no tension.
+
+Rolling resistance (elastic–plastic, "type C" of Ai et al. 2011; Iwashita & Oda 1998),
+at every touching or bonded particle pair: moments are counter-clockwise positive;
+``mr[k]`` is the moment on b (N m), a receives ``-mr[k]``. With R̄ = r_a r_b / (r_a + r_b)
+(m) and the contact's series shear stiffness Ks, the rolling stiffness is
+``Kr = Ks R̄²`` (N m/rad) and ``mr -= Kr (w_b - w_a) dt`` (incremental relative
+rotation), capped at ``|mr| <= mu_r R̄ max(fn, 0)``: it opposes the relative rolling and
+vanishes in tension and once the disks part. It is damped like every moment, by the
+local damping of the integrator; particle–wall contacts have none. ``mu_r = 0`` skips it.
 """
 
 from __future__ import annotations
@@ -26,18 +35,19 @@ from numba import njit
 from geoslope_dem.contacts import to_segment
 
 # layout of the physics parameter vector `prm` shared by the kernels
-KN, KS, MU, KN_WALL, KS_WALL, MU_WALL, DAMP, DT, GX, GY, BOND_MU = range(11)
-N_PRM = 11
+KN, KS, MU, KN_WALL, KS_WALL, MU_WALL, DAMP, DT, GX, GY, BOND_MU, MU_ROLL = range(12)
+N_PRM = 12
 
 
 @njit(cache=True)
-def pair_forces(x, v, w, rad, pi, pj, fn, fs, bonded, nbs, sbs, prm, f, mom):
-    """Add the pair forces to `f` (N, 2) and moments to `mom` (N,); update fn, fs, bonded.
+def pair_forces(x, v, w, rad, pi, pj, fn, fs, mr, bonded, nbs, sbs, prm, f, mom):
+    """Add the pair forces to `f` (N, 2) and moments to `mom` (N,); update fn, fs, mr, bonded.
 
     Parameters
     ----------
-    x, v : (N, 2) positions (m) and velocities (m/s). w : (N,) spins (rad/s).
+    x, v : (N, 2) positions (m) and velocities (m/s). w : (N,) spins (rad/s), CCW > 0.
     rad : (N,) radii (m). pi, pj : (P,) pairs. fn, fs : (P,) forces (N), updated.
+    mr : (P,) rolling moment on pj (N m, CCW > 0; -mr on pi), updated.
     bonded : (P,) bool, updated (bonds only break). nbs, sbs : (P,) strengths (N).
     prm : physics parameters (see `KN` ...).
 
@@ -49,6 +59,7 @@ def pair_forces(x, v, w, rad, pi, pj, fn, fs, bonded, nbs, sbs, prm, f, mom):
     ks = prm[KS] * prm[KS] / (2.0 * prm[KS])
     mu = prm[MU]
     bond_mu = prm[BOND_MU]
+    mu_r = prm[MU_ROLL]
     dt = prm[DT]
     broken = 0
     for k in range(pi.shape[0]):
@@ -61,6 +72,7 @@ def pair_forces(x, v, w, rad, pi, pj, fn, fs, bonded, nbs, sbs, prm, f, mom):
         if ov <= 0.0 and not bonded[k]:
             fn[k] = 0.0
             fs[k] = 0.0
+            mr[k] = 0.0
             continue
         nx = dx / d
         ny = dy / d
@@ -89,6 +101,15 @@ def pair_forces(x, v, w, rad, pi, pj, fn, fs, bonded, nbs, sbs, prm, f, mom):
         f[a, 1] -= fy
         mom[b] -= rad[b] * fsk
         mom[a] -= rad[a] * fsk
+        if mu_r > 0.0:
+            rbar = rad[a] * rad[b] / (rad[a] + rad[b])
+            mrk = mr[k] - ks * rbar * rbar * (w[b] - w[a]) * dt
+            cap = mu_r * rbar * max(fnk, 0.0)
+            if abs(mrk) > cap:
+                mrk = cap if mrk > 0.0 else -cap
+            mr[k] = mrk
+            mom[b] += mrk
+            mom[a] -= mrk
     return broken
 
 

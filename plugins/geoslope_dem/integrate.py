@@ -65,7 +65,7 @@ def _accelerate(v, w, mass, inertia, free, f, mom, prm):
 
 @njit(cache=True)
 def run_steps(nsteps, x, v, w, rad, mass, inertia, free, x_build, seg_build, skin,
-              pi, pj, fn, fs, bonded, nbs, sbs, seg, wvel, wp, wq, fsw, fwall, prm, f, mom):
+              pi, pj, fn, fs, mr, bonded, nbs, sbs, seg, wvel, wp, wq, fsw, fwall, prm, f, mom):
     """Advance `nsteps` steps in place.
 
     Parameters
@@ -73,7 +73,8 @@ def run_steps(nsteps, x, v, w, rad, mass, inertia, free, x_build, seg_build, ski
     nsteps : int. x, v (N, 2), w (N,): state, updated. rad, mass, inertia (N,).
     free : (N,) bool, particles that move. x_build : (N, 2) positions and seg_build :
         (W, 2, 2) wall end points at the last list build, updated. skin : Verlet skin (m).
-    pi ... sbs : the pair list and its history (see `geoslope_dem.forces`).
+    pi ... sbs : the pair list and its history (mr: rolling moments; see
+        `geoslope_dem.forces`).
     seg, wvel, wp, wq, fsw, fwall : walls, their velocities and candidate pairs (see
         `wall_forces`); seg is moved by wvel.
     prm : physics parameters.
@@ -82,7 +83,7 @@ def run_steps(nsteps, x, v, w, rad, mass, inertia, free, x_build, seg_build, ski
 
     Returns
     -------
-    pi, pj, fn, fs, bonded, nbs, sbs, wp, wq : the (possibly rebuilt) pair lists.
+    pi, pj, fn, fs, mr, bonded, nbs, sbs, wp, wq : the (possibly rebuilt) pair lists.
     broken : int, bonds broken. rebuilds : int, list rebuilds.
     """
     broken = 0
@@ -104,8 +105,8 @@ def run_steps(nsteps, x, v, w, rad, mass, inertia, free, x_build, seg_build, ski
             wshift += wspeed * dt
         if 4.0 * (np.sqrt(_move(x, v, free, dt, x_build)) + wshift) ** 2 > skin * skin:
             npi, npj = neighbour_pairs(x, rad, skin)
-            fs, bonded, nbs, sbs = carry_history(x.shape[0], pi, pj, fs, bonded, nbs, sbs,
-                                                 npi, npj)
+            fs, mr, bonded, nbs, sbs = carry_history(x.shape[0], pi, pj, fs, mr, bonded, nbs,
+                                                     sbs, npi, npj)
             pi, pj = npi, npj
             fn = np.zeros(pi.shape[0])
             wp, wq = wall_pairs(x, rad, seg, skin)
@@ -115,10 +116,10 @@ def run_steps(nsteps, x, v, w, rad, mass, inertia, free, x_build, seg_build, ski
             rebuilds += 1
         f[:] = 0.0
         mom[:] = 0.0
-        broken += pair_forces(x, v, w, rad, pi, pj, fn, fs, bonded, nbs, sbs, prm, f, mom)
+        broken += pair_forces(x, v, w, rad, pi, pj, fn, fs, mr, bonded, nbs, sbs, prm, f, mom)
         wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm, f, mom)
         _accelerate(v, w, mass, inertia, free, f, mom, prm)
-    return pi, pj, fn, fs, bonded, nbs, sbs, wp, wq, broken, rebuilds
+    return pi, pj, fn, fs, mr, bonded, nbs, sbs, wp, wq, broken, rebuilds
 
 
 @njit(cache=True)

@@ -22,6 +22,7 @@ from geoslope_dem.forces import (
     KS,
     KS_WALL,
     MU,
+    MU_ROLL,
     MU_WALL,
     N_PRM,
 )
@@ -30,7 +31,11 @@ from geoslope_dem.integrate import critical_dt, diagnostics, run_steps
 
 @dataclass(frozen=True)
 class Physics:
-    """Micro parameters. Stiffnesses are particle stiffnesses (N/m); contacts use them in series."""
+    """Micro parameters. Stiffnesses are particle stiffnesses (N/m); contacts use them in series.
+
+    `rolling_friction` μ_r (-): rolling resistance of particle pairs, moment capped at
+    μ_r R̄ Fn (`geoslope_dem.forces`); 0 (default) = none.
+    """
 
     kn: float = 2e7
     ks: float = 0.4e7
@@ -42,12 +47,13 @@ class Physics:
     dt_safety: float = 0.3
     density: float = 2170.0
     bond_friction: float = 0.0
+    rolling_friction: float = 0.0
 
     def vector(self, dt: float, gravity: np.ndarray) -> np.ndarray:
         prm = np.zeros(N_PRM)
-        prm[[KN, KS, MU, KN_WALL, KS_WALL, MU_WALL, DAMP, DT, GX, GY, BOND_MU]] = (
+        prm[[KN, KS, MU, KN_WALL, KS_WALL, MU_WALL, DAMP, DT, GX, GY, BOND_MU, MU_ROLL]] = (
             self.kn, self.ks, self.friction, self.wall_kn, self.wall_ks, self.wall_friction,
-            self.damping, dt, gravity[0], gravity[1], self.bond_friction)
+            self.damping, dt, gravity[0], gravity[1], self.bond_friction, self.rolling_friction)
         return prm
 
 
@@ -89,6 +95,7 @@ class DemModel:
         self.pi = np.zeros(0, np.int64)
         self.pj = np.zeros(0, np.int64)
         self.fs = np.zeros(0)
+        self.mr = np.zeros(0)
         self.bonded = np.zeros(0, bool)
         self.nbs = np.zeros(0)
         self.sbs = np.zeros(0)
@@ -113,6 +120,12 @@ class DemModel:
         self.fwall = np.zeros((len(self.x), len(seg), 2))
         if hasattr(self, "x_build"):
             self.rebuild()
+
+    def set_physics(self, physics: Physics) -> None:
+        """Replace the micro parameters (stiffnesses, friction, damping, ...); the time step
+        follows from the current masses, gravity is kept."""
+        self.physics = physics
+        self.set_mass(self.mass)
 
     def set_wall_velocity(self, velocity: dict[str, tuple[float, float]]) -> None:
         """Velocities (m/s) of the walls named in `velocity`; walls translate with them
@@ -144,21 +157,23 @@ class DemModel:
     def rebuild(self) -> None:
         """Rebuild the Verlet list now (after radii or positions were changed from outside)."""
         pi, pj = neighbour_pairs(self.x, self.rad, self.skin)
-        self.fs, self.bonded, self.nbs, self.sbs = carry_history(
-            len(self.x), self.pi, self.pj, self.fs, self.bonded, self.nbs, self.sbs, pi, pj)
+        self.fs, self.mr, self.bonded, self.nbs, self.sbs = carry_history(
+            len(self.x), self.pi, self.pj, self.fs, self.mr, self.bonded, self.nbs, self.sbs,
+            pi, pj)
         self.pi, self.pj = pi, pj
         self.fn = np.zeros(len(pi))
         self.wp, self.wq = wall_pairs(self.x, self.rad, self.seg, self.skin)
         self.x_build = self.x.copy()
         self.seg_build = self.seg.copy()
 
-    def set_pairs(self, i, j, fs, bonded, nbs, sbs) -> None:
+    def set_pairs(self, i, j, fs, mr, bonded, nbs, sbs) -> None:
         """Impose pair history (e.g. from a saved state's contacts, sorted or not)."""
         order = np.lexsort((j, i))
-        self.fs, self.bonded, self.nbs, self.sbs = carry_history(
+        self.fs, self.mr, self.bonded, self.nbs, self.sbs = carry_history(
             len(self.x), np.asarray(i, np.int64)[order], np.asarray(j, np.int64)[order],
-            np.asarray(fs, float)[order], np.asarray(bonded, bool)[order],
-            np.asarray(nbs, float)[order], np.asarray(sbs, float)[order], self.pi, self.pj)
+            np.asarray(fs, float)[order], np.asarray(mr, float)[order],
+            np.asarray(bonded, bool)[order], np.asarray(nbs, float)[order],
+            np.asarray(sbs, float)[order], self.pi, self.pj)
 
     def bond_touching(self, nbs: float, sbs: float) -> int:
         """Bond every touching pair (overlap >= 0) with strengths (N); returns the count."""
@@ -177,10 +192,11 @@ class DemModel:
                      "x_build"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[keep]))
         pi, pj = new_index[self.pi[both]], new_index[self.pj[both]]
-        fs, bonded, nbs, sbs = self.fs[both], self.bonded[both], self.nbs[both], self.sbs[both]
+        history = (self.fs[both], self.mr[both], self.bonded[both], self.nbs[both],
+                   self.sbs[both])
         self.pi, self.pj = np.zeros(0, np.int64), np.zeros(0, np.int64)
         self.rebuild()
-        self.set_pairs(pi, pj, fs, bonded, nbs, sbs)
+        self.set_pairs(pi, pj, *history)
 
     def bond_counts(self) -> np.ndarray:
         """(N,) number of intact bonds of each particle."""
@@ -201,10 +217,10 @@ class DemModel:
         quarter of the smallest radius in one step or an overlap above half a radius
         (neither happens in a stable quasi-static run).
         """
-        (self.pi, self.pj, self.fn, self.fs, self.bonded, self.nbs, self.sbs, self.wp, self.wq,
-         broken, _) = run_steps(
+        (self.pi, self.pj, self.fn, self.fs, self.mr, self.bonded, self.nbs, self.sbs, self.wp,
+         self.wq, broken, _) = run_steps(
             int(nsteps), self.x, self.v, self.w, self.rad, self.mass, self.inertia, self.free,
-            self.x_build, self.seg_build, self.skin, self.pi, self.pj, self.fn, self.fs,
+            self.x_build, self.seg_build, self.skin, self.pi, self.pj, self.fn, self.fs, self.mr,
             self.bonded, self.nbs, self.sbs, self.seg, self.wvel, self.wp, self.wq, self.fsw,
             self.fwall, self.prm, self.f, self.mom)
         self.steps += int(nsteps)
@@ -249,7 +265,12 @@ class DemModel:
         return -self.fwall.sum(axis=0)
 
     def to_state(self, provenance: dict) -> geoslope.ParticleState:
-        """The current packing as a `ParticleState`: touching or bonded pairs become contacts."""
+        """The current packing as a `ParticleState`: touching or bonded pairs become contacts.
+
+        With rolling resistance (μ_r > 0) the provenance records ``rolling_friction`` and
+        the contacts' rolling moments (on j, N m, CCW > 0) go to ``extras["rolling"]``
+        (array ``moment``), so that `from_state` restarts with them.
+        """
         ov = self.overlaps()
         keep = (ov > 0.0) | self.bonded
         i, j = self.pi[keep], self.pj[keep]
@@ -258,16 +279,22 @@ class DemModel:
         point = self.x[i] + (self.rad[i] - 0.5 * ov[keep])[:, None] * n
         walls = geoslope.Walls(segments=self.seg.copy(), force=self.wall_reactions(),
                                names=list(self.wall_names))
+        provenance, extras = dict(provenance), {}
+        if self.prm[MU_ROLL] > 0.0:
+            provenance["rolling_friction"] = float(self.prm[MU_ROLL])
+            extras["rolling"] = geoslope.ExtraGroup(arrays={"moment": self.mr[keep].copy()},
+                                                    units={"moment": "N m"})
         return geoslope.ParticleState(
             xy=self.x.copy(), radius=self.rad.copy(), mass=self.mass.copy(),
             velocity=self.v.copy(), fixed=~self.free, i=i, j=j, point=point, normal=n,
             fn=self.fn[keep].copy(), fs=self.fs[keep].copy(), bonded=self.bonded[keep].copy(),
             nbs=self.nbs[keep].copy(), sbs=self.sbs[keep].copy(), gravity=self.gravity.copy(),
-            thickness=self.thickness, walls=walls, provenance=dict(provenance))
+            thickness=self.thickness, walls=walls, provenance=provenance, extras=extras)
 
     @classmethod
     def from_state(cls, state: geoslope.ParticleState, physics: Physics) -> DemModel:
-        """Restart from a saved state: positions, velocities, walls, shear forces and bonds.
+        """Restart from a saved state: positions, velocities, walls, shear forces, rolling
+        moments (``extras["rolling"]``, zero without) and bonds.
 
         The state's masses are kept (not recomputed from `physics.density`).
         """
@@ -276,5 +303,11 @@ class DemModel:
         model.set_mass(state.mass)
         model.v = state.velocity.copy()
         model.free = ~state.fixed
-        model.set_pairs(state.i, state.j, state.fs, state.bonded, state.nbs, state.sbs)
+        mr = np.zeros(state.n_contacts)
+        if "rolling" in state.extras:
+            mr = state.extras["rolling"].arrays["moment"]
+            if mr.shape != (state.n_contacts,):
+                raise ValueError(f"extras['rolling'].moment: expected one moment per contact "
+                                 f"({state.n_contacts}), got shape {mr.shape}")
+        model.set_pairs(state.i, state.j, state.fs, mr, state.bonded, state.nbs, state.sbs)
         return model

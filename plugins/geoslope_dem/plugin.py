@@ -44,6 +44,9 @@ class DemParams(geoslope.PluginParams):
     bond_friction: float = Field(
         0.0, ge=0, description="bond shear strength = SBS + bond_friction · max(fn, 0); "
         "0 = plain PFC contact bond")
+    rolling_friction: float = Field(
+        0.0, ge=0, description="rolling resistance μ_r of particle pairs: moment ≤ μ_r R̄ Fn, "
+        "R̄ = r_i r_j / (r_i + r_j); 0 = none (docs/calibration.md, Rolling resistance)")
     match_unit_weight: bool = Field(
         True, description="scale the settled packing's masses so its bulk unit weight is the "
         "scene's (per layer); false: the masses follow `density` alone")
@@ -68,7 +71,7 @@ class DemParams(geoslope.PluginParams):
         return Physics(kn=self.kn, ks=self.ks, friction=self.friction, wall_kn=self.wall_kn,
                        wall_ks=self.wall_ks, wall_friction=self.wall_friction,
                        damping=self.damping, dt_safety=self.dt_safety, density=self.density,
-                       bond_friction=self.bond_friction)
+                       bond_friction=self.bond_friction, rolling_friction=self.rolling_friction)
 
     def run(self) -> SlopeRun:
         from geoslope_dem.slope import SlopeRun
@@ -119,6 +122,9 @@ class ReductionParams(geoslope.PluginParams):
                              "from the state's provenance, else 2e7")
     ks: float | None = Field(None, gt=0, description="particle shear stiffness (N/m); None: "
                              "from the state's provenance, else 0.4e7")
+    rolling_friction: float | None = Field(
+        None, ge=0, description="rolling resistance μ_r of the restart; None: from the "
+        "state's provenance, else 0")
     damping: float = Field(0.7, ge=0, lt=1, description="local damping")
     dt_safety: float = Field(0.3, gt=0, description="time-step safety factor")
     surface_steps: int = Field(
@@ -136,7 +142,8 @@ class ReductionParams(geoslope.PluginParams):
 
         kn, ks, mu = pick("kn", 2e7), pick("ks", 0.4e7), pick("friction", 0.1)
         return Physics(kn=kn, ks=ks, friction=mu, wall_kn=kn, wall_ks=ks, wall_friction=mu,
-                       damping=self.damping, dt_safety=self.dt_safety)
+                       damping=self.damping, dt_safety=self.dt_safety,
+                       rolling_friction=pick("rolling_friction", 0.0))
 
 
 class _DemReference(geoslope.ReferenceMethod):
