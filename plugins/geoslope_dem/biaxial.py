@@ -7,12 +7,13 @@ constant axial strain per step while the side walls hold σxx = σ3 by servo. Co
 is positive: σ1 = σyy, σ3 = σxx, deviator q = σ1 − σ3, axial strain εa = 1 − h/h0 from
 the platens, lateral strain εl = 1 − w/w0 from the side walls, volumetric εv = εa + εl.
 
-Per test: peak deviator (maximum of q), residual deviator (mean q over the last
-`residual_fraction` of the strain range), and the elastic constants of the initial
-loading at 50 % of the peak, from the particles' fitted strains (`lab.fitted_strain`):
-secant plane-strain modulus E' = q50 / εyy and ratio ν' = −εxx / εyy, turned into
-the isotropic E = E' (1 − ν²), ν = ν' / (1 + ν') of plane strain (with σ3 held
-constant, εyy = (1 − ν²) Δσ1 / E and εxx = −ν (1 + ν) Δσ1 / E).
+Per test: the peak (σ3, σ1), where q averaged over 0.25 % axial strain is largest; the
+residual (σ3, σ1), averaged over the last `residual_fraction` of the strain range; and
+the elastic constants of the initial loading, up to q = 30 % of the peak, from the
+particles' fitted strains (`lab.fitted_strain`): least-squares slopes through the
+origin of q and of −εxx against εyy give the plane-strain modulus E' and ratio ν′,
+turned into the isotropic E = E' (1 − ν²), ν = ν' / (1 + ν') of plane strain (with σ3
+held constant, εyy = (1 − ν²) Δσ1 / E and εxx = −ν (1 + ν) Δσ1 / E).
 Over the tests: Mohr–Coulomb fits of the peak and residual states (`lab.fit_principal`)
 and the mean E, ν.
 """
@@ -33,10 +34,11 @@ from geoslope_dem.lab import (
     check_converged,
     fit_principal,
     fitted_strain,
+    lab_physics,
     packed_box,
     servo_speed,
 )
-from geoslope_dem.model import DemModel
+from geoslope_dem.model import DemModel, Physics
 from geoslope_dem.slope import SlopeRun
 
 
@@ -47,7 +49,7 @@ class BiaxialTest:
     strain, sigma1, sigma3, volumetric : (K,) records of εa (-), σ1 = σyy and σ3 = σxx
         (Pa, measured on the walls), εv (-); compression > 0.
     peak, residual : (σ3, σ1) (Pa) at the largest deviator and averaged over the residual
-        range. young (Pa), poisson : E and ν at 50 % of the peak deviator.
+        range. young (Pa), poisson : E and ν of the initial loading.
     bonds : bonds installed; broken : bonds broken by the end of the test.
     """
 
@@ -107,29 +109,52 @@ def _consolidate(model: DemModel, pressure: float, tol: float, max_steps: int,
     _squeeze(model, 0.0, 0.0)
 
 
-def biaxial_test(model: DemModel, width: float, height: float, confining: float, nbs: float,
-                 sbs: float, max_strain: float = 0.05, strain_rate: float = 2e-6,
-                 residual_fraction: float = 0.2, tol: float = 1e-4, max_steps: int = 200_000,
-                 chunk: int = 20) -> BiaxialTest:
-    """Biaxial test of a copy of `model`, a `width` × `height` m box with walls ``BOX_WALLS``.
+def specimens(run: SlopeRun, pressures: list[float], width: float, height: float, seed: int,
+              tol: float = 1e-4, chunk: int = 20) -> list[DemModel]:
+    """One `width` × `height` m packing of `run` (seeded), consolidated without bonds to each
+    of `pressures` (Pa) by `_consolidate` (at most ``run.max_steps``)."""
+    model = packed_box(run, width, height, seed)
+    model.set_walls(box_segments(0.0, width, 0.0, height, 0.25 * min(width, height)),
+                    BOX_WALLS)
+    out = []
+    for p in pressures:
+        if not p > 0.0:
+            raise ValueError(f"biaxial confining pressure: expected > 0 Pa, got {p}")
+        m = copy.deepcopy(model)
+        _consolidate(m, p, tol, run.max_steps, chunk)
+        out.append(m)
+    return out
 
-    Consolidates to `confining` (Pa) until the stresses are within 1 % and the
-    unbalanced-force ratio below `tol` (at most `max_steps`), bonds touching pairs with
-    `nbs`, `sbs` (N; none if both are 0), then compresses at `strain_rate` axial strain
-    per step up to `max_strain`, the side walls' servo updated every `chunk` steps.
+
+def biaxial_test(specimen: DemModel, confining: float, physics: Physics, nbs: float,
+                 sbs: float, max_strain: float = 0.05, inertial_number: float = 1e-4,
+                 residual_fraction: float = 0.2, smoothing: float = 0.0025,
+                 elastic: float = 0.3, tol: float = 1e-4, max_steps: int = 200_000,
+                 chunk: int = 20) -> BiaxialTest:
+    """Biaxial test of a copy of `specimen`, consolidated to `confining` (Pa) (`specimens`).
+
+    Bonds its touching pairs with `nbs`, `sbs` (N; none if both are 0) — so the bonded
+    network does not depend on `physics` —, switches to `physics` (`lab.lab_physics`
+    applied), re-consolidates until the stresses are within 1 % and the unbalanced-force
+    ratio below `tol` (at most `max_steps`), then compresses up to `max_strain` at the
+    axial strain rate ε̇ of the inertial number I = ε̇ d sqrt(ρ / σ3) = `inertial_number`
+    (d the mean diameter, ρ the particle density), the side walls' servo updated every
+    `chunk` steps. The peak is taken on the records averaged over `smoothing` axial strain; E and
+    ν on the initial loading up to `elastic` × the peak deviator.
     """
     if not confining > 0.0:
         raise ValueError(f"biaxial confining pressure: expected > 0 Pa, got {confining}")
     if not 0.0 < max_strain < 0.5:
         raise ValueError(f"biaxial max_strain: expected 0 < max_strain < 0.5, got {max_strain}")
-    if not 0.0 < strain_rate < 1e-3:
-        raise ValueError(f"biaxial strain_rate: expected 0 < rate < 1e-3 per step, "
-                         f"got {strain_rate}")
-    model = copy.deepcopy(model)
-    model.set_walls(box_segments(0.0, width, 0.0, height, 0.25 * min(width, height)),
-                    BOX_WALLS)
-    _consolidate(model, confining, tol, max_steps, chunk)
+    if not 0.0 < inertial_number <= 1e-2:
+        raise ValueError(f"biaxial inertial_number: expected 0 < I <= 1e-2, got "
+                         f"{inertial_number}")
+    model = copy.deepcopy(specimen)
     bonds = model.bond_touching(nbs, sbs) if nbs > 0.0 or sbs > 0.0 else 0
+    model.set_physics(lab_physics(physics))
+    _consolidate(model, confining, tol, max_steps, chunk)
+    strain_rate = inertial_number * model.dt / (2.0 * float(model.rad.mean()) * np.sqrt(
+        physics.density / confining))
     broken0 = model.broken
     w0, h0 = box_size(model)
     x0 = model.x.copy()
@@ -147,41 +172,42 @@ def biaxial_test(model: DemModel, width: float, height: float, confining: float,
         rec[k] = (1.0 - h / h0, 1.0 - w / w0, syy, sxx, *fitted_strain(x0, model.x))
     ea, el, s1, s3, exx, eyy = rec.T
     q = s1 - s3
-    kp = int(np.argmax(q))
-    k50 = int(np.argmax(q >= 0.5 * q[kp]))
-    dq = q[k50] - q[0]
-    nu_ps = -exx[k50] / eyy[k50]
+    # the peak of the curve smoothed over `smoothing` axial strain, not of a stick-slip spike
+    window = np.ones(max(1, round(smoothing / (strain_rate * chunk))))
+    window /= window.size
+    kp = int(np.argmax(np.convolve(q, window, mode="same")))
+    s3p, s1p = (float(np.convolve(a, window, mode="same")[kp]) for a in (s3, s1))
+    # initial loading: least-squares slopes through the origin up to q = `elastic` × peak
+    k0 = max(int(np.argmax(q >= elastic * (s1p - s3p))), 2)
+    dq, dx, dy = q[:k0] - q[0], exx[:k0], eyy[:k0]
+    nu_ps = -float(dx @ dy) / float(dy @ dy)
     nu = nu_ps / (1.0 + nu_ps)
     tail = ea >= (1.0 - residual_fraction) * ea[-1]
     return BiaxialTest(confining=confining, strain=ea, sigma1=s1, sigma3=s3, volumetric=ea + el,
-                       peak=(float(s3[kp]), float(s1[kp])),
+                       peak=(s3p, s1p),
                        residual=(float(s3[tail].mean()), float(s1[tail].mean())),
-                       young=float(dq / eyy[k50] * (1.0 - nu * nu)), poisson=float(nu),
+                       young=float(dq @ dy) / float(dy @ dy) * (1.0 - nu * nu),
+                       poisson=float(nu),
                        bonds=bonds, broken=model.broken - broken0)
 
 
 def biaxial(run: SlopeRun, nbs: float, sbs: float, pressures: list[float], width: float,
-            height: float, seed: int, inertial_number: float = 1e-4, **kw) -> Biaxial:
-    """`biaxial_test` at each of `pressures` (Pa, at least 2) on one `width` × `height` m
-    packing of `run` (seeded); keyword arguments go to `biaxial_test`.
-
-    The axial strain rate ε̇ keeps the inertial number I = ε̇ d sqrt(ρ / σ3) at the lowest
-    σ3 at `inertial_number` (d the mean diameter, ρ the particle density): I ≤ 1e-4 is
-    quasi-static (halving it changes the fitted c, φ by less than their scatter).
-    """
+            height: float, seed: int, consolidated: list[DemModel] | None = None,
+            **kw) -> Biaxial:
+    """`biaxial_test` at each of `pressures` (Pa, at least 2) with the micro parameters of
+    `run`, on `consolidated` specimens (default: `specimens` of `run`, `width`, `height`,
+    `seed`); keyword arguments go to `biaxial_test`."""
     if len(pressures) < 2:
         raise ValueError(f"biaxial pressures: need at least 2, got {len(pressures)}")
-    if not 0.0 < inertial_number <= 1e-2:
-        raise ValueError(f"biaxial inertial_number: expected 0 < I <= 1e-2, got "
-                         f"{inertial_number}")
-    model = packed_box(run, width, height, seed)
-    diameter = 2.0 * float(model.rad.mean())
-    rate = inertial_number * model.dt / (diameter * np.sqrt(run.physics.density
-                                                            / min(pressures)))
-    tests = tuple(biaxial_test(model, width, height, p, nbs, sbs, strain_rate=rate,
-                               max_steps=run.max_steps, **kw) for p in pressures)
+    if consolidated is None:
+        consolidated = specimens(run, pressures, width, height, seed)
+    if len(consolidated) != len(pressures):
+        raise ValueError(f"biaxial consolidated: {len(consolidated)} specimens for "
+                         f"{len(pressures)} pressures")
+    tests = tuple(biaxial_test(spec, p, run.physics, nbs, sbs, max_steps=run.max_steps, **kw)
+                  for p, spec in zip(pressures, consolidated, strict=True))
     peak, res = np.array([t.peak for t in tests]).T, np.array([t.residual for t in tests]).T
     return Biaxial(tests=tests, peak=fit_principal(*peak), residual=fit_principal(*res),
                    young=float(np.mean([t.young for t in tests])),
                    poisson=float(np.mean([t.poisson for t in tests])),
-                   n_particles=len(model.x))
+                   n_particles=len(consolidated[0].x))

@@ -16,8 +16,36 @@ from pydantic import Field, model_validator
 import geoslope
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from geoslope_dem.model import Physics
     from geoslope_dem.slope import SlopeRun
+
+
+class CalibrationParams(geoslope.PluginParams):
+    """Virtual biaxial calibration of kn, μp and NBS = SBS (docs/calibration.md)."""
+
+    pressures: list[float] = Field(
+        [0.25, 0.5, 1.0, 1.5], min_length=3, description="confining pressures σ3 as "
+        "multiples of the scene's γH/2 (at least 3)")
+    width: float = Field(30.0, gt=0, description="specimen width in rmax")
+    height: float = Field(2.0, gt=0, description="specimen height over width")
+    seed: int = Field(1, description="seed of the specimen packing")
+    inertial_number: float = Field(1e-4, gt=0, le=1e-2,
+                                   description="loading rate of each test as inertial number")
+    max_strain: float = Field(0.05, gt=0, lt=0.5, description="axial strain of each test")
+    tolerance: float = Field(0.05, gt=0, lt=1,
+                             description="relative tolerance on c, φ (degrees) and E")
+    max_iterations: int = Field(12, gt=0, description="iteration cap")
+    cache_dir: str | None = Field(
+        None, description="cache folder; None: $XDG_CACHE_HOME or ~/.cache, /geoslope/"
+        "calibration")
+
+    @model_validator(mode="after")
+    def _check(self) -> CalibrationParams:
+        if not all(p > 0 for p in self.pressures):
+            raise ValueError(f"pressures: every multiple must be > 0, got {self.pressures}")
+        return self
 
 
 class DemParams(geoslope.PluginParams):
@@ -56,11 +84,21 @@ class DemParams(geoslope.PluginParams):
     settle_tolerance: float = Field(1e-3, gt=0, description="ratio ending the gravity settling")
     max_steps: int = Field(200_000, gt=0, description="step cap of each stage")
     dt_safety: float = Field(0.3, gt=0, description="dt = dt_safety · sqrt(m_min / k_max)")
+    calibrate: bool = Field(
+        False, description="find kn (ks/kn kept), friction and NBS = SBS by virtual biaxial "
+        "tests so that the packing's c, φ, E match the scene's material; kn, ks, friction "
+        "are the starting point")
+    calibration: CalibrationParams = Field(default_factory=CalibrationParams,
+                                           description="settings of `calibrate`")
 
     @model_validator(mode="after")
     def _check(self) -> DemParams:
         if self.rmax < self.rmin:
             raise ValueError(f"rmax ({self.rmax}) must be >= rmin ({self.rmin})")
+        clash = {"bond_rule", "bond_factor", "nbs", "sbs"} & self.model_fields_set
+        if self.calibrate and clash:
+            raise ValueError(f"calibrate: true finds the bond strengths itself; remove "
+                             f"{', '.join(sorted(clash))}")
         if self.bond_rule == "given" and (self.nbs <= 0 or self.sbs <= 0):
             raise ValueError("bond_rule 'given' needs nbs > 0 and sbs > 0 (N)")
         return self
@@ -101,7 +139,19 @@ class NumbaDem(geoslope.ParticleSource):
     def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
         from geoslope_dem.slope import build_slope
 
-        return build_slope(scene, seed, self.params.run())
+        if not self.params.calibrate:
+            return build_slope(scene, seed, self.params.run())
+        from geoslope_dem.calibration import calibrated_slope
+
+        return calibrated_slope(scene, seed, self.params.run(), self.params.calibration)
+
+    def figures(self, state: geoslope.ParticleState, outdir: Path, dpi: int) -> list[Path]:
+        """``calibration.png`` if the state carries a calibration (docs/calibration.md)."""
+        if "calibration" not in state.extras:
+            return []
+        from geoslope_dem.calibration import calibration_figure
+
+        return [calibration_figure(state.extras["calibration"], outdir, dpi)]
 
 
 class ReductionParams(geoslope.PluginParams):

@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from geoslope_dem.biaxial import biaxial, biaxial_test
+from geoslope_dem.biaxial import biaxial, biaxial_test, specimens
 from geoslope_dem.direct_shear import direct_shear
-from geoslope_dem.lab import fit_principal, fit_shear, packed_box
+from geoslope_dem.lab import fit_principal, fit_shear
 from geoslope_dem.plugin import DemParams
 
 PRESSURES = [20e3, 40e3, 60e3]  # Pa
@@ -77,13 +77,13 @@ def test_direct_shear_bonded_beats_unbonded():
 
 def test_bad_input_is_refused_by_name():
     run = DemParams().run()
-    model = packed_box(run, 1.0, 1.0, seed=3)
+    (spec,) = specimens(run, [1e4], 1.0, 1.0, seed=3)
     with pytest.raises(ValueError, match="confining"):
-        biaxial_test(model, 1.0, 1.0, 0.0, 0.0, 0.0)
+        biaxial_test(spec, 0.0, run.physics, 0.0, 0.0)
     with pytest.raises(ValueError, match="max_strain"):
-        biaxial_test(model, 1.0, 1.0, 1e4, 0.0, 0.0, max_strain=0.9)
+        biaxial_test(spec, 1e4, run.physics, 0.0, 0.0, max_strain=0.9)
     with pytest.raises(ValueError, match="pressures"):
         biaxial(run, 0.0, 0.0, [1e4], 1.0, 1.0, seed=3)
-    with pytest.raises(ValueError, match=r"unbalanced-force ratio|relative stress error.*"
-                                         r"max_steps = 50"):
-        biaxial_test(model, 1.0, 1.0, 1e4, 0.0, 0.0, max_steps=50)
+    with pytest.raises(ValueError, match=r"(unbalanced-force ratio|relative stress error).*"
+                                         r"max_steps = 40"):
+        biaxial_test(spec, 3e4, run.physics, 0.0, 0.0, max_steps=40)

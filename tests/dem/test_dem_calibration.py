@@ -1,0 +1,99 @@
+"""Calibration micro -> macro on a small specimen: reaches its targets, is cached, is written."""
+
+import json
+
+import numpy as np
+import pytest
+from geoslope_dem import calibration as cal
+from geoslope_dem.biaxial import biaxial, specimens
+from geoslope_dem.plugin import CalibrationParams, DemParams
+
+import geoslope
+
+LAB = cal.LabSettings(pressures=(15e3, 30e3, 45e3), width=1.5, height=3.0, seed=5,
+                      inertial_number=2e-4, max_strain=0.03, max_iterations=8)
+TRUTH = {"kn": 2.6e7, "friction": 0.3, "bond": 8000.0}
+
+
+@pytest.fixture(scope="module")
+def calibrated(tmp_path_factory):
+    """Targets measured on the calibration's own specimen (consolidated with its starting
+    micro parameters) at known micro parameters, so they are reachable; the calibration
+    starts 20–25 % away from them in each unknown."""
+    run = DemParams().run()
+    start = cal.with_micro(run, TRUTH["kn"] / 1.25, TRUTH["friction"] / 1.2, 0.0)
+    spec = specimens(start, list(LAB.pressures), LAB.width, LAB.height, LAB.seed)
+    truth = biaxial(cal.with_micro(run, TRUTH["kn"], TRUTH["friction"], TRUTH["bond"]),
+                    TRUTH["bond"], TRUTH["bond"], list(LAB.pressures), LAB.width, LAB.height,
+                    LAB.seed, consolidated=spec, inertial_number=LAB.inertial_number,
+                    max_strain=LAB.max_strain)
+    targets = {"cohesion": truth.peak.cohesion, "friction_angle": truth.peak.friction_angle,
+               "young": truth.young}
+    cache = tmp_path_factory.mktemp("calibration")
+    return start, targets, cache, cal.calibrate(start, targets, LAB, cache,
+                                                start_bond=1.2 * TRUTH["bond"])
+
+
+def test_calibration_reaches_its_targets(calibrated):
+    _, targets, _, res = calibrated
+    assert res.cohesion == pytest.approx(targets["cohesion"], rel=0.05)
+    assert res.friction_angle == pytest.approx(targets["friction_angle"], rel=0.05)
+    assert res.young == pytest.approx(targets["young"], rel=0.05)
+    assert res.ks / res.kn == pytest.approx(0.2)
+    last = res.history[-1]
+    assert (last["kn"], last["friction"], last["bond"]) == (res.kn, res.friction, res.bond)
+
+
+def test_second_call_reads_the_cache(calibrated, monkeypatch):
+    run, targets, cache, res = calibrated
+    files = list(cache.glob("*.json"))
+    assert [f.stem for f in files] == [res.key]
+    assert json.loads(files[0].read_text())["kn"] == res.kn
+    assert not list(cache.glob("*.partial"))
+
+    def no_dem(*args, **kw):
+        raise AssertionError("the cached calibration ran the DEM again")
+
+    monkeypatch.setattr(cal, "biaxial", no_dem)
+    again = cal.calibrate(run, targets, LAB, cache, start_bond=1.2 * TRUTH["bond"])
+    assert (again.kn, again.friction, again.bond, again.cohesion) == \
+        (res.kn, res.friction, res.bond, res.cohesion)
+    # other targets are another calibration
+    assert cal.cache_key(run, LAB, {**targets, "young": 2 * targets["young"]}) != res.key
+
+
+def test_calibration_group_round_trips_and_plots(calibrated, tmp_path):
+    _, _, _, res = calibrated
+    group = cal.extra_group(res, LAB)
+    state = geoslope.ParticleState(xy=np.zeros((1, 2)), radius=np.ones(1), mass=np.ones(1),
+                                   extras={"calibration": group})
+    state.save(tmp_path / "s.h5")
+    back = geoslope.ParticleState.load(tmp_path / "s.h5").extras["calibration"]
+    for name in ("c", "phi", "E", "nu", "target_c", "target_phi", "target_E", "kn", "ks",
+                 "friction", "nbs", "sbs"):
+        assert back.attrs[name] == pytest.approx(group.attrs[name]), name
+    np.testing.assert_array_equal(back.arrays["sigma1_0"], res.curves["sigma1_0"])
+    assert back.units["sigma1_0"] == "Pa"
+    assert cal.calibration_figure(back, tmp_path, dpi=50).is_file()
+    with pytest.raises(ValueError, match="reserved"):
+        geoslope.ParticleState(xy=np.zeros((1, 2)), radius=np.ones(1), mass=np.ones(1),
+                               extras={"contacts": group})
+
+
+def test_unreachable_targets_fail_by_name(tmp_path):
+    lab = cal.LabSettings(pressures=(20e3, 40e3), width=1.0, height=1.0, max_strain=0.01,
+                          inertial_number=1e-3, max_iterations=1)
+    with pytest.raises(ValueError, match="max_iterations = 1"):
+        cal.calibrate(DemParams().run(), {"cohesion": 1e9, "friction_angle": 80.0,
+                                          "young": 1e12}, lab, tmp_path)
+    with pytest.raises(ValueError, match="young"):
+        cal.calibrate(DemParams().run(), {"cohesion": 1.0, "friction_angle": 1.0}, lab,
+                      tmp_path)
+
+
+def test_params_refuse_a_bond_rule_with_calibrate():
+    with pytest.raises(ValueError, match="bond_factor"):
+        DemParams(calibrate=True, bond_factor=3.0)
+    with pytest.raises(ValueError, match="pressures"):
+        CalibrationParams(pressures=[1.0, -1.0, 2.0])
+    assert DemParams(calibrate=True).calibration.pressures == [0.25, 0.5, 1.0, 1.5]
