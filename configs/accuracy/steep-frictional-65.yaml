@@ -27,8 +27,7 @@ source:
   kn: 2.0e7
   ks: 0.4e7
   friction: 0.1
-  bond_rule: cohesion
-  bond_factor: 3.0
+  calibrate: true        # kn, μp and NBS = SBS from virtual biaxial tests (docs/calibration.md)
 
 graph: {plugin: void-cells}
 
