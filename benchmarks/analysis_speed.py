@@ -81,7 +81,9 @@ def main() -> None:
             red = reduce_strength(weights, variant.criterion, law,
                                   impact_factor=variant.weights.impact_factor,
                                   start=cfg.reduction.start, step=cfg.reduction.step,
-                                  stop=cfg.reduction.stop, tolerance=cfg.reduction.tolerance)
+                                  stop=cfg.reduction.stop, tolerance=cfg.reduction.tolerance,
+                                  mode=variant.reduction.mode,
+                                  passing=variant.weights.load_passing)
     n = len(surfaces)
     total = sum(best.values())
     print(f"\npaper packing: {state.n_particles} particles, {state.n_contacts} contacts; "

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import heapq
 import logging
+import math
 
 import numpy as np
 from numba import njit
@@ -40,7 +41,7 @@ from numba import njit
 from geoslope.edge_sequence import EdgeSequence
 from geoslope.progress import progress_bar
 from geoslope.scene import Scene
-from geoslope.slip_surface import SlipSurface
+from geoslope.slip_surface import CircularSurface, SlipSurface
 from geoslope.state import ParticleState
 from geoslope.void_graph import OUTSIDE, VoidGraph
 
@@ -229,12 +230,129 @@ def _flood(pptr, pnbr, pedge, crossed, seeds, bed, n):
     return in_mass, clean
 
 
+def _edge_grid(point: np.ndarray, cell: float):
+    """Dual edges bucketed by the square cell (side `cell`, m) holding their contact point.
+
+    Returns (x0, y0, cell, nx, ny, ptr, items): the grid's lower-left corner (m), cell side,
+    counts along x and y, and the CSR (ptr (nx·ny+1,), items (E,)) of edges per cell
+    (cell index ix · ny + iy).
+    """
+    lo = point.min(axis=0) if len(point) else np.zeros(2)
+    ij = np.floor((point - lo) / cell).astype(np.int64)
+    nx, ny = (int(ij[:, 0].max()) + 1, int(ij[:, 1].max()) + 1) if len(point) else (1, 1)
+    key = ij[:, 0] * ny + ij[:, 1]
+    items = np.argsort(key, kind="stable").astype(np.int64)
+    ptr = np.zeros(nx * ny + 1, np.int64)
+    np.add.at(ptr, key + 1, 1)
+    return float(lo[0]), float(lo[1]), float(cell), nx, ny, np.cumsum(ptr), items
+
+
+@njit(cache=True)
+def _circle_cost(point, length, cx, cy, radius, r_mean, half_width, x0, y0, cell, nx, ny,
+                 ptr, items):
+    """(E,) cost and in-band flag of every dual edge for the circle (cx, cy, radius).
+
+    Only the edges of grid cells (`_edge_grid`) that can hold a point within `half_width`
+    of the circle are measured, d = |p − c| − radius (what `CircularSurface.
+    signed_distance` gives, bit for bit); the others are out of band (cost +inf, unused).
+    """
+    cost = np.full(len(length), np.inf)
+    inband = np.zeros(len(length), np.bool_)
+    slack = 1e-9 * (radius + half_width + cell)
+    for ix in range(nx):
+        bx0 = x0 + ix * cell
+        bx1 = bx0 + cell
+        gx = max(bx0 - cx, 0.0, cx - bx1)
+        fx = max(abs(cx - bx0), abs(cx - bx1))
+        for iy in range(ny):
+            by0 = y0 + iy * cell
+            by1 = by0 + cell
+            near = math.hypot(gx, max(by0 - cy, 0.0, cy - by1))
+            far = math.hypot(fx, max(abs(cy - by0), abs(cy - by1)))
+            if near > radius + half_width + slack or far < radius - half_width - slack:
+                continue
+            c = ix * ny + iy
+            for q in range(ptr[c], ptr[c + 1]):
+                e = items[q]
+                d = math.hypot(point[e, 0] - cx, point[e, 1] - cy) - radius
+                inband[e] = abs(d) <= half_width
+                cost[e] = length[e] * (1.0 + (d / r_mean) ** 2)
+    return cost, inband
+
+
+@njit(cache=True)
+def _beyond_circle(xy, in_mass, cx, cy, radius, limit):
+    """A particle of the mass lies farther than `limit` (m) outside the circle."""
+    for p in range(len(in_mass)):
+        if in_mass[p] and math.hypot(xy[p, 0] - cx, xy[p, 1] - cy) - radius > limit:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _terminal(at, point, outer_edges, outer_cell, radius, cost, inband):
+    """Cells joined to a terminal at `at`: outside edges in band within `radius` (m) of it;
+    (cells, edges, costs) in the order of `outer_edges`."""
+    keep = np.zeros(len(outer_edges), np.bool_)
+    for q in range(len(outer_edges)):
+        e = outer_edges[q]
+        keep[q] = inband[e] and math.hypot(point[e, 0] - at[0], point[e, 1] - at[1]) <= radius
+    e = outer_edges[keep]
+    return outer_cell[e], e, cost[e]
+
+
+SEARCH_FAILED = {1: "no outside contact near the crest-side crossing",
+                 2: "no outside contact near the toe-side crossing",
+                 3: "no dual path inside the band",
+                 4: "partition not clean: the mass reaches a bed particle",
+                 5: "sliding mass touches a wall"}
+"""`_search` status -> why the sequence is invalid (0: it is valid)."""
+
+
+@njit(cache=True)
+def _search(cost, inband, ends, point, outer_edges, outer_cell, terminal_radius, vptr, vnbr,
+            vedge, n_v, edge_vertices, ci, cj, mass_on_right, pptr, pnbr, pedge, touch_wall):
+    """Terminals, cheapest path, sides of the crossed contacts and flood fill of one surface.
+
+    Returns (status, edges, vertices, mass, in_mass): status 0 for a valid sequence, else a
+    key of `SEARCH_FAILED`; mass (K,) the mass particle of each crossed contact.
+    """
+    n = len(touch_wall)
+    none = np.zeros(0, np.int64)
+    sv, se, sc = _terminal(ends[0], point, outer_edges, outer_cell, terminal_radius, cost,
+                           inband)
+    dv, de, dc = _terminal(ends[1], point, outer_edges, outer_cell, terminal_radius, cost,
+                           inband)
+    if len(sv) == 0 or len(dv) == 0:
+        return 1 if len(sv) == 0 else 2, none, none, none, np.zeros(n, np.bool_)
+    edges, vertices = _dijkstra(vptr, vnbr, vedge, cost, inband, sv, se, sc, dv, de, dc, n_v)
+    if len(edges) == 0:
+        return 3, none, none, none, np.zeros(n, np.bool_)
+    k = len(edges)
+    mass = np.empty(k, np.int64)
+    bed = np.empty(k, np.int64)
+    crossed = np.zeros(len(edge_vertices), np.bool_)
+    for q in range(k):
+        e = edges[q]
+        crossed[e] = True
+        right, left = (ci[e], cj[e]) if edge_vertices[e, 0] == vertices[q] else (cj[e], ci[e])
+        mass[q], bed[q] = (right, left) if mass_on_right else (left, right)
+    in_mass, clean = _flood(pptr, pnbr, pedge, crossed, mass, bed, n)
+    if not clean:
+        return 4, edges, vertices, mass, in_mass
+    for p in range(n):
+        if touch_wall[p] and in_mass[p]:
+            return 5, edges, vertices, mass, in_mass
+    return 0, edges, vertices, mass, in_mass
+
+
 class SequenceTracer:
     """Path search over one packing and its void graph, for many surfaces.
 
     The adjacency (CSR of cells and of particles), edge lengths and contact
-    points are computed once here; `trace` then costs one vectorised distance
-    evaluation, one Dijkstra inside the band and one flood fill per surface.
+    points are computed once here; `trace` then costs the surface's ground
+    crossings, one distance evaluation (one Numba pass for a circle) and one
+    Numba call per surface (terminals, Dijkstra inside the band, flood fill).
 
     Parameters
     ----------
@@ -281,6 +399,7 @@ class SequenceTracer:
         all_e = np.arange(graph.n_edges)
         self.pptr, self.pnbr, self.pedge = _csr(state.n_particles, self.ci, self.cj, all_e)
         self.outer_edges = np.flatnonzero(self.outer)
+        self.grid = _edge_grid(self.point, 2.0 * self.half_width)
         gap, x = ground_misfit(self.point[self.outer_edges], scene, r_max,
                                self.terminal_radius)
         if gap > self.terminal_radius:
@@ -288,53 +407,36 @@ class SequenceTracer:
                         "near x = %.3g m (terminal radius %.3g m); surfaces crossing the "
                         "ground there will be invalid", gap, x, self.terminal_radius)
 
-    def _terminal(self, at: np.ndarray, cost: np.ndarray, inband: np.ndarray):
-        e = self.outer_edges
-        near = np.hypot(*(self.point[e] - at).T) <= self.terminal_radius
-        e = e[near & inband[e]]
-        return self.outer_cell[e], e, cost[e]
-
     def trace(self, surface: SlipSurface) -> EdgeSequence:
         """The edge sequence of one surface (or an invalid one saying why)."""
         n = self.state.n_particles
         ends = surface.ground_crossings(self.scene)
         if ends is None:
             return EdgeSequence.invalid("surface does not enter and leave the ground", n)
-        d = surface.signed_distance(self.point)
-        inband = np.abs(d) <= self.half_width
-        cost = self.length * (1.0 + (d / self.r_mean) ** 2)
-        src = self._terminal(ends[0], cost, inband)
-        dst = self._terminal(ends[1], cost, inband)
-        if len(src[0]) == 0 or len(dst[0]) == 0:
-            side = "crest" if len(src[0]) == 0 else "toe"
-            return EdgeSequence.invalid(f"no outside contact near the {side}-side crossing", n)
-        edges, vertices = _dijkstra(self.vptr, self.vnbr, self.vedge, cost, inband, *src, *dst,
-                                    self.graph.n_vertices)
-        if len(edges) == 0:
-            return EdgeSequence.invalid("no dual path inside the band", n)
-        seq = self._sequence(edges, vertices, n)
-        if seq.valid and np.any(surface.signed_distance(self.state.xy[seq.in_mass])
-                                > self.half_width + self.r_max):
+        circle = isinstance(surface, CircularSurface)
+        if circle:
+            cost, inband = _circle_cost(self.point, self.length, *surface.center,
+                                        surface.radius, self.r_mean, self.half_width,
+                                        *self.grid)
+        else:
+            d = surface.signed_distance(self.point)
+            inband = np.abs(d) <= self.half_width
+            cost = self.length * (1.0 + (d / self.r_mean) ** 2)
+        g = self.graph
+        status, edges, vertices, mass, in_mass = _search(
+            cost, inband, np.ascontiguousarray(ends, np.float64), self.point, self.outer_edges,
+            self.outer_cell, self.terminal_radius, self.vptr, self.vnbr, self.vedge,
+            g.n_vertices, g.edge_vertices, self.ci, self.cj, self.scene.facing == -1,
+            self.pptr, self.pnbr, self.pedge, self.touch_wall)
+        if status:
+            return EdgeSequence.invalid(SEARCH_FAILED[status], n)
+        limit = self.half_width + self.r_max
+        if (_beyond_circle(self.state.xy, in_mass, *surface.center, surface.radius, limit)
+                if circle else np.any(surface.signed_distance(self.state.xy[in_mass]) > limit)):
             return EdgeSequence.invalid("sliding mass reaches beyond the band outside the "
                                         "surface", n)
-        return seq
-
-    def _sequence(self, edges: np.ndarray, vertices: np.ndarray, n: int) -> EdgeSequence:
-        from_left = self.graph.edge_vertices[edges, 0] == vertices[:-1]
-        ci, cj = self.ci[edges], self.cj[edges]
-        right = np.where(from_left, ci, cj)
-        left = np.where(from_left, cj, ci)
-        mass, bed = (right, left) if self.scene.facing == -1 else (left, right)
-        crossed = np.zeros(self.graph.n_edges, bool)
-        crossed[edges] = True
-        in_mass, clean = _flood(self.pptr, self.pnbr, self.pedge, crossed, mass, bed, n)
-        if not clean:
-            return EdgeSequence.invalid("partition not clean: the mass reaches a bed particle", n)
-        if np.any(self.touch_wall & in_mass):
-            return EdgeSequence.invalid("sliding mass touches a wall", n)
-        return EdgeSequence(vertices=vertices, edges=edges,
-                            contacts=self.graph.edge_contact[edges], mass_particle=mass,
-                            in_mass=in_mass)
+        return EdgeSequence(vertices=vertices, edges=edges, contacts=g.edge_contact[edges],
+                            mass_particle=mass, in_mass=in_mass)
 
 
 def trace_sequences(graph: VoidGraph, state: ParticleState, scene: Scene,

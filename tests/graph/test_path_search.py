@@ -201,3 +201,30 @@ def test_packing_below_the_scene_ground_is_reported(lattice, caplog):
     assert gap == pytest.approx(1.0, abs=3 * R) and x > high.crest[0]
     seq = tracer.trace(geoslope.CircularSurface((3.8, 11.8), 8.8))
     assert not seq.valid and "crest-side" in seq.reason
+
+
+class _AnyCurve(geoslope.SlipSurface):
+    """A circle seen only through the generic SlipSurface interface (no circle fast path)."""
+
+    def __init__(self, circle: geoslope.CircularSurface) -> None:
+        self.circle = circle
+
+    def signed_distance(self, p):
+        return self.circle.signed_distance(p)
+
+    def sample(self, n=200):
+        return self.circle.sample(n)
+
+
+def test_circle_fast_path_gives_the_generic_sequences():
+    state = geoslope.ParticleState.load(FIXTURE)
+    scene = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0)
+    graph = VoidCells().build(state)
+    specs = [((x, y), r) for x in (0.5, 1.5, 2.5) for y in (3.0, 4.0) for r in (2.5, 3.0, 3.5)]
+    fast = trace_sequences(graph, state, scene, circles(scene, specs))
+    slow = trace_sequences(graph, state, scene, [_AnyCurve(c) for c in circles(scene, specs)])
+    assert sum(s.valid for s in fast) >= 5
+    for a, b in zip(fast, slow, strict=True):
+        assert (a.valid, a.reason) == (b.valid, b.reason)
+        for name in ("vertices", "edges", "contacts", "mass_particle", "in_mass"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
