@@ -44,7 +44,7 @@ __all__ = ["ChartOptions", "QUICK", "ChartRow", "Chart", "pareto_front", "speed_
 STUDY_SIZE = "study"
 """In `ChartOptions.sizes` / ``dem_sizes``: the study's own particle size."""
 
-STAGES = ("source", "graph", "sequences", "reduction", "method")
+STAGES = ("source", "surfaces", "graph", "sequences", "reduction", "method")
 """Per-stage time columns of the CSV (``time_<stage>``, s): the graph method's stages, and
 ``method`` for a reference method's own run."""
 
@@ -103,9 +103,13 @@ QUICK = ChartOptions(seeds=(1, 2), sizes=(20.0, 30.0, STUDY_SIZE), dem_sizes=(20
 class ChartRow:
     """One marker of the chart: a method at one resolution (mean over seeds where it has them).
 
-    seconds: mean wall time (s) over the seeds with an FS; times: the same per stage.
+    times: median wall time (s) of each stage over the seeds with an FS (a median, so that a
+    one-time cache fill, e.g. a particle source's calibration, does not count); seconds:
+    their sum; seconds_sd: standard deviation of the seeds' total times.
     fs, fs_sd: mean and standard deviation of the FS over those seeds (sd NaN for one).
     error: ``|fs − reference| / reference``; error_sd: ``fs_sd / reference``.
+    calibration: the one-time calibration time (s) the packing's provenance records
+    (``provenance["calibration"]["seconds"]``, cached by the source), NaN without one.
     """
 
     method: str
@@ -121,6 +125,7 @@ class ChartRow:
     error: float = float("nan")
     error_sd: float = float("nan")
     times: dict[str, float] = field(default_factory=dict)
+    calibration: float = float("nan")
     is_reference: bool = False
     pareto: bool = False
     note: str = ""
@@ -185,7 +190,8 @@ def _timed(fn, *args):
 
 
 def _aggregate(row: ChartRow, runs: list[dict], failed: list[str]) -> ChartRow:
-    """Fill `row` from per-seed runs (``fs``, ``seconds``, ``times``, ``particles``)."""
+    """Fill `row` from per-seed runs (``seed``, ``fs``, ``times``, ``particles``,
+    ``calibration``; ``why`` there is no FS)."""
     good = [r for r in runs if math.isfinite(r["fs"])]
     failed = failed + [f"seed {r['seed']}: {r['why']}" for r in runs
                        if not math.isfinite(r["fs"])]
@@ -194,14 +200,22 @@ def _aggregate(row: ChartRow, runs: list[dict], failed: list[str]) -> ChartRow:
     if not good:
         return row
     fs = np.array([r["fs"] for r in good])
-    sec = np.array([r["seconds"] for r in good])
-    row.fs, row.seconds = float(fs.mean()), float(sec.mean())
+    sec = np.array([sum(r["times"].values()) for r in good])
+    row.times = {k: float(np.median([r["times"].get(k, 0.0) for r in good]))
+                 for k in STAGES if any(k in r["times"] for r in good)}
+    row.fs, row.seconds = float(fs.mean()), float(sum(row.times.values()))
     row.fs_sd = float(fs.std(ddof=1)) if len(fs) > 1 else float("nan")
     row.seconds_sd = float(sec.std(ddof=1)) if len(sec) > 1 else float("nan")
-    row.times = {k: float(np.mean([r["times"].get(k, 0.0) for r in good]))
-                 for k in STAGES if any(k in r["times"] for r in good)}
     row.particles = float(np.mean([r.get("particles", np.nan) for r in good]))
+    cal = [r["calibration"] for r in good if math.isfinite(r.get("calibration", np.nan))]
+    row.calibration = max(cal, default=float("nan"))
     return row
+
+
+def _calibration_seconds(state) -> float:
+    """The calibration time (s) a packing's provenance records, NaN without one."""
+    cal = state.provenance.get("calibration")
+    return float(cal.get("seconds", np.nan)) if isinstance(cal, dict) else float("nan")
 
 
 def _scene_only(study: Study) -> dict[str, object]:
@@ -284,20 +298,21 @@ class _Packing:
 
 def _plans(path: Path, overrides: list[str], base: Study,
            options: ChartOptions) -> dict[tuple, tuple]:
-    """(size, seed) -> (study, its trial surfaces) of every graph run, all checked before any
-    work (`preflight`); a size the study cannot run at is a ValueError naming the option."""
+    """(size, seed) -> (study, its trial surfaces, seconds to check and make them) of every
+    graph run, all checked before any work (`preflight`); a size the study cannot run at is
+    a ValueError naming the option."""
     plans = {}
     for size in dict.fromkeys([*options.sizes, *options.dem_sizes]):
         for seed in options.seeds:
             extra = _radius_overrides(base, size) + [f"seed={seed}", "references=[]"]
             try:
                 study = load_study(path, overrides + extra)
-                surfaces = preflight(study)
+                surfaces, seconds = _timed(preflight, study)
             except StudyError as exc:
                 opt = "dem-sizes" if size not in options.sizes else "sizes"
                 raise ValueError(f"--{opt} {size}: the study at this size cannot run:\n"
                                  f"{exc}") from None
-            plans[size, seed] = (study, surfaces)
+            plans[size, seed] = (study, surfaces, seconds)
     return plans
 
 
@@ -309,14 +324,13 @@ def _graph_runs(plans: dict, base: Study, options: ChartOptions) -> tuple[dict, 
     coarsest = max(plans, key=lambda k: (plans[k][0].source.radius_range() or (0, 0))[1])
     note("chart: warming the Numba caches (one untimed run at the coarsest size)")
     try:
-        study, surfaces = plans[coarsest]
-        run_study(study, surfaces=surfaces)
+        run_study(plans[coarsest][0], surfaces=plans[coarsest][1])
     except ValueError:
         pass  # a slope that does not stand has compiled its kernels all the same
     variants = [v.name for v in base.variants]
     label = {v: (f"graph method ({base.config.method})" if not base.is_comparison else
                  f"graph method ({v})") for v in variants}
-    for (size, seed), (study, surfaces) in plans.items():
+    for (size, seed), (study, surfaces, surface_seconds) in plans.items():
         note(f"chart: graph method, {_size_label(base, size)}, seed {seed}")
         try:
             res = run_study(study, surfaces=surfaces)
@@ -328,11 +342,14 @@ def _graph_runs(plans: dict, base: Study, options: ChartOptions) -> tuple[dict, 
         if size in options.dem_sizes:
             packings[size, seed] = _Packing(study, res.state, res.timings["source"],
                                             res.counts["particles"])
+        calibration = _calibration_seconds(res.state)
         if size not in options.sizes:
             continue
         densities = options.densities if size == STUDY_SIZE else (1.0,)
         for density in densities:
-            times = {k: res.timings[k] for k in ("source", "graph", "sequences")}
+            times = {"source": res.timings["source"],
+                     "surfaces": surface_seconds + res.timings.get("surfaces", 0.0),
+                     "graph": res.timings["graph"], "sequences": res.timings["sequences"]}
             fs = {v.name: v.fs_min for v in res.variants}
             red = {v.name: res.timings["reduction"] / len(res.variants) for v in res.variants}
             n_surf = len(res.surfaces)
@@ -356,7 +373,7 @@ def _graph_runs(plans: dict, base: Study, options: ChartOptions) -> tuple[dict, 
             for v in variants:
                 t = {**times, "reduction": red[v]}
                 runs.setdefault((v, size, density), []).append(
-                    {"seed": seed, "fs": fs[v], "seconds": sum(t.values()), "times": t,
+                    {"seed": seed, "fs": fs[v], "times": t, "calibration": calibration,
                      "particles": res.counts.get("particles", np.nan), "surfaces": n_surf,
                      "why": "no surface slid up to F_max"})
     rows = []
@@ -388,8 +405,9 @@ def _dem_rows(base: Study, options: ChartOptions, packings: dict) -> list[ChartR
                 note(f"chart: {ref.name}, {_size_label(base, size)}, seed {seed}")
                 out, sec = _timed(plugin.evaluate, pk.study.scene, [], pk.state, seed)
                 t = {"source": pk.source_seconds, "method": sec}
-                got.append({"seed": seed, "fs": out.fs_min, "seconds": sum(t.values()),
-                            "times": t, "particles": pk.particles, "why": out.notes or "no FS"})
+                got.append({"seed": seed, "fs": out.fs_min, "times": t,
+                            "calibration": _calibration_seconds(pk.state),
+                            "particles": pk.particles, "why": out.notes or "no FS"})
             rows.append(_aggregate(ChartRow(ref.name, "dem", _size_label(base, size)), got,
                                    failed))
     return rows
@@ -428,7 +446,7 @@ def speed_accuracy(path: str | Path, overrides: Sequence[str] = (),
 
 CSV_COLUMNS = ["method", "family", "resolution", "seeds", "particles", "surfaces", "seconds",
                "seconds_sd", "fs", "fs_sd", "error", "error_sd",
-               *(f"time_{s}" for s in STAGES), "reference", "pareto", "note"]
+               *(f"time_{s}" for s in STAGES), "calibration", "reference", "pareto", "note"]
 
 
 def _csv_row(r: ChartRow) -> dict:
@@ -444,12 +462,13 @@ def _fmt(fmt: str, x: float) -> str:
 
 def format_table(chart: Chart) -> str:
     """The rows as an aligned text table, best time first within each method."""
-    head = ["method", "resolution", "seeds", "particles", "seconds", "FS", "± sd", "error %",
-            "Pareto"]
+    head = ["method", "resolution", "seeds", "particles", "seconds", "of which packing", "FS",
+            "± sd", "error %", "Pareto"]
     cells = [head]
     for r in chart.rows:
         cells.append([r.method + (" (reference)" if r.is_reference else ""), r.resolution,
                       str(r.seeds), _fmt("{:.0f}", r.particles), _fmt("{:.2f}", r.seconds),
+                      _fmt("{:.2f}", r.times.get("source", float("nan"))),
                       _fmt("{:.3f}", r.fs), _fmt("{:.3f}", r.fs_sd),
                       _fmt("{:.2f}", 100 * r.error), "*" if r.pareto else ""])
     widths = [max(len(c[i]) for c in cells) for i in range(len(head))]
@@ -458,6 +477,11 @@ def format_table(chart: Chart) -> str:
     lines.append(f"reference: {chart.reference}, FS {chart.reference_fs:.4f}; error = "
                  f"|FS - reference| / reference; * on the Pareto front; "
                  f"{chart.wall_time:.0f} s in all")
+    cal = [r for r in chart.rows if math.isfinite(r.calibration)]
+    if cal:
+        lines.append("one-time calibration of the particle source (cached, not in the times): "
+                     + ", ".join(f"{r.resolution} {r.calibration:.0f} s" for r in cal
+                                 if r.family == "graph"))
     lines += [f"note: {r.method}, {r.resolution}: {r.note}" for r in chart.rows if r.note]
     return "\n".join(lines)
 

@@ -82,8 +82,8 @@ def test_chart_of_a_small_scene(small_study, tmp_path, capsys):
     for i, flag in enumerate(on):
         assert flag == (not _dominated(t, e, i))  # the drawn front is the non-dominated set
     for r in graph:  # stage times add up to the row's time
-        stages = sum(float(r[f"time_{s}"]) for s in ("source", "graph", "sequences",
-                                                     "reduction"))
+        stages = sum(float(r[f"time_{s}"]) for s in ("source", "surfaces", "graph",
+                                                     "sequences", "reduction"))
         assert stages == pytest.approx(float(r["seconds"]), rel=1e-9)
 
 
