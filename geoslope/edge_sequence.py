@@ -30,6 +30,10 @@ class EdgeSequence:
         invalid sequence is never scored.
     reason : str
         Why the sequence is invalid ("" when valid).
+    crossings : (2, 2) float or None
+        The surface's ground crossings [crest side, toe side] (m) the path search started
+        from (`SlipSurface.ground_crossings`), so weight models need not find them again;
+        None when not recorded.
     """
 
     vertices: np.ndarray
@@ -39,6 +43,7 @@ class EdgeSequence:
     in_mass: np.ndarray
     valid: bool = True
     reason: str = ""
+    crossings: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.vertices = np.asarray(self.vertices, np.int64)

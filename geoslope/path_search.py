@@ -436,7 +436,7 @@ class SequenceTracer:
             return EdgeSequence.invalid("sliding mass reaches beyond the band outside the "
                                         "surface", n)
         return EdgeSequence(vertices=vertices, edges=edges, contacts=g.edge_contact[edges],
-                            mass_particle=mass, in_mass=in_mass)
+                            mass_particle=mass, in_mass=in_mass, crossings=ends)
 
 
 def trace_sequences(graph: VoidGraph, state: ParticleState, scene: Scene,

@@ -142,7 +142,8 @@ class MohrCoulombWeights(geoslope.WeightModel):
         points = state.point[c]
         s_dir, n_out, arm = surface.frame(points)
         e1 = -np.einsum("ij,ij->i", fc, s_dir) * arm
-        crossings = surface.ground_crossings(scene)
+        crossings = (surface.ground_crossings(scene) if sequence.crossings is None
+                     else sequence.crossings)  # the path search's, when it recorded them
         ends = None if crossings is None else tuple(surface.arc_position(crossings))
         position = surface.arc_position(points)
         ell = surface_lengths(position, ends)

@@ -121,3 +121,18 @@ def test_run_passing_needs_the_fixed_point_mode(weighed):
     w = [MohrCoulombWeights().weights(state, seqs[0], surfaces[0], SCENE)]
     with pytest.raises(ValueError, match="passing 'run' needs mode 'fixed-point'"):
         reduce_strength(w, Never(), LAW, mode="progressive", passing="run")
+
+
+def test_weights_from_the_recorded_crossings_are_identical(weighed):
+    # the path search records the ground crossings on the sequence; weighing with them or
+    # finding them again gives the same weights bit for bit
+    from dataclasses import replace
+
+    state, surfaces, seqs = weighed
+    model = MohrCoulombWeights(MohrCoulombParams())
+    for surface, seq in zip(surfaces, seqs, strict=True):
+        assert np.array_equal(seq.crossings, surface.ground_crossings(SCENE))
+        a = model.weights(state, seq, surface, SCENE)
+        b = model.weights(state, replace(seq, crossings=None), surface, SCENE)
+        for name in ("e1", "e2_pre", "e2_post", "e3", "tension"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
