@@ -10,10 +10,10 @@ the platens, lateral strain εl = 1 − w/w0 from the side walls, volumetric εv
 Per test: the peak (σ3, σ1), where q averaged over 0.25 % axial strain is largest; the
 residual (σ3, σ1), averaged over the last `residual_fraction` of the strain range; and
 the elastic constants of the initial loading, up to q = 30 % of the peak, from the
-particles' fitted strains (`lab.fitted_strain`): least-squares slopes through the
-origin of q and of −εxx against εyy give the plane-strain modulus E' and ratio ν′,
-turned into the isotropic E = E' (1 − ν²), ν = ν' / (1 + ν') of plane strain (with σ3
-held constant, εyy = (1 − ν²) Δσ1 / E and εxx = −ν (1 + ν) Δσ1 / E).
+particles' fitted strains (`lab.fitted_strain`) and the measured stress changes:
+isotropic plane-strain elasticity, 2G = slope of Δσ1 − Δσ3 on εyy − εxx and 2K' = slope
+of Δσ1 + Δσ3 on εyy + εxx (least squares through the origin), ν = (1 − G/K')/2 and
+E = 2G (1 + ν) — exact whether or not the servo holds σ3 constant.
 Over the tests: Mohr–Coulomb fits of the peak and residual states (`lab.fit_principal`)
 and the mean E, ν.
 """
@@ -109,6 +109,20 @@ def _consolidate(model: DemModel, pressure: float, tol: float, max_steps: int,
     _squeeze(model, 0.0, 0.0)
 
 
+def _elastic(ds1: np.ndarray, ds3: np.ndarray, exx: np.ndarray,
+             eyy: np.ndarray) -> tuple[float, float]:
+    """(E (Pa), ν) of isotropic plane-strain elasticity from stress changes (Pa) and strains,
+    compression positive: 2G = slope of Δσ1 − Δσ3 on εyy − εxx, 2K' = slope of Δσ1 + Δσ3
+    on εyy + εxx (K' = E / (2 (1 + ν)(1 − 2ν))), ν = (1 − G / K') / 2, E = 2G (1 + ν)."""
+    def slope(y: np.ndarray, x: np.ndarray) -> float:
+        return float(x @ y) / float(x @ x)
+
+    shear = 0.5 * slope(ds1 - ds3, eyy - exx)
+    bulk = 0.5 * slope(ds1 + ds3, eyy + exx)
+    nu = 0.5 * (1.0 - shear / bulk)
+    return 2.0 * shear * (1.0 + nu), nu
+
+
 def specimens(run: SlopeRun, pressures: list[float], width: float, height: float, seed: int,
               tol: float = 1e-4, chunk: int = 20) -> list[DemModel]:
     """One `width` × `height` m packing of `run` (seeded), consolidated without bonds to each
@@ -177,17 +191,14 @@ def biaxial_test(specimen: DemModel, confining: float, physics: Physics, nbs: fl
     window /= window.size
     kp = int(np.argmax(np.convolve(q, window, mode="same")))
     s3p, s1p = (float(np.convolve(a, window, mode="same")[kp]) for a in (s3, s1))
-    # initial loading: least-squares slopes through the origin up to q = `elastic` × peak
+    # initial loading up to q = `elastic` × peak: least-squares slopes through the origin
     k0 = max(int(np.argmax(q >= elastic * (s1p - s3p))), 2)
-    dq, dx, dy = q[:k0] - q[0], exx[:k0], eyy[:k0]
-    nu_ps = -float(dx @ dy) / float(dy @ dy)
-    nu = nu_ps / (1.0 + nu_ps)
+    young, nu = _elastic(s1[:k0] - s1[0], s3[:k0] - s3[0], exx[:k0], eyy[:k0])
     tail = ea >= (1.0 - residual_fraction) * ea[-1]
     return BiaxialTest(confining=confining, strain=ea, sigma1=s1, sigma3=s3, volumetric=ea + el,
                        peak=(s3p, s1p),
                        residual=(float(s3[tail].mean()), float(s1[tail].mean())),
-                       young=float(dq @ dy) / float(dy @ dy) * (1.0 - nu * nu),
-                       poisson=float(nu),
+                       young=young, poisson=nu,
                        bonds=bonds, broken=model.broken - broken0)
 
 

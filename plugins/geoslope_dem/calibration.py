@@ -3,9 +3,12 @@ Numba DEM found by virtual biaxial tests (docs/calibration.md).
 
 The unknowns are the contact-bond strength S = NBS = SBS (N), the particle friction μp
 and the particle normal stiffness kn (ks / kn kept as given; the walls' stiffnesses are
-scaled with kn). The specimen is packed and consolidated once, with the starting micro
-parameters (`geoslope_dem.biaxial.specimens`), so that every iteration bonds the same
-contact network; each iteration runs `geoslope_dem.biaxial.biaxial` on it and takes a
+scaled with kn). The specimen is packed and consolidated with the starting micro
+parameters (`geoslope_dem.biaxial.specimens`) and kept, so that every iteration bonds the
+same contact network (re-consolidating at every trial makes the macro values chaotic:
+a 1e-4 change of kn moved φ by 4°); once the targets are met, if kn or μp then differ by
+more than 10 % from those of the consolidation, the specimen is consolidated again with
+them and the iteration goes on. Each iteration runs `geoslope_dem.biaxial.biaxial` on it and takes a
 Newton step on log scales, from x = ln (kn, S, μp) to y = ln (E, t_ref, tan φ), with
 t_ref = c cos φ + s_ref sin φ the envelope's strength at s_ref = 1.5 × the mean σ3
 (near the middle of the tested stresses: unlike c, it does not trade off against φ).
@@ -38,12 +41,14 @@ import geoslope
 from geoslope_dem.biaxial import Biaxial, biaxial, specimens
 from geoslope_dem.slope import SlopeRun, build_slope
 
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 """Bump when the lab tests or the iteration change, so old cache files are not reused."""
 
 PRIOR = np.array([[0.9, 0.0, 0.0], [0.0, 0.6, 0.3], [0.0, 0.0, 1.2]])
 """Prior Jacobian d ln (E, t_ref, tan φ) / d ln (kn, S, μp)."""
 RIDGE = 0.02
+CURVE_POINTS = 500
+"""At most this many records of each test's curves are kept (every k-th)."""
 """Weight of `PRIOR` against the iterations in the fitted Jacobian (ln units squared)."""
 
 
@@ -54,6 +59,7 @@ class LabSettings:
     pressures : confining pressures σ3 (Pa). width, height : specimen (m). seed : packing.
     inertial_number, max_strain : biaxial loading (see `geoslope_dem.biaxial`).
     tolerance : relative tolerance on c, φ (degrees) and E. max_iterations : cap.
+    reconsolidate : consolidate the specimen again once kn or μp has moved by > 10 %.
     """
 
     pressures: tuple[float, ...]
@@ -64,6 +70,7 @@ class LabSettings:
     max_strain: float = 0.05
     tolerance: float = 0.05
     max_iterations: int = 12
+    reconsolidate: bool = True
 
 
 @dataclass(frozen=True)
@@ -74,7 +81,8 @@ class Calibration:
     friction_angle (deg), young (Pa), poisson: peak macro values reached;
     residual_cohesion (Pa), residual_friction_angle (deg). targets: c (Pa), φ (deg), E (Pa).
     history: one dict per iteration (micro and macro). curves: per test k, arrays
-    ``strain_k``, ``sigma1_k``, ``sigma3_k`` (Pa), ``volumetric_k``, compression > 0.
+    ``strain_k``, ``sigma1_k``, ``sigma3_k`` (Pa), ``volumetric_k``, compression > 0
+    (at most `CURVE_POINTS` records each).
     seconds: wall time of the DEM work. key: cache key.
     """
 
@@ -188,6 +196,7 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
     xs: list[np.ndarray] = []
     ys: list[np.ndarray] = []
     history: list[dict] = []
+    packed_with = x.copy()  # (ln kn, ·, ln μp) the specimens were consolidated with
     consolidated = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
     for _ in range(lab.max_iterations):
         kn, bond, mu = np.exp(x)
@@ -196,19 +205,29 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
                       inertial_number=lab.inertial_number, max_strain=lab.max_strain)
         history.append({"kn": kn, "bond": bond, "friction": mu, "young": res.young,
                         "cohesion": res.peak.cohesion,
-                        "friction_angle": res.peak.friction_angle, "poisson": res.poisson})
+                        "friction_angle": res.peak.friction_angle, "poisson": res.poisson,
+                        "consolidated_kn": float(np.exp(packed_with[0])),
+                        "consolidated_friction": float(np.exp(packed_with[2]))})
         err = np.array([res.young / targets["young"], res.peak.cohesion / targets["cohesion"],
                         res.peak.friction_angle / targets["friction_angle"]]) - 1.0
         if np.all(np.abs(err) <= lab.tolerance):
-            result = _result(run, kn, mu, bond, res, targets, history,
-                             time.perf_counter() - t0, key)
-            _write_atomic(path, result.to_json())
-            return result
+            moved = np.abs((x - packed_with)[[0, 2]]) > np.log(1.1)
+            if not (lab.reconsolidate and moved.any()):
+                result = _result(run, kn, mu, bond, res, targets, history,
+                                 time.perf_counter() - t0, key)
+                _write_atomic(path, result.to_json())
+                return result
+            # the contact network depends on kn and μp at consolidation: redo it with these
+            packed_with = x.copy()
+            consolidated = specimens(with_micro(run, kn, mu, bond), list(lab.pressures),
+                                     lab.width, lab.height, lab.seed)
+            xs, ys = [], []
+            continue
         xs.append(x.copy())
         macro = _macro(res.young, res.peak.cohesion, res.peak.friction_angle, s_ref)
         ys.append(np.log(np.maximum(macro, 1e-3 * goal)))
         step = np.linalg.solve(_jacobian(np.array(xs), np.array(ys)), np.log(goal) - ys[-1])
-        cap = np.log(4.0 if len(xs) == 1 else 1.5)
+        cap = np.log(4.0 if len(history) == 1 else 1.5)
         x = x + np.clip(step, -cap, cap)
     last = history[-1]
     raise ValueError(
@@ -224,8 +243,10 @@ def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targ
             history: list[dict], seconds: float, key: str) -> Calibration:
     curves = {}
     for k, t in enumerate(res.tests):
-        curves.update({f"strain_{k}": t.strain, f"sigma1_{k}": t.sigma1,
-                       f"sigma3_{k}": t.sigma3, f"volumetric_{k}": t.volumetric})
+        every = max(1, -(-len(t.strain) // CURVE_POINTS))
+        curves.update({f"strain_{k}": t.strain[::every], f"sigma1_{k}": t.sigma1[::every],
+                       f"sigma3_{k}": t.sigma3[::every],
+                       f"volumetric_{k}": t.volumetric[::every]})
     return Calibration(
         kn=float(kn), ks=float(run.physics.ks * kn / run.physics.kn), friction=float(mu),
         bond=float(bond), cohesion=float(res.peak.cohesion),

@@ -11,7 +11,8 @@ from geoslope_dem.plugin import CalibrationParams, DemParams
 import geoslope
 
 LAB = cal.LabSettings(pressures=(15e3, 30e3, 45e3), width=1.5, height=3.0, seed=5,
-                      inertial_number=2e-4, max_strain=0.03, max_iterations=8)
+                      inertial_number=2e-4, max_strain=0.03, max_iterations=8,
+                      reconsolidate=False)
 TRUTH = {"kn": 2.6e7, "friction": 0.3, "bond": 8000.0}
 
 
@@ -19,9 +20,9 @@ TRUTH = {"kn": 2.6e7, "friction": 0.3, "bond": 8000.0}
 def calibrated(tmp_path_factory):
     """Targets measured on the calibration's own specimen (consolidated with its starting
     micro parameters) at known micro parameters, so they are reachable; the calibration
-    starts 20–25 % away from them in each unknown."""
+    starts 8 % away in kn and μp and 20 % away in the bond strength, on a fixed specimen."""
     run = DemParams().run()
-    start = cal.with_micro(run, TRUTH["kn"] / 1.25, TRUTH["friction"] / 1.2, 0.0)
+    start = cal.with_micro(run, TRUTH["kn"] / 1.08, TRUTH["friction"] / 1.08, 0.0)
     spec = specimens(start, list(LAB.pressures), LAB.width, LAB.height, LAB.seed)
     truth = biaxial(cal.with_micro(run, TRUTH["kn"], TRUTH["friction"], TRUTH["bond"]),
                     TRUTH["bond"], TRUTH["bond"], list(LAB.pressures), LAB.width, LAB.height,

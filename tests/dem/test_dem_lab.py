@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from geoslope_dem.biaxial import biaxial, biaxial_test, specimens
+from geoslope_dem.biaxial import _elastic, biaxial, biaxial_test, specimens
 from geoslope_dem.direct_shear import direct_shear
 from geoslope_dem.lab import fit_principal, fit_shear
 from geoslope_dem.plugin import DemParams
@@ -29,6 +29,14 @@ def test_fits_recover_an_exact_envelope():
     sigma = np.array([10e3, 50e3, 90e3])
     ms = fit_shear(sigma, c + sigma * np.tan(np.radians(phi)))
     assert (ms.cohesion, ms.friction_angle) == pytest.approx((c, phi), rel=1e-9)
+
+
+def test_plane_strain_elastic_constants_are_exact():
+    young, nu = 20e6, 0.25
+    ds1, ds3 = np.linspace(0, 3e4, 10), np.linspace(0, 5e3, 10)  # σ3 need not stay constant
+    eyy = ((1 - nu**2) * ds1 - nu * (1 + nu) * ds3) / young
+    exx = ((1 - nu**2) * ds3 - nu * (1 + nu) * ds1) / young
+    assert _elastic(ds1, ds3, exx, eyy) == pytest.approx((young, nu), rel=1e-12)
 
 
 def test_cohesionless_packing_has_no_cohesion(cohesionless):
