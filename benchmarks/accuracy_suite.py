@@ -119,14 +119,15 @@ def digest(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
-def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Path) -> dict:
+def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Path,
+            cached_only: bool = False) -> dict | None:
     """Run (or read from `cache`) one slope at one DEM seed; returns its record.
 
     Record: ``slope, seed, part, key, error`` (None, or why there is no graph result, e.g. the
     DEM slope did not stand), ``fs_min`` per variant, ``refs`` (FS per reference), ``counts``,
     ``dem`` (bonds installed / broken and p95 displacement after wall removal, and any
     calibration entries of the packing's provenance), ``seconds``; and arrays ``fs`` /
-    ``status`` per variant and ``bishop`` (per circle).
+    ``status`` per variant and ``bishop`` (per circle). None if `cached_only` and not cached.
     """
     overrides = study_overrides(slope, seed, variants, quick)
     study = load_study(slope.path, overrides)
@@ -140,6 +141,8 @@ def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Pa
             record["arrays"] = dict(arrays)
         note(f"{slope.name} seed {seed}: cached ({record_path.name})")
         return record
+    if cached_only:
+        return None
     folder.mkdir(parents=True, exist_ok=True)
     checkpoint = folder / f"state-{digest([cfg['scene'], cfg['source'], seed])}.h5"
     if checkpoint.exists():  # the packing of an earlier run: no DEM work
@@ -327,9 +330,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
     ap.add_argument("--markdown", action="store_true", help="print a markdown table")
     ap.add_argument("--cache", type=Path, default=CACHE, help=f"result cache (default {CACHE})")
+    ap.add_argument("--cached-only", action="store_true",
+                    help="run nothing: the table of the (slope, seed) pairs in the cache")
     args = ap.parse_args(argv)
     specs = args.slopes or sorted(p.stem for p in SUITE.glob("*.yaml"))
-    slopes = sorted((load_slope(s) for s in specs), key=lambda s: (PARTS.index(s.part), s.name))
+    slopes = sorted((load_slope(s) for s in specs), key=lambda s: PARTS.index(s.part))
     for part in PARTS:
         names = [s.name for s in slopes if s.part == part]
         print(f"{part} part: {', '.join(names) or '(none)'}")
@@ -346,11 +351,20 @@ def main(argv: list[str] | None = None) -> int:
                 note(f"{slope.name} seed {seed}: skipped, {records[0]['error'][:60]}...")
                 continue
             try:
-                records.append(run_one(slope, seed, args.variants, args.quick, args.cache))
+                record = run_one(slope, seed, args.variants, args.quick, args.cache,
+                                 args.cached_only)
             except StudyError as exc:
                 print(exc, file=sys.stderr)
                 return 2
+            if record is not None:
+                records.append(record)
+        if not records:
+            note(f"{slope.name}: not in the cache, left out")
+            continue
         rows += summarise(slope, records, args.variants)
+    if not rows:
+        print("no (slope, seed) result to show")
+        return 1
     print()
     cells = [[h for h, _ in COLUMNS]] + [[cell(r) for _, cell in COLUMNS] for r in rows]
     print(format_table(cells, args.markdown))
