@@ -190,6 +190,19 @@ def test_sweep_seeds_is_the_paper_case_over_8_seeds_and_4_laws():
     assert len({c.keys["variant"] for c in plan.cases}) == 4
     sweep = yaml.safe_load((configs / "sweep-seeds.yaml").read_text())
     paper = yaml.safe_load((configs / "paper-case.yaml").read_text())
-    for key in ("seed", "scene", "source", "graph", "surfaces", "sequences", "method",
-                "reduction"):
+    for key in ("seed", "scene", "graph", "surfaces", "sequences", "method", "reduction"):
         assert sweep[key] == paper[key], key
+    assert sweep["source"]["plugin"] == paper["source"]["plugin"]  # its settings may differ
+
+
+def test_run_of_an_ensemble_goes_through_the_sweep(tmp_path, client, monkeypatch, capsys):
+    import geoslope.sweep
+    from geoslope.cli import main
+
+    real = geoslope.sweep.run_sweep
+    monkeypatch.setattr(geoslope.sweep, "run_sweep", lambda *a, **kw: real(*a, client=client))
+    study = write(tmp_path, BASE + "seeds: 2\n")
+    assert main(["run", str(study), "-q"]) == 0
+    out = capsys.readouterr().out
+    assert "over seeds (mean ± sd):" in out and "2 cases: 2 run, 0 skipped" in out
+    assert (tmp_path / "out" / "summary.csv").is_file()  # outputs.dir, relative to the study
