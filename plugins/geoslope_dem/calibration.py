@@ -6,12 +6,14 @@ and the particle normal stiffness kn (ks / kn kept as given; the walls' stiffnes
 scaled with kn). The specimen is packed and consolidated with the starting micro
 parameters (`geoslope_dem.biaxial.specimens`) and kept, so that every iteration bonds the
 same contact network (re-consolidating at every trial makes the macro values chaotic:
-a 1e-4 change of kn moved φ by 4°); once the targets are met, if kn or μp then differ by
-more than 10 % from those of the consolidation, the specimen is consolidated again with
-them and the iteration goes on. Each iteration runs `geoslope_dem.biaxial.biaxial` on it and takes a
-Newton step on log scales, from x = ln (kn, S, μp) to y = ln (E, t_ref, tan φ), with
-t_ref = c cos φ + s_ref sin φ the envelope's strength at s_ref = 1.5 × the mean σ3
-(near the middle of the tested stresses: unlike c, it does not trade off against φ).
+a 1e-4 change of kn moved φ by 4°). With ``reconsolidate``, once the targets are met
+and kn or μp differ by more than 10 % from those of the consolidation, the specimen is
+consolidated again with them and the iteration goes on (on the paper case this does not
+settle: each new consolidation moves c, φ, E by 10–25 %, docs/calibration.md). Each
+iteration runs `geoslope_dem.biaxial.biaxial` on the specimen and takes a Newton step
+on log scales, from x = ln (kn, S, μp) to y = ln (E, t_ref, tan φ), with
+t_ref = c cos φ + s_ref sin φ the envelope's strength at s_ref = 1.5 × the mean σ3 (near
+the middle of the tested stresses: unlike c, it does not trade off against φ).
 The Jacobian is fitted to all iterations so far by ridge regression towards `PRIOR`
 (E ∝ kn^0.9, t_ref ∝ S^0.6 μp^0.3, tan φ ∝ μp^1.2, measured on the paper's micro
 parameters). The first step is capped at a factor 4 per unknown, later ones at 1.5. It
@@ -59,7 +61,8 @@ class LabSettings:
     pressures : confining pressures σ3 (Pa). width, height : specimen (m). seed : packing.
     inertial_number, max_strain : biaxial loading (see `geoslope_dem.biaxial`).
     tolerance : relative tolerance on c, φ (degrees) and E. max_iterations : cap.
-    reconsolidate : consolidate the specimen again once kn or μp has moved by > 10 %.
+    reconsolidate : once the targets are met, consolidate the specimen again with the
+        found kn, μp if they differ by > 10 % from the consolidation's, and go on.
     """
 
     pressures: tuple[float, ...]
@@ -70,7 +73,7 @@ class LabSettings:
     max_strain: float = 0.05
     tolerance: float = 0.05
     max_iterations: int = 12
-    reconsolidate: bool = True
+    reconsolidate: bool = False
 
 
 @dataclass(frozen=True)
@@ -265,7 +268,8 @@ def lab_settings(scene: geoslope.Scene, run: SlopeRun, params) -> LabSettings:
     return LabSettings(pressures=tuple(m * level for m in params.pressures), width=width,
                        height=params.height * width, seed=params.seed,
                        inertial_number=params.inertial_number, max_strain=params.max_strain,
-                       tolerance=params.tolerance, max_iterations=params.max_iterations)
+                       tolerance=params.tolerance, max_iterations=params.max_iterations,
+                       reconsolidate=params.reconsolidate)
 
 
 def extra_group(cal: Calibration, lab: LabSettings) -> geoslope.ExtraGroup:

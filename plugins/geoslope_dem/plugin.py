@@ -37,6 +37,9 @@ class CalibrationParams(geoslope.PluginParams):
     tolerance: float = Field(0.05, gt=0, lt=1,
                              description="relative tolerance on c, φ (degrees) and E")
     max_iterations: int = Field(12, gt=0, description="iteration cap")
+    reconsolidate: bool = Field(
+        False, description="once met, consolidate the specimen again with the found kn, μp "
+        "if they moved > 10 % and iterate on (does not settle on the paper case)")
     cache_dir: str | None = Field(
         None, description="cache folder; None: $XDG_CACHE_HOME or ~/.cache, /geoslope/"
         "calibration")

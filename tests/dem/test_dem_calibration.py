@@ -11,8 +11,7 @@ from geoslope_dem.plugin import CalibrationParams, DemParams
 import geoslope
 
 LAB = cal.LabSettings(pressures=(15e3, 30e3, 45e3), width=1.5, height=3.0, seed=5,
-                      inertial_number=2e-4, max_strain=0.03, max_iterations=8,
-                      reconsolidate=False)
+                      inertial_number=2e-4, max_strain=0.03, max_iterations=8)
 TRUTH = {"kn": 2.6e7, "friction": 0.3, "bond": 8000.0}
 
 
