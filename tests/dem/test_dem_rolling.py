@@ -150,3 +150,14 @@ def test_rolling_moments_survive_a_state_round_trip():
     restarted = [saved.get(pair, 0.0) for pair in zip(back.pi, back.pj, strict=True)]
     np.testing.assert_array_equal(back.mr, restarted)
     assert np.count_nonzero(back.mr) == np.count_nonzero(m.mr[keep])
+
+
+def test_rolling_friction_reaches_the_source_and_the_dem_references():
+    from geoslope_dem.plugin import DemParams, ReductionParams
+
+    assert DemParams(rolling_friction=0.2).physics().rolling_friction == 0.2
+    assert DemParams().physics().rolling_friction == 0.0
+    assert ReductionParams().physics({"rolling_friction": 0.2}).rolling_friction == 0.2
+    assert ReductionParams().physics({}).rolling_friction == 0.0
+    assert ReductionParams(rolling_friction=0.1).physics(
+        {"rolling_friction": 0.2}).rolling_friction == 0.1
