@@ -68,7 +68,7 @@ class EdgeSequence:
 
 @dataclass
 class EdgeWeights:
-    """Weights of the edges of one sequence (DESIGN.md §3), same order as the sequence.
+    """Weights of the edges of one sequence (docs/method.md §5), same order as the sequence.
 
     Moments in N·m per `thickness` for circles, forces in N for polylines.
 
@@ -79,11 +79,16 @@ class EdgeWeights:
     e2_pre : (K,) float
         Anti-sliding moment while the bond is intact, >= 0.
     e2_post : (K,) float
-        Anti-sliding moment once the bond is broken, peak friction, >= 0.
+        Anti-sliding moment once the bond is broken that the softening law scales (the
+        friction, at its peak), >= 0.
     e3 : (K,) bool
         Initially broken (unbonded contacts start broken).
     tension : (K,) bool
         The contact is in tension (fn < 0).
+    e2_fixed : (K,) float
+        Anti-sliding moment once broken that softening leaves alone (a residual
+        cohesion), >= 0; zeros when not given. A broken edge's capacity at F is
+        ``(e2_fixed + ratio · e2_post) / F``.
     """
 
     e1: np.ndarray
@@ -91,6 +96,7 @@ class EdgeWeights:
     e2_post: np.ndarray
     e3: np.ndarray
     tension: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
+    e2_fixed: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self) -> None:
         self.e1 = np.asarray(self.e1, np.float64)
@@ -100,6 +106,8 @@ class EdgeWeights:
         self.e3 = np.asarray(self.e3, bool)
         self.tension = (np.zeros(k, bool) if len(self.tension) == 0 and k
                         else np.asarray(self.tension, bool))
-        for name in ("e2_pre", "e2_post", "e3", "tension"):
+        self.e2_fixed = (np.zeros(k) if len(self.e2_fixed) == 0 and k
+                         else np.asarray(self.e2_fixed, np.float64))
+        for name in ("e2_pre", "e2_post", "e3", "tension", "e2_fixed"):
             if getattr(self, name).shape != (k,):
                 raise ValueError(f"EdgeWeights.{name}: expected shape ({k},)")

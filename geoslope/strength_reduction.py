@@ -4,8 +4,10 @@ Every sequence s is a slice ``ptr[s]:ptr[s+1]`` of flat edge arrays. At a trial
 factor F each edge k has
 
 - a **capacity** ``E2pre[k] / F`` while its bond is intact, and
-  ``E2post[k] * ratio(D) / F`` once broken, where ``ratio`` is the sequence's
-  `SofteningLaw` and D the fraction of the sequence's edges broken so far;
+  ``(E2fixed[k] + E2post[k] * ratio(D)) / F`` once broken, where ``ratio`` is the
+  sequence's `SofteningLaw`, D the fraction of the sequence's edges broken so far and
+  E2fixed the part of the post-break strength that softening does not touch (a
+  residual cohesion; 0 for the paper's weights);
 - a **load** ``E1[k] + received[k] - passed[k]`` (plain values, same units as E1).
 
 One trial F runs a *cascade* of synchronous sweeps on each sequence:
@@ -140,7 +142,7 @@ def _share(arrivals, lo, hi, x):
 
 
 @numba.njit(cache=True)
-def _cascade_one(a, b, f, impact, e1, e2pre, e2post, peak, residual, decay,
+def _cascade_one(a, b, f, impact, e1, e2pre, e2post, e2fix, peak, residual, decay,
                  broken, load, cap, arrivals, left, right):
     """Run one cascade on the edges a:b at factor f, in place; True if the sequence slid.
 
@@ -161,7 +163,7 @@ def _cascade_one(a, b, f, impact, e1, e2pre, e2post, peak, residual, decay,
         ratio = residual + (peak - residual) * math.exp(-(n_broken / n_edges) / decay)
         any_excess = False
         for k in range(a, b):
-            if broken[k] and load[k] > e2post[k] * ratio / f:
+            if broken[k] and load[k] > (e2fix[k] + e2post[k] * ratio) / f:
                 any_excess = True
                 break
         if not any_excess:
@@ -181,7 +183,7 @@ def _cascade_one(a, b, f, impact, e1, e2pre, e2post, peak, residual, decay,
         for k in range(a, b):  # step 2: pass the excess on
             if not broken[k]:
                 continue
-            c = e2post[k] * ratio / f
+            c = (e2fix[k] + e2post[k] * ratio) / f
             x = load[k] - c
             if x <= 0.0:
                 continue
@@ -202,12 +204,12 @@ def _cascade_one(a, b, f, impact, e1, e2pre, e2post, peak, residual, decay,
                 load[k] += x
     ratio = residual + (peak - residual) * math.exp(-(n_broken / n_edges) / decay)
     for k in range(a, b):
-        cap[k] = (e2post[k] * ratio if broken[k] else e2pre[k]) / f
+        cap[k] = ((e2fix[k] + e2post[k] * ratio) if broken[k] else e2pre[k]) / f
     return slid
 
 
 @numba.njit(cache=True)
-def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, peak, residual, decay,
+def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, e2fix, peak, residual, decay,
                      broken, load, cap, arrivals, net_runs):
     """Order-independent cascade (``mode="fixed-point"``) on edges a:b at factor f, in place.
 
@@ -241,7 +243,7 @@ def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, peak, residual, decay,
             start = k
             excess = 0.0
             while k < b and broken[k]:
-                x = e1[k] - e2post[k] * ratio / f
+                x = e1[k] - (e2fix[k] + e2post[k] * ratio) / f
                 excess += x if net_runs else max(x, 0.0)
                 k += 1
             lo = start - 1 if start > a else -1
@@ -264,7 +266,7 @@ def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, peak, residual, decay,
     ratio = residual + (peak - residual) * math.exp(-(n_broken / n_edges) / decay)
     for k in range(a, b):
         if broken[k]:
-            cap[k] = e2post[k] * ratio / f
+            cap[k] = (e2fix[k] + e2post[k] * ratio) / f
             load[k] = min(e1[k], cap[k])
         else:
             cap[k] = e2pre[k] / f
@@ -295,9 +297,9 @@ def _spread_run_loads(a, b, e1, broken, load, cap):
 
 
 @numba.njit(cache=True)
-def _advance(seqs, factors, ptr, fixed_point, net_runs, impact, e1, e2pre, e2post, initial,
-             peak, residual, decay, src_broken, src_load, broken, load, cap, arrivals, left,
-             right, slid, engine_broke):
+def _advance(seqs, factors, ptr, fixed_point, net_runs, impact, e1, e2pre, e2post, e2fix,
+             initial, peak, residual, decay, src_broken, src_load, broken, load, cap, arrivals,
+             left, right, slid, engine_broke):
     """Copy the state of each sequence in ``seqs`` from src to dst and cascade it at factors[s].
 
     Writes ``slid[s]`` (no intact edge left to take a load) and ``engine_broke[s]``
@@ -310,11 +312,11 @@ def _advance(seqs, factors, ptr, fixed_point, net_runs, impact, e1, e2pre, e2pos
             broken[k] = src_broken[k]
             load[k] = src_load[k]
         if fixed_point:
-            slid[s] = _fixed_point_one(a, b, factors[s], impact, e1, e2pre, e2post, peak[s],
-                                       residual[s], decay[s], broken, load, cap, arrivals,
-                                       net_runs)
+            slid[s] = _fixed_point_one(a, b, factors[s], impact, e1, e2pre, e2post, e2fix,
+                                       peak[s], residual[s], decay[s], broken, load, cap,
+                                       arrivals, net_runs)
         else:
-            slid[s] = _cascade_one(a, b, factors[s], impact, e1, e2pre, e2post, peak[s],
+            slid[s] = _cascade_one(a, b, factors[s], impact, e1, e2pre, e2post, e2fix, peak[s],
                                    residual[s], decay[s], broken, load, cap, arrivals, left,
                                    right)
         any_new = False
@@ -350,7 +352,7 @@ def _edge_index(seqs, ptr):
 
 
 def pack_weights(weights: list[EdgeWeights]) -> tuple[np.ndarray, ...]:
-    """Flatten per-sequence weights: (e1, e2_pre, e2_post, e3, ptr), ptr (S+1,) int64.
+    """Flatten per-sequence weights: (e1, e2_pre, e2_post, e2_fixed, e3, ptr), ptr (S+1,) int64.
 
     Raises ValueError for an empty sequence or negative E2 values.
     """
@@ -365,15 +367,17 @@ def pack_weights(weights: list[EdgeWeights]) -> tuple[np.ndarray, ...]:
             return np.zeros(0, dtype)
         return np.ascontiguousarray(np.concatenate([getattr(w, name) for w in weights]), dtype)
 
-    e1, e2pre, e2post, e3 = (cat("e1", np.float64), cat("e2_pre", np.float64),
-                             cat("e2_post", np.float64), cat("e3", np.bool_))
-    for name, arr in (("e1", e1), ("e2_pre", e2pre), ("e2_post", e2post)):
+    e1, e2pre, e2post, e2fix, e3 = (cat("e1", np.float64), cat("e2_pre", np.float64),
+                                    cat("e2_post", np.float64), cat("e2_fixed", np.float64),
+                                    cat("e3", np.bool_))
+    arrays = (("e1", e1), ("e2_pre", e2pre), ("e2_post", e2post), ("e2_fixed", e2fix))
+    for name, arr in arrays:
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"weights: {name} holds non-finite values")
-    for name, arr in (("e2_pre", e2pre), ("e2_post", e2post)):
+    for name, arr in arrays[1:]:
         if np.any(arr < 0):
             raise ValueError(f"weights: {name} must be >= 0")
-    return e1, e2pre, e2post, e3, ptr
+    return e1, e2pre, e2post, e2fix, e3, ptr
 
 
 def _law_arrays(laws: list[SofteningLaw] | SofteningLaw, n: int) -> tuple[np.ndarray, ...]:
@@ -404,9 +408,10 @@ def _check_settings(impact_factor, start, step, stop, tolerance) -> None:
 class _Engine:
     """The flat state of one `reduce_strength` call: a 'lo' (last standing) and 'hi' state."""
 
-    def __init__(self, e1, e2pre, e2post, e3, ptr, laws, impact, criterion, fixed_point,
+    def __init__(self, e1, e2pre, e2post, e2fix, e3, ptr, laws, impact, criterion, fixed_point,
                  net_runs):
-        self.e1, self.e2pre, self.e2post, self.initial, self.ptr = e1, e2pre, e2post, e3, ptr
+        self.e1, self.e2pre, self.e2post, self.e2fix = e1, e2pre, e2post, e2fix
+        self.initial, self.ptr = e3, ptr
         self.peak, self.residual, self.decay = laws
         self.impact, self.criterion, self.fixed_point = impact, criterion, fixed_point
         self.net_runs = net_runs
@@ -422,7 +427,8 @@ class _Engine:
     def evaluate(self, seqs: np.ndarray, factors: np.ndarray, dst: tuple) -> np.ndarray:
         """Cascade the lo state of ``seqs`` at factors[s] into ``dst``; (len(seqs),) slid."""
         _advance(seqs, factors, self.ptr, self.fixed_point, self.net_runs, self.impact, self.e1,
-                 self.e2pre, self.e2post, self.initial, self.peak, self.residual, self.decay,
+                 self.e2pre, self.e2post, self.e2fix, self.initial, self.peak, self.residual,
+                 self.decay,
                  self.lo[0], self.lo[1], *dst, *self.scratch, self.slid_rule, self.engine_broke)
         broke = seqs[self.engine_broke[seqs]]
         self.first_break[broke] = np.fmin(self.first_break[broke], factors[broke])
@@ -500,9 +506,9 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
     if passing == "run" and mode != "fixed-point":
         raise ValueError("passing 'run' needs mode 'fixed-point' (the progressive mode passes "
                          "load edge by edge)")
-    e1, e2pre, e2post, e3, ptr = pack_weights(weights)
+    e1, e2pre, e2post, e2fix, e3, ptr = pack_weights(weights)
     n_s = len(weights)
-    eng = _Engine(e1, e2pre, e2post, e3, ptr, _law_arrays(laws, n_s), float(impact_factor),
+    eng = _Engine(e1, e2pre, e2post, e2fix, e3, ptr, _law_arrays(laws, n_s), float(impact_factor),
                   criterion, mode == "fixed-point", passing == "run")
     scan = start + step * np.arange(int(math.floor((stop - start) / step + 1e-9)) + 1)
     fs_hi = np.full(n_s, np.nan)

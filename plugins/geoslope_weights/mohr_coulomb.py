@@ -17,9 +17,10 @@ contact stands for:
   a bonded contact in tension offsets its compressed neighbours). A tensile Fn′ lowers
   the strength along the envelope to 0 at its apex (``tension = "envelope"``, the
   material of limit equilibrium and limit analysis) or is cut off to 0 (``"cutoff"``);
-- E2post = max(residual_cohesion · c · ℓ_k · thickness + tanφ · Fn′, 0) · arm, the
-  strength once it has yielded; an unbonded contact starts yielded (E3 = 1) with
-  E2pre = E2post = max(tanφ · Fn′, 0) · arm;
+- once yielded the strength is max(residual_cohesion · c · ℓ_k · thickness + tanφ · Fn′,
+  0) · arm, split so that the softening law scales only the friction: E2post =
+  max(tanφ · Fn′, 0) · arm, E2fixed = the residual cohesion a tensile Fn′ leaves; an
+  unbonded contact starts yielded (E3 = 1) with no cohesion;
 - ℓ_k: the contacts' projections on the surface (``surface.arc_position``) are
   sorted, and each contact takes the stretch of surface between the midpoints to
   its neighbours; the two end contacts reach to the surface's ground crossings.
@@ -126,7 +127,8 @@ class MohrCoulombWeights(geoslope.WeightModel):
     writes = {
         "e1": {"units": "N·m (circle), N (polyline)", "doc": "sliding moment, > 0 resisting"},
         "e2_pre": {"units": "as e1", "doc": "Mohr–Coulomb strength while intact, >= 0"},
-        "e2_post": {"units": "as e1", "doc": "strength once yielded, >= 0"},
+        "e2_post": {"units": "as e1", "doc": "friction once yielded (softened), >= 0"},
+        "e2_fixed": {"units": "as e1", "doc": "residual cohesion once yielded, >= 0"},
         "e3": {"units": "-", "doc": "yielded from the start (unbonded contact)"},
         "tension": {"units": "-", "doc": "contact in tension, fn < 0"},
     }
@@ -158,9 +160,13 @@ class MohrCoulombWeights(geoslope.WeightModel):
             normal = np.maximum(normal, 0.0)
         friction = tan_phi * normal * arm
         residual = self.params.residual_cohesion * cohesive
+        # after yield the softening law scales the friction, not the residual cohesion:
+        # their sum max(residual + friction, 0) split into a compressive friction part
+        # and the cohesion a tensile normal force leaves
         return geoslope.EdgeWeights(
             e1=e1, e2_pre=np.maximum(cohesive + friction, 0.0),
-            e2_post=np.maximum(residual + friction, 0.0),
+            e2_post=np.maximum(friction, 0.0),
+            e2_fixed=np.maximum(residual + np.minimum(friction, 0.0), 0.0),
             e3=~bonded, tension=state.fn[c] < 0)
 
 

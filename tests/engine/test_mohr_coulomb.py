@@ -112,8 +112,22 @@ def test_brittle_yield_lies_between_residual_and_peak(weighed):
     criterion = get_registry().get("criterion", "moment-balance")()
     fs = reduce_strength(weights, criterion, LAW, passing="run").fs
     peak = np.array([w.e2_pre.sum() / w.e1.sum() for w in weights])
-    residual = np.array([w.e2_post.sum() / w.e1.sum() for w in weights])
+    residual = np.array([(w.e2_post + w.e2_fixed).sum() / w.e1.sum() for w in weights])
     assert np.all(fs >= residual - 0.0011) and np.all(fs <= peak + 0.0011)
+
+
+def test_softening_scales_the_friction_not_the_cohesion(weighed):
+    # halving tanφ after yield (the paper's half-angle idea) leaves the cohesion: the FS
+    # stays above the fully softened strength ratio Σ(E2fixed + ½ E2post) / ΣE1
+    state, surfaces, seqs = weighed
+    weights = [MohrCoulombWeights().weights(state, s, c, SCENE)
+               for s, c in zip(seqs, surfaces, strict=True)]
+    half = geoslope.SofteningLaw(peak=0.5, residual=0.5)
+    fs = reduce_strength(weights, Never(), half, passing="run").fs
+    peak = np.array([w.e2_pre.sum() / w.e1.sum() for w in weights])
+    softened = np.array([(w.e2_fixed + 0.5 * w.e2_post).sum() / w.e1.sum() for w in weights])
+    assert np.all(fs >= softened - 0.0011) and np.all(fs <= peak + 0.0011)
+    assert np.all(softened > 0.6 * peak)  # cohesion carries most of this slope's strength
 
 
 def test_run_passing_needs_the_fixed_point_mode(weighed):
