@@ -1,8 +1,8 @@
 # The paper's case (configs/paper-case.yaml) over 8 DEM seeds × 4 softening laws: 32 cases,
 # run as a sweep on Dask (docs/sweeps.md). The 4 cases of a seed differ only after the source
 # stage, so each seed's packing is made once and shared through the state-file source.
-# Method mohr-coulomb (docs/method.md §5): the softening law scales the post-yield strength
-# of a yielded contact (docs/softening.md).
+# Method mohr-coulomb (docs/method.md §5): the softening law scales the friction of a
+# yielded contact, not its residual cohesion (docs/softening.md).
 #   geoslope sweep configs/sweep-seeds.yaml -o results/sweep-seeds        (workers = cores)
 #   geoslope sweep configs/sweep-seeds.yaml --scheduler tcp://HOST:8786   (an existing cluster)
 # Re-running skips the finished cases. summary.csv: one row a case; ensemble.csv: FS mean ± sd
