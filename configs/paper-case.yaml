@@ -17,11 +17,12 @@ source:
   rmin: 0.05
   rmax: 0.1
   density: 2170.0
-  kn: 2.0e7              # particle stiffnesses (N/m), contact stiffness in series
-  ks: 0.4e7
-  friction: 0.1
-  bond_rule: cohesion    # NBS = SBS = bond_factor · c · thickness · ℓ (ℓ measured on the packing)
-  bond_factor: 3.0       # with 1 or 2 the DEM slope does not stand (docs/validation.md)
+  kn: 2.0e7              # particle stiffnesses (N/m), contact stiffness in series: the
+  ks: 0.4e7              #   calibration's starting point (ks/kn kept)
+  friction: 0.1          #   starting point too
+  calibrate: true        # kn, μp and NBS = SBS from virtual biaxial tests so that the packing's
+                         # c, φ, E are the material's within 5 % (docs/calibration.md; cached).
+                         # The factor rule instead: bond_rule: cohesion, bond_factor: 3.0
 
 graph: {plugin: void-cells}
 

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from geoslope_dem.model import DemModel, Physics
-from geoslope_dem.oedometer import oedometer_moduli, relief_scale
+from geoslope_dem.oedometer import Moduli, relief_scale
 from geoslope_dem.packing import expand, polygon_walls, random_disks
 from geoslope_dem.plugin import DemParams, NumbaDem
 
@@ -99,11 +99,15 @@ def test_paper_bonded_slope_stands_with_an_elastic_relief():
     assert prov["unbalanced_ratio"] < 1e-4
     assert prov["bonds_broken"] < 0.01 * prov["bonds_installed"]
     # The face moves out when its walls go: the elastic relief of the lateral stress, of
-    # order K0 γ H² (1 − ν²) / E with K0 ≤ 1 and E, ν of the same packing measured by the
-    # virtual oedometer. A slide would exceed that scale; the slope must stay inside it.
-    moduli = oedometer_moduli(study.source.params.run(), seed=1, nbs=float(s.nbs[s.bonded][0]),
-                              sbs=float(s.sbs[s.bonded][0]), size=3.0)
+    # order K0 γ H² (1 − ν²) / E with K0 ≤ 1 and E, ν of the calibrated packing (its virtual
+    # biaxial tests, docs/calibration.md). A slide would exceed that scale; the slope must
+    # stay inside it.
+    assert prov["bond_rule"] == "calibrated"
+    cal = s.extras["calibration"].attrs
+    moduli = Moduli(young=cal["E"], poisson=cal["nu"], constrained=np.nan,
+                    lateral_ratio=np.nan, pressure=np.nan, n_particles=int(cal["n_particles"]))
     relief = relief_scale(s, scene, moduli)
-    # measured over seeds 1–5: p95 0.27–0.37, max 0.44–1.05 of `relief` (0.117 m)
+    # measured (seed 1, calibrated): p95 0.37, max 0.58 of `relief` (29 mm), 3 of 9,192
+    # bonds broken (docs/calibration.md)
     assert prov["p95_displacement_after_wall_removal_m"] < 0.5 * relief
     assert prov["max_displacement_after_wall_removal_m"] < 1.5 * relief
