@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import csv
+import importlib.util
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -28,6 +30,15 @@ outputs: {dir: out, dpi: 40}
 
 FAST = ["--quick", "--seeds", "1", "--sizes", "15", "study", "--dem-sizes", "15",
         "--lem-grids", "3", "5", "--reference-grid", "8"]
+
+
+def _benchmark():
+    """benchmarks/speed_accuracy.py as a module."""
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "speed_accuracy.py"
+    spec = importlib.util.spec_from_file_location("speed_accuracy_benchmark", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def _dominated(t, e, i):
@@ -81,6 +92,9 @@ def test_chart_of_a_small_scene(small_study, tmp_path, capsys):
     assert any(on)
     for i, flag in enumerate(on):
         assert flag == (not _dominated(t, e, i))  # the drawn front is the non-dominated set
+    side = _benchmark().side_by_side({"small": out / "speed_accuracy.csv"})
+    lines = side.splitlines()
+    assert len(lines) == 3 and lines[2].startswith("| small | ") and " s, " in lines[2]
     for r in graph:  # stage times add up to the row's time
         stages = sum(float(r[f"time_{s}"]) for s in ("source", "surfaces", "graph",
                                                      "sequences", "reduction"))
