@@ -151,6 +151,14 @@ class DemModel:
         if wall_friction is not None:
             self.prm[MU_WALL] = wall_friction
 
+    def reduce_strength(self, factor: float) -> None:
+        """Divide every strength by `factor` (> 0): NBS, SBS, the friction coefficients of
+        particles and walls, the bonds' friction and the rolling friction."""
+        self.nbs /= factor
+        self.sbs /= factor
+        for k in (MU, MU_WALL, BOND_MU, MU_ROLL):
+            self.prm[k] /= factor
+
     def prm_friction(self) -> float:
         return float(self.prm[MU])
 

@@ -3,8 +3,8 @@
 Each trial restarts the DEM from the given settled state (positions, velocities,
 shear forces, bonds) with the strengths or the load changed by a factor F:
 
-- ``strength``: NBS, SBS and the friction coefficients tan μ (particles and walls)
-  divided by F;
+- ``strength``: NBS, SBS and the friction coefficients (particles, walls, the bonds'
+  friction and the rolling friction) divided by F;
 - ``gravity``: gravity multiplied by F.
 
 Criterion for "slid": after `steps` steps the unbalanced-force ratio has not come
@@ -67,9 +67,7 @@ def trial(state: geoslope.ParticleState, red: Reduction, factor: float) -> Trial
     """Run one trial at `factor` from `state`."""
     model = DemModel.from_state(state, red.physics)
     if red.mode == "strength":
-        model.nbs /= factor
-        model.sbs /= factor
-        model.set_friction(red.physics.friction / factor, red.physics.wall_friction / factor)
+        model.reduce_strength(factor)
     elif red.mode == "gravity":
         model.set_gravity(state.gravity * factor)
     else:

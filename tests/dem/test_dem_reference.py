@@ -50,3 +50,18 @@ def test_gravity_increase_exceeds_one_and_needs_a_state(slope):
     with pytest.raises(ValueError, match="needs a particle state"):
         DemGravityIncrease(ReductionParams()).evaluate(scene, [], None, seed=0)
     assert DemGravityIncrease.needs_state and DemStrengthReduction.needs_state
+
+
+def test_strength_reduction_divides_every_strength(slope):
+    from geoslope_dem.forces import BOND_MU, MU, MU_ROLL, MU_WALL
+    from geoslope_dem.model import DemModel, Physics
+
+    _, state = slope
+    physics = Physics(friction=0.3, wall_friction=0.2, bond_friction=0.5, rolling_friction=0.1)
+    model = DemModel.from_state(state, physics)
+    before = model.prm[[MU, MU_WALL, BOND_MU, MU_ROLL]].copy()
+    nbs, sbs = model.nbs.copy(), model.sbs.copy()
+    model.reduce_strength(1.25)
+    np.testing.assert_allclose(model.prm[[MU, MU_WALL, BOND_MU, MU_ROLL]], before / 1.25)
+    np.testing.assert_allclose(model.nbs, nbs / 1.25)
+    np.testing.assert_allclose(model.sbs, sbs / 1.25)
