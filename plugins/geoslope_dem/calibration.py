@@ -36,12 +36,16 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 import geoslope
 from geoslope_dem.biaxial import Biaxial, biaxial, specimens
 from geoslope_dem.slope import SlopeRun, build_slope
+
+if TYPE_CHECKING:
+    from geoslope_dem.plugin import CalibrationParams
 
 CACHE_VERSION = 2
 """Bump when the lab tests or the iteration change, so old cache files are not reused."""
@@ -108,22 +112,21 @@ class Calibration:
     key: str
 
     def to_json(self) -> dict:
+        """JSON-able dict (curves as lists), as cached."""
         d = dataclasses.asdict(self)
         d["curves"] = {k: np.asarray(v).tolist() for k, v in self.curves.items()}
         return d
 
     @classmethod
     def from_json(cls, d: dict) -> Calibration:
+        """Inverse of `to_json`."""
         d = dict(d)
         d["curves"] = {k: np.asarray(v, float) for k, v in d["curves"].items()}
         return cls(**d)
 
-    def micro(self) -> dict:
-        return {"kn": self.kn, "ks": self.ks, "friction": self.friction, "nbs": self.bond,
-                "sbs": self.bond}
-
 
 def default_cache_dir() -> Path:
+    """``$XDG_CACHE_HOME/geoslope/calibration``, else ``~/.cache/geoslope/calibration``."""
     base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
     return Path(base) / "geoslope" / "calibration"
 
@@ -260,7 +263,7 @@ def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targ
         targets=dict(targets), history=history, curves=curves, seconds=seconds, key=key)
 
 
-def lab_settings(scene: geoslope.Scene, run: SlopeRun, params) -> LabSettings:
+def lab_settings(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams) -> LabSettings:
     """`LabSettings` of a scene from the source's `CalibrationParams`: σ3 = multiples of the
     scene's γH/2 (Pa), specimen width in rmax and height over width."""
     level = 0.5 * scene.material.unit_weight * scene.height
@@ -289,7 +292,7 @@ def extra_group(cal: Calibration, lab: LabSettings) -> geoslope.ExtraGroup:
 
 
 def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
-                     params) -> geoslope.ParticleState:
+                     params: CalibrationParams) -> geoslope.ParticleState:
     """`build_slope` with the micro parameters `calibrate` finds for the scene's material
     (`params`: the source's `CalibrationParams`). Provenance says ``bond_rule:
     calibrated`` and holds the calibration's summary; ``extras["calibration"]`` its group."""
