@@ -104,14 +104,16 @@ def quick_overrides(raw: dict) -> list[str]:
     return out
 
 
-def study_overrides(slope: Slope, seed: int, variants: list[str], quick: bool) -> list[str]:
-    """The suite's ``--set`` items for one (slope, seed): seed, variants, no DEM surface rerun."""
+def study_overrides(slope: Slope, seed: int, variants: list[str], quick: bool,
+                    extra: list[str] = ()) -> list[str]:
+    """The suite's ``--set`` items for one (slope, seed): seed, variants, no DEM surface rerun,
+    then `extra` (the command's ``--set``)."""
     out = [f"seed={seed}",
            "variants=" + json.dumps([{"name": v, "method": v} for v in variants])]
     for k, ref in enumerate(slope.raw.get("references", [])):
         if ref.get("plugin") == "dem-strength-reduction":
             out.append(f"references.{k}.surface_steps=0")  # the suite needs FS only
-    return out + (quick_overrides(slope.raw) if quick else [])
+    return out + (quick_overrides(slope.raw) if quick else []) + list(extra)
 
 
 def digest(obj) -> str:
@@ -120,7 +122,7 @@ def digest(obj) -> str:
 
 
 def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Path,
-            cached_only: bool = False) -> dict | None:
+            cached_only: bool = False, extra: list[str] = ()) -> dict | None:
     """Run (or read from `cache`) one slope at one DEM seed; returns its record.
 
     Record: ``slope, seed, part, key, error`` (None, or why there is no graph result, e.g. the
@@ -129,7 +131,7 @@ def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Pa
     calibration entries of the packing's provenance), ``seconds``; and arrays ``fs`` /
     ``status`` per variant and ``bishop`` (per circle). None if `cached_only` and not cached.
     """
-    overrides = study_overrides(slope, seed, variants, quick)
+    overrides = study_overrides(slope, seed, variants, quick, extra)
     study = load_study(slope.path, overrides)
     cfg = study.config.model_dump(mode="json", exclude={"outputs"})
     key = digest(cfg)
@@ -327,6 +329,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--variants", nargs="+", default=list(METHODS), choices=list(METHODS),
                     help="graph-method presets (geoslope.methods)")
     ap.add_argument("--quick", action="store_true", help="reduced sizes (module docstring)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="study override for every slope, as geoslope run --set (repeatable)")
     ap.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
     ap.add_argument("--markdown", action="store_true", help="print a markdown table")
     ap.add_argument("--cache", type=Path, default=CACHE, help=f"result cache (default {CACHE})")
@@ -352,7 +356,7 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             try:
                 record = run_one(slope, seed, args.variants, args.quick, args.cache,
-                                 args.cached_only)
+                                 args.cached_only, args.set)
             except StudyError as exc:
                 print(exc, file=sys.stderr)
                 return 2
@@ -377,6 +381,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"- {r['slope']}: " + "; ".join(x for x in (r["dem"], r["errors"]) if x))
     print(f"\n{len(slopes)} slopes × {len(args.seeds)} seeds"
           + (" (--quick sizes)" if args.quick else "")
+          + "".join(f", --set {item}" for item in args.set)
           + f", {time.perf_counter() - t0:.0f} s (cached pairs cost nothing)")
     if args.csv:
         args.csv.parent.mkdir(parents=True, exist_ok=True)
