@@ -133,11 +133,11 @@ def default_cache_dir() -> Path:
 
 def cache_key(run: SlopeRun, lab: LabSettings, targets: dict) -> str:
     """SHA-256 of everything the calibration's result depends on."""
-    p = run.physics
-    micro = {"rmin": run.rmin, "rmax": run.rmax, "porosity": run.porosity,
-             "thickness": run.thickness, "kn": p.kn, "ks": p.ks, "friction": p.friction,
-             "damping": p.damping, "dt_safety": p.dt_safety, "density": p.density,
-             "bond_friction": p.bond_friction, "max_steps": run.max_steps}
+    # every particle parameter (the lab's walls are set by `lab.lab_physics`, not the run's)
+    micro = {k: v for k, v in dataclasses.asdict(run.physics).items()
+             if not k.startswith("wall_")}
+    micro.update(rmin=run.rmin, rmax=run.rmax, porosity=run.porosity,
+                 thickness=run.thickness, max_steps=run.max_steps)
     blob = json.dumps({"version": CACHE_VERSION, "micro": micro,
                        "lab": dataclasses.asdict(lab), "targets": targets}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()
