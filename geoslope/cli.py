@@ -203,44 +203,80 @@ def _file_kind(path: Path) -> str:
                      "walls); see docs/results-format.md")
 
 
-def _show_state(path: Path) -> None:
+def _number(value: float) -> float | None:
+    """A float for JSON: None where it is not finite."""
+    return float(value) if math.isfinite(value) else None
+
+
+def state_summary(path: Path) -> dict:
+    """What `geoslope show` reports of a state file, as plain data."""
     import geoslope
 
     s = geoslope.ParticleState.load(path)
     prov = s.provenance
-    print(f"{path}: a packing (state file)")
-    print(f"  particles {s.n_particles}, contacts {s.n_contacts}, bonded {int(s.bonded.sum())}, "
-          f"radii {s.radius.min():.4g}-{s.radius.max():.4g} m")
-    print(f"  walls: {', '.join(s.walls.names) or '(none)'}")
-    print(f"  source {prov.get('source', '?')}, seed {prov.get('seed', '?')}")
-    print(f"  analyse it with: source: {{plugin: state-file, path: {path}}}")
+    return {"file": str(path), "kind": "state", "particles": s.n_particles,
+            "contacts": s.n_contacts, "bonded": int(s.bonded.sum()),
+            "radius_range_m": [float(s.radius.min()), float(s.radius.max())],
+            "walls": list(s.walls.names), "source": prov.get("source"), "seed": prov.get("seed"),
+            "provenance": prov}
+
+
+def results_summary(path: Path) -> dict:
+    """What `geoslope show` reports of a results file, as plain data (NaN FS -> None + why)."""
+    from geoslope.results import load_results
+
+    r = load_results(path)
+    a = r.attrs
+    crit = int(a.get("critical_surface", -1))
+    surf = r.surface(crit) if crit >= 0 and r.surfaces else None
+    return {
+        "file": str(path), "kind": "results", "title": a.get("title") or "",
+        "fs": _number(float(a["fs_min"])), "fs_status": a.get("fs_min_status", "n/a"),
+        "critical_surface": None if surf is None else
+        {"kind": surf.kind, "params": [float(x) for x in surf.params]},
+        "variants": {n: _number(float(v["fs_min"])) for n, v in r.variants.items()},
+        "references": {n: {"fs": _number(float(ref["fs_min"])), "notes": ref.get("notes") or ""}
+                       for n, ref in r.references.items()},
+        "counts": json.loads(a.get("counts", "{}")), "timings": dict(r.timings),
+        "seed": a.get("seed"), "geoslope_version": a.get("geoslope_version")}
+
+
+def _print_summary(d: dict) -> None:
+    def fs(value, why):
+        return _fs(math.nan if value is None else value, why)
+
+    if d["kind"] == "state":
+        lo, hi = d["radius_range_m"]
+        print(f"{d['file']}: a packing (state file)")
+        print(f"  particles {d['particles']}, contacts {d['contacts']}, bonded {d['bonded']}, "
+              f"radii {lo:.4g}-{hi:.4g} m")
+        print(f"  walls: {', '.join(d['walls']) or '(none)'}")
+        print(f"  source {d['source'] or '?'}, seed {d['seed'] if d['seed'] is not None else '?'}")
+        print(f"  analyse it with: source: {{plugin: state-file, path: {d['file']}}}")
+        return
+    print(f"{d['file']}: {d['title'] or '(untitled)'}")
+    print(f"  FS (graph method): {fs(d['fs'], d['fs_status'])}")
+    if d["critical_surface"]:
+        c = d["critical_surface"]
+        print(f"  critical surface: {c['kind']} {[round(x, 3) for x in c['params']]}")
+    for name, value in d["variants"].items():
+        print(f"  variant {name}: FS {fs(value, 'no surface slid')}")
+    for name, ref in d["references"].items():
+        print(f"  reference {name}: FS {fs(ref['fs'], ref['notes'] or 'none')}")
+    if d["counts"]:
+        print("  counts: " + ", ".join(f"{k} {v}" for k, v in d["counts"].items()))
+    if d["timings"]:
+        print("  timings: " + ", ".join(f"{k} {v:.1f} s" for k, v in d["timings"].items()))
+    print(f"  seed {d['seed']}, geoslope {d['geoslope_version']}")
 
 
 def cmd_show(args) -> int:
-    from geoslope.results import load_results
-
     path = Path(args.results)
-    if _file_kind(path) == "state":
-        _show_state(path)
-        return 0
-    r = load_results(path)
-    a = r.attrs
-    print(f"{path}: {a.get('title') or '(untitled)'}")
-    print(f"  FS (graph method): {_fs(float(a['fs_min']), a.get('fs_min_status', 'n/a'))}")
-    crit = int(a.get("critical_surface", -1))
-    if crit >= 0 and r.surfaces:
-        surf = r.surface(crit)
-        print(f"  critical surface: {surf.kind} {[round(float(x), 3) for x in surf.params]}")
-    for name, v in r.variants.items():
-        print(f"  variant {name}: FS {_fs(float(v['fs_min']), 'no surface slid')}")
-    for name, ref in r.references.items():
-        print(f"  reference {name}: FS {_fs(float(ref['fs_min']), ref.get('notes') or 'none')}")
-    counts = json.loads(a.get("counts", "{}"))
-    if counts:
-        print("  counts: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
-    if r.timings:
-        print("  timings: " + ", ".join(f"{k} {v:.1f} s" for k, v in r.timings.items()))
-    print(f"  seed {a.get('seed')}, geoslope {a.get('geoslope_version')}")
+    d = state_summary(path) if _file_kind(path) == "state" else results_summary(path)
+    if args.json:
+        print(json.dumps(d, indent=2, default=str))
+    else:
+        _print_summary(d)
     return 0
 
 
@@ -318,6 +354,8 @@ def build_parser() -> argparse.ArgumentParser:
     command("plugins", "list installed plugins by role")
     s = command("show", "summarise a results file (results.h5) or a state file (state.h5)")
     s.add_argument("results", type=Path, help="an HDF5 file written by geoslope")
+    s.add_argument("--json", action="store_true",
+                   help="print the summary as JSON (FS that are not numbers as null)")
     return p
 
 

@@ -4,6 +4,7 @@ subcommand, --version, NaN with its reason, a reused output folder cleaned first
 
 from __future__ import annotations
 
+import json
 import re
 import subprocess
 import sys
@@ -111,6 +112,15 @@ def test_show_reads_results_and_state_and_gives_nan_reasons(study, tmp_path, cap
         h5["references/bishop"].attrs["notes"] = "bishop: no circle converged"
     assert main(["show", str(out / "results.h5")]) == 0
     assert "reference bishop: FS n/a (bishop: no circle converged)" in capsys.readouterr().out
+    # the same summary as JSON: numbers that are not FS values are null, with the reason
+    assert main(["show", "--json", str(out / "results.h5")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["kind"] == "results" and d["fs"] is None and d["fs_status"] == "> 0.6"
+    assert d["references"]["bishop"] == {"fs": None, "notes": "bishop: no circle converged"}
+    assert d["variants"] == {"main": None} and d["counts"]["particles"] == 1063
+    assert main(["show", "--json", str(out / "state.h5")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert (d["kind"], d["particles"], d["contacts"]) == ("state", 1063, 2018)
 
 
 def test_line_progress_for_long_loops(monkeypatch, capsys):
