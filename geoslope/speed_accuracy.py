@@ -481,7 +481,7 @@ def format_table(chart: Chart) -> str:
     if cal:
         lines.append("one-time calibration of the particle source (cached, not in the times): "
                      + ", ".join(f"{r.resolution} {r.calibration:.0f} s" for r in cal
-                                 if r.family == "graph"))
+                                 if r.family == "graph" and "%" not in r.resolution))
     lines += [f"note: {r.method}, {r.resolution}: {r.note}" for r in chart.rows if r.note]
     return "\n".join(lines)
 
