@@ -41,7 +41,7 @@ import numpy as np
 from pydantic import Field
 
 import geoslope
-from geoslope_weights.plugin import bed_on_mass_force
+from geoslope_weights.plugin import PaperWeights, bed_on_mass_force
 
 
 class MohrCoulombParams(geoslope.PluginParams):
@@ -117,20 +117,13 @@ class MohrCoulombWeights(geoslope.WeightModel):
     description = ("Mohr–Coulomb weights: DEM contact forces against c·ℓ + tanφ·Fn′ of the "
                    "surface's share per contact; yielded runs carry their capacity")
     Params = MohrCoulombParams
-    reads = {
-        "fn": {"units": "N", "doc": "normal contact force on j from i, > 0 in compression"},
-        "fs": {"units": "N", "doc": "shear contact force on j along t = (-n_y, n_x)"},
-        "bonded": {"units": "-", "doc": "a contact bond is present"},
-        "point": {"units": "m", "doc": "contact point"},
-        "normal": {"units": "-", "doc": "unit normal from i to j"},
-    }
+    reads = {k: PaperWeights.reads[k] for k in ("fn", "fs", "bonded", "point", "normal")}
     writes = {
-        "e1": {"units": "N·m (circle), N (polyline)", "doc": "sliding moment, > 0 resisting"},
+        **PaperWeights.writes,
         "e2_pre": {"units": "as e1", "doc": "Mohr–Coulomb strength while intact, >= 0"},
         "e2_post": {"units": "as e1", "doc": "friction once yielded (softened), >= 0"},
         "e2_fixed": {"units": "as e1", "doc": "residual cohesion once yielded, >= 0"},
         "e3": {"units": "-", "doc": "yielded from the start (unbonded contact)"},
-        "tension": {"units": "-", "doc": "contact in tension, fn < 0"},
     }
 
     def weights(self, state: geoslope.ParticleState, sequence: geoslope.EdgeSequence,

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -13,21 +11,15 @@ from geoslope.config import parse_study
 from geoslope.output import write_outputs
 from geoslope.study import run_study
 
-SMALL = Path(__file__).resolve().parents[1] / "data" / "slope_small.h5"
-STUDY = f"""\
-seed: 10037
-scene: {{height: 2.0, angle: 60.0, toe: [1.5, 1.0], width: 9.0}}
-source: {{plugin: state-file, path: {SMALL}}}
-surfaces:
-  plugin: circular
-  centers: {{x: [0.5, 3.0, 0.5], y: [3.0, 5.5, 0.5]}}
-  radii: {{through_toe: true, extra: 4, step: 0.3}}
+from ..small_study import small_study
+
+STUDY = small_study("""\
 variants:
-  - {{name: peak}}
-  - {{name: half, softening: {{plugin: half-angle}}}}
-references: [{{plugin: bishop}}]
-outputs: {{figures: false}}
-"""
+  - {name: peak}
+  - {name: half, softening: {plugin: half-angle}}
+references: [{plugin: bishop}]
+outputs: {figures: false}
+""")
 
 
 def test_per_surface_table(tmp_path):

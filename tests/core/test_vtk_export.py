@@ -3,8 +3,6 @@ meshio (what ParaView reads) opens with every field named in the docs."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import meshio
 import numpy as np
 import pytest
@@ -13,17 +11,9 @@ from geoslope.config import parse_study
 from geoslope.output import write_outputs
 from geoslope.study import run_study
 
-SMALL = Path(__file__).resolve().parents[1] / "data" / "slope_small.h5"
-STUDY = f"""\
-seed: 10037
-scene: {{height: 2.0, angle: 60.0, toe: [1.5, 1.0], width: 9.0}}
-source: {{plugin: state-file, path: {SMALL}}}
-surfaces:
-  plugin: circular
-  centers: {{x: [0.5, 3.0, 0.5], y: [3.0, 5.5, 0.5]}}
-  radii: {{through_toe: true, extra: 4, step: 0.3}}
-outputs: {{figures: false, vtk: true}}
-"""
+from ..small_study import small_study
+
+STUDY = small_study("outputs: {figures: false, vtk: true}\n")
 
 
 @pytest.fixture(scope="module")

@@ -16,19 +16,10 @@ import pytest
 import geoslope
 from geoslope.cli import main
 
-SMALL = Path(__file__).resolve().parents[1] / "data" / "slope_small.h5"
-STUDY = f"""\
-title: small slope from the committed packing
-seed: 10037
-scene: {{height: 2.0, angle: 60.0, toe: [1.5, 1.0], width: 9.0}}
-source: {{plugin: state-file, path: {SMALL}}}
-surfaces:
-  plugin: circular
-  centers: {{x: [0.5, 3.0, 0.5], y: [3.0, 5.5, 0.5]}}
-  radii: {{through_toe: true, extra: 4, step: 0.3}}
-references: [{{plugin: bishop}}]
-outputs: {{dir: out, figures: false}}
-"""
+from ..small_study import small_study
+
+STUDY = small_study("references: [{plugin: bishop}]\noutputs: {dir: out, figures: false}\n",
+                    title="small slope from the committed packing")
 LINE = re.compile(r"^\[\d\d:\d\d:\d\d\] +\S")
 
 

@@ -17,19 +17,10 @@ import geoslope.plugins
 from geoslope.config import StudyError
 from geoslope.sweep import dask_client, load_sweep, plan_sweep, run_sweep
 
-SMALL = Path(__file__).resolve().parents[1] / "data" / "slope_small.h5"
-BASE = f"""\
-title: small sweep
-seed: 10037
-scene: {{height: 2.0, angle: 60.0, toe: [1.5, 1.0], width: 9.0}}
-source: {{plugin: state-file, path: {SMALL}}}
-surfaces:
-  plugin: circular
-  centers: {{x: [0.5, 3.0, 0.5], y: [3.0, 5.5, 0.5]}}
-  radii: {{through_toe: true, extra: 4, step: 0.3}}
-references: [{{plugin: bishop}}]
-outputs: {{dir: out, figures: false}}
-"""
+from ..small_study import SMALL, small_study
+
+BASE = small_study("references: [{plugin: bishop}]\noutputs: {dir: out, figures: false}\n",
+                   title="small sweep")
 # four cases; the last refuses to run (its trial surfaces exceed its limit) in the worker
 SWEEP = BASE + """\
 sweep:
