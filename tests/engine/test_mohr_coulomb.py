@@ -1,7 +1,5 @@
 """Mohr–Coulomb weights and 'run' load passing (docs/method.md §"Mohr–Coulomb weights")."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from geoslope_weights.mohr_coulomb import (
@@ -12,13 +10,11 @@ from geoslope_weights.mohr_coulomb import (
 )
 
 import geoslope
-from geoslope.path_search import trace_sequences
 from geoslope.plugins import get_registry
 from geoslope.strength_reduction import reduce_strength
 
-DATA = Path(__file__).parents[1] / "data" / "slope_small.h5"
-SCENE = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0)
-CIRCLES = [((1.25, 3.5), 2.76), ((1.5, 3.75), 3.0), ((1.25, 3.75), 3.01), ((2.0, 3.25), 2.5)]
+from .conftest import SCENE
+
 LAW = geoslope.SofteningLaw()
 
 
@@ -51,14 +47,8 @@ def test_band_average_conserves_a_uniform_sum_and_smooths():
 
 
 @pytest.fixture(scope="module")
-def weighed():
-    state = geoslope.ParticleState.load(DATA)
-    builder = get_registry().get("graph", "void-cells")
-    graph = builder(builder.Params()).build(state)
-    surfaces = [geoslope.CircularSurface(c, r) for c, r in CIRCLES]
-    seqs = trace_sequences(graph, state, SCENE, surfaces)
-    assert all(s.valid for s in seqs)
-    return state, surfaces, seqs
+def weighed(traced):
+    return traced
 
 
 def arc_inside_ground(surface, scene, n=200_001):

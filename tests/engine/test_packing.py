@@ -1,6 +1,5 @@
 """The paper weights on the settled DEM packing of tests/data (1022 disks)."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,23 +7,14 @@ from geoslope_criteria.plugin import BrokenFraction
 from geoslope_weights.plugin import PaperWeights
 
 import geoslope
-from geoslope.path_search import trace_sequences
-from geoslope.plugins import get_registry
 from geoslope.strength_reduction import reduce_strength
 
-DATA = Path(__file__).parents[1] / "data" / "slope_small.h5"
-SCENE = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0)
-CIRCLES = [((1.25, 3.5), 2.76), ((1.5, 3.75), 3.0), ((1.25, 3.75), 3.01), ((2.0, 3.25), 2.5)]
+from .conftest import SCENE
 
 
 @pytest.fixture(scope="module")
-def weighed():
-    state = geoslope.ParticleState.load(DATA)
-    builder = get_registry().get("graph", "void-cells")
-    graph = builder(builder.Params()).build(state)
-    surfaces = [geoslope.CircularSurface(c, r) for c, r in CIRCLES]
-    seqs = trace_sequences(graph, state, SCENE, surfaces)
-    assert all(s.valid for s in seqs)
+def weighed(traced):
+    state, surfaces, seqs = traced
     return state, surfaces, seqs, [PaperWeights().weights(state, s, c, SCENE)
                                    for s, c in zip(seqs, surfaces, strict=True)]
 
