@@ -53,7 +53,7 @@ class MohrCoulombParams(geoslope.PluginParams):
         "(paper §4.2.1; 1 = quasi-static transfer), -")
     normal_band: float = Field(
         4.0, ge=0.0, description="width of the band along the surface over which the "
-        "normal force is averaged before clipping, in mean particle radii (0 = per contact)")
+        "signed normal force is averaged, in mean particle radii (0 = per contact)")
     tension: Literal["envelope", "cutoff"] = Field(
         "envelope", description="a tensile normal force: 'envelope' lowers the strength along "
         "the Mohr–Coulomb line c + σ·tanφ (to 0 at its apex), as limit equilibrium and limit "
@@ -68,7 +68,7 @@ def surface_lengths(positions: np.ndarray, ends: tuple[float, float] | None) -> 
 
     Each position takes the stretch between the midpoints to its neighbours along the
     surface; the first and last reach to ``ends`` (the arc positions of the surface's
-    two ground crossings, any order) or, without them, one full gap beyond.
+    two ground crossings, any order) or, without them, half a gap beyond.
     The lengths sum to the span from the lower to the upper end.
     """
     k = len(positions)
