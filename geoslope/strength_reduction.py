@@ -216,9 +216,9 @@ def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, e2fix, peak, residual, 
     Loads are recomputed from E1 for the current broken set: every maximal run of
     broken edges passes its excess half to the intact edge bounding it on each side
     (all to the one that exists); an intact edge breaks when
-    ``E1 + impact * received > E2pre / f``. Repeated until no new break: the least
-    fixed point, which grows monotonically with f and with weaker bonds or friction.
-    True if a run with excess has no intact edge to pass to.
+    ``E1 + impact * received > E2pre / f``. Repeated until no new break (with "edge"
+    passing the least fixed point, which grows monotonically with f and with weaker
+    bonds or friction). True if a run with excess has no intact edge to pass to.
 
     The excess of a run is ``sum(max(E1 - capacity, 0))`` ("edge" passing: each
     broken edge sheds its own overload) or, with ``net_runs``,
