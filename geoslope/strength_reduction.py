@@ -446,7 +446,13 @@ class _Engine:
         else:
             idx, sub_ptr = _edge_index(seqs, self.ptr)
             arrays = (self.e1[idx], broken[idx], load[idx], cap[idx], sub_ptr)
-        out = np.asarray(self.criterion.slid(*arrays, f))
+        try:
+            out = np.asarray(self.criterion.slid(*arrays, f))
+        except Exception as exc:
+            crit = self.criterion
+            name = getattr(crit, "name", "") or type(crit).__name__
+            raise ValueError(f"criterion plugin {name!r} ({type(crit).__module__}): slid() at "
+                             f"F = {f:.4g} raised {type(exc).__name__}: {exc}") from exc
         if out.shape != (len(seqs),):
             raise ValueError(f"criterion {type(self.criterion).__name__}.slid returned shape "
                              f"{out.shape}, expected ({len(seqs)},)")

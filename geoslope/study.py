@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from geoslope.config import Study, Variant
-from geoslope.edge_sequence import EdgeSequence
+from geoslope.edge_sequence import EdgeSequence, EdgeWeights
 from geoslope.progress import note, progress_bar
-from geoslope.roles import ReferenceResult
+from geoslope.roles import ReferenceResult, SofteningLaw
 from geoslope.slip_surface import SlipSurface
 from geoslope.state import ParticleState
 from geoslope.void_graph import VoidGraph
@@ -185,6 +185,46 @@ def preflight(study: Study, outdir: Path | None = None,
     return surfaces
 
 
+def _plugin_error(plugin, call: str, exc: Exception) -> ValueError:
+    """A ValueError naming the plugin (role, name, module) whose `call` raised `exc`."""
+    return ValueError(f"{plugin.role} plugin {plugin.name!r} ({type(plugin).__module__}): "
+                      f"{call} raised {type(exc).__name__}: {exc}")
+
+
+def _weigh(model, state: ParticleState, sequence: EdgeSequence, surface: SlipSurface, scene,
+           k: int) -> EdgeWeights:
+    """``model.weights(...)`` for surface k, checked: an `EdgeWeights` of the sequence's length."""
+    try:
+        w = model.weights(state, sequence, surface, scene)
+    except Exception as exc:
+        raise _plugin_error(model, f"weights() on surface {k}", exc) from exc
+    if not isinstance(w, EdgeWeights):
+        raise ValueError(f"weights plugin {model.name!r}: weights() on surface {k} returned "
+                         f"{type(w).__name__}, expected geoslope.EdgeWeights")
+    if len(w.e1) != len(sequence):
+        raise ValueError(f"weights plugin {model.name!r}: weights() on surface {k} returned "
+                         f"{len(w.e1)} edges for a sequence of {len(sequence)} (shape "
+                         f"({len(w.e1)},), expected ({len(sequence)},))")
+    return w
+
+
+def _softening_law(model, tan_phi: float) -> SofteningLaw:
+    """``model.law(tan_phi)``, checked: a `SofteningLaw` the engine evaluates as written."""
+    try:
+        law = model.law(tan_phi)
+    except Exception as exc:
+        raise _plugin_error(model, "law()", exc) from exc
+    if not isinstance(law, SofteningLaw):
+        raise ValueError(f"softening plugin {model.name!r}: law() returned "
+                         f"{type(law).__name__}, expected geoslope.SofteningLaw")
+    if type(law).ratio is not SofteningLaw.ratio:
+        raise ValueError(f"softening plugin {model.name!r}: law() returned a "
+                         f"{type(law).__name__} that overrides ratio(); the engine evaluates "
+                         "only residual + (peak - residual)·exp(-D/decay) (docs/softening.md): "
+                         "give the law as those three numbers")
+    return law
+
+
 def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSurface],
             sequences: list[EdgeSequence], n_vertices: int, reduction) -> VariantResult:
     """Weights, progressive strength reduction and FS map for one variant."""
@@ -192,8 +232,9 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
     from geoslope.strength_reduction import reduce_strength
 
     valid = [k for k, s in enumerate(sequences) if s.valid]
-    weights = [variant.weights.weights(state, sequences[k], surfaces[k], scene) for k in valid]
-    law = variant.softening.law(scene.material.tan_phi)
+    weights = [_weigh(variant.weights, state, sequences[k], surfaces[k], scene, k)
+               for k in valid]
+    law = _softening_law(variant.softening, scene.material.tan_phi)
     fs = np.full(len(surfaces), np.nan)
     status = np.full(len(surfaces), 2, np.int64)
     broken = np.full(len(surfaces), np.nan)
