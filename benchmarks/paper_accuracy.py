@@ -1,10 +1,12 @@
-"""Accuracy of the graph method on the paper's case, and what drives it.
+"""The paper's weights on the paper's case, and what moves their FS.
 
     python benchmarks/paper_accuracy.py [--seeds 5]
 
-Runs configs/paper-case.yaml's packing for several DEM seeds and bond factors, and
-analyses the seed-1 packing with one setting changed at a time (failure threshold and
-criterion, impact factor, load-passing mode, friction rule). Prints markdown tables:
+Runs configs/paper-case.yaml with the factor bond rule (not the calibration) and the
+`paper-fixed-point` method for several DEM seeds and bond factors, and analyses the
+seed-1 packing with one setting changed at a time (failure threshold and criterion,
+impact factor, load-passing mode, friction rule): the sensitivity tables of
+docs/validation.md, "The paper's weights: what moves their FS". Prints markdown tables:
 graph FS beside the Bishop critical FS of the same scene (the rigorous reference,
 ≈ 1.335; log-spiral upper bound ≈ 1.36) and the DEM strength reduction where run.
 """
@@ -25,8 +27,12 @@ from geoslope.study import analyse
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "paper-case.yaml"
 
 
+FACTOR_RULE = ["source.calibrate=false", "source.bond_rule=cohesion", "method=paper-fixed-point"]
+"""The settings these tables were made for: bonds = factor · c · ℓ, the paper's weights."""
+
+
 def packing(overrides: list[str], seed: int):
-    study = load_study(CONFIG, overrides)
+    study = load_study(CONFIG, FACTOR_RULE + overrides)
     t0 = time.perf_counter()
     state = study.source.load(study.scene, seed)
     graph = study.graph.build(state)
@@ -59,7 +65,7 @@ def main() -> None:
     fs_seeds = []
     first = None
     for seed in range(1, args.seeds + 1):
-        run = packing([], seed)
+        run = packing(["source.bond_factor=3.0"], seed)
         study, state = run[0], run[1]
         fs = graph_fs(*run[:5])
         fs_seeds.append(fs)
