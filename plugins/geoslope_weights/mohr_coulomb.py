@@ -2,7 +2,7 @@
 contact forces against the material's macro strength along the surface.
 
 For the contact k crossed by a sequence, with Fc the force the bed exerts on the
-mass (`geoslope_weights.plugin.bed_on_mass_force`), S′, N′ and the arm from
+mass (`geoslope_weights.plugin.crossed_contacts`), S′, N′ and the arm from
 ``surface.frame`` (arm = |p − O| for circles, 1 for polylines), c and tanφ the
 macro strength of the layer at the contact point and ℓ_k the length of surface the
 contact stands for:
@@ -41,7 +41,7 @@ import numpy as np
 from pydantic import Field
 
 import geoslope
-from geoslope_weights.plugin import PaperWeights, bed_on_mass_force
+from geoslope_weights.plugin import PaperWeights, crossed_contacts
 
 
 class MohrCoulombParams(geoslope.PluginParams):
@@ -128,15 +128,7 @@ class MohrCoulombWeights(geoslope.WeightModel):
 
     def weights(self, state: geoslope.ParticleState, sequence: geoslope.EdgeSequence,
                 surface: geoslope.SlipSurface, scene: geoslope.Scene) -> geoslope.EdgeWeights:
-        if not sequence.valid:
-            raise ValueError(f"cannot weigh an invalid sequence ({sequence.reason})")
-        c = sequence.contacts
-        if len(c) and (c.min() < 0 or c.max() >= state.n_contacts):
-            raise ValueError(f"sequence.contacts: index out of range [0, {state.n_contacts})")
-        fc = bed_on_mass_force(state, c, sequence.mass_particle)
-        points = state.point[c]
-        s_dir, n_out, arm = surface.frame(points)
-        e1 = -np.einsum("ij,ij->i", fc, s_dir) * arm
+        c, fc, points, _, n_out, arm, e1 = crossed_contacts(state, sequence, surface)
         crossings = (surface.ground_crossings(scene) if sequence.crossings is None
                      else sequence.crossings)  # the path search's, when it recorded them
         ends = None if crossings is None else tuple(surface.arc_position(crossings))

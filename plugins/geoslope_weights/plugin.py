@@ -27,7 +27,7 @@ E2pre = 0 and breaks as soon as load is passed to it.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 from pydantic import Field
@@ -68,6 +68,38 @@ def bed_on_mass_force(state: geoslope.ParticleState, contacts: np.ndarray,
         raise ValueError(f"sequence.mass_particle[{k}] = {int(mass_particle[k])} is not a "
                          f"particle of contact {int(contacts[k])}")
     return np.where(is_j[:, None], f_on_j, -f_on_j)
+
+
+class CrossedContacts(NamedTuple):
+    """The contacts a sequence crosses, in sequence order, with their sliding moment.
+
+    contacts (K,) state indices; force (K, 2) N, the bed's force on the mass particle;
+    points (K, 2) m; s_dir, n_out (K, 2) the surface frame S′, N′; arm (K,) m (1 for a
+    polyline); e1 (K,) = −(force · S′) · arm, > 0 where the contact holds the mass back.
+    """
+
+    contacts: np.ndarray
+    force: np.ndarray
+    points: np.ndarray
+    s_dir: np.ndarray
+    n_out: np.ndarray
+    arm: np.ndarray
+    e1: np.ndarray
+
+
+def crossed_contacts(state: geoslope.ParticleState, sequence: geoslope.EdgeSequence,
+                     surface: geoslope.SlipSurface) -> CrossedContacts:
+    """`CrossedContacts` of a valid sequence; ValueError for an invalid one or bad indices."""
+    if not sequence.valid:
+        raise ValueError(f"cannot weigh an invalid sequence ({sequence.reason})")
+    c = sequence.contacts
+    if len(c) and (c.min() < 0 or c.max() >= state.n_contacts):
+        raise ValueError(f"sequence.contacts: index out of range [0, {state.n_contacts})")
+    fc = bed_on_mass_force(state, c, sequence.mass_particle)
+    points = state.point[c]
+    s_dir, n_out, arm = surface.frame(points)
+    e1 = -np.einsum("ij,ij->i", fc, s_dir) * arm
+    return CrossedContacts(c, fc, points, s_dir, n_out, arm, e1)
 
 
 def strength_ratio(strength: np.ndarray, force: np.ndarray, cap: float) -> np.ndarray:
@@ -111,15 +143,7 @@ class PaperWeights(geoslope.WeightModel):
 
     def weights(self, state: geoslope.ParticleState, sequence: geoslope.EdgeSequence,
                 surface: geoslope.SlipSurface, scene: geoslope.Scene) -> geoslope.EdgeWeights:
-        if not sequence.valid:
-            raise ValueError(f"cannot weigh an invalid sequence ({sequence.reason})")
-        c = sequence.contacts
-        if len(c) and (c.min() < 0 or c.max() >= state.n_contacts):
-            raise ValueError(f"sequence.contacts: index out of range [0, {state.n_contacts})")
-        fc = bed_on_mass_force(state, c, sequence.mass_particle)
-        points = state.point[c]
-        s_dir, n_out, arm = surface.frame(points)
-        e1 = -np.einsum("ij,ij->i", fc, s_dir) * arm
+        c, fc, points, _, n_out, arm, e1 = crossed_contacts(state, sequence, surface)
         fn = state.fn[c]
         tension = fn < 0
         cap = self.params.max_strength_ratio
