@@ -106,7 +106,7 @@ def main() -> None:
         "f", plugin("weights", "paper", friction="particle"), main_v.softening,
         main_v.criterion), None))
     progressive = study.config.reduction.model_copy(update={"mode": "progressive"})
-    rows.append(("load passing: progressive (DESIGN.md §3 literally)", main_v, progressive))
+    rows.append(("load passing: progressive (the paper read literally)", main_v, progressive))
     rows.append(("progressive, impact factor 1", Variant(
         "pi", plugin("weights", "paper", impact_factor=1.0), main_v.softening,
         main_v.criterion), progressive))

@@ -17,7 +17,7 @@ source:
   atoms: liggghts/atoms.dump.gz
   pairs: liggghts/pairs.dump.gz
   script: liggghts/slope.in     # units si, fix gravity, the pair/gran/local keywords
-  bonds: cohesion               # NBS = SBS = c * thickness * l (DESIGN.md section 4)
+  bonds: cohesion               # NBS = SBS = c * thickness * l (docs/method.md §1)
 graph: {plugin: void-cells}
 surfaces:
   plugin: circular

@@ -1,4 +1,4 @@
-# The paper's case (DESIGN.md §4): a 6 m, 60° cohesive slope of ≈5,000 bonded disks,
+# The paper's case (docs/validation.md): a 6 m, 60° cohesive slope of ≈5,000 bonded disks,
 # built and settled by the Numba DEM, analysed by the graph method, compared with
 # limit equilibrium.  Run:  geoslope run configs/paper-case.yaml -o results/paper-case
 title: "Paper case: H = 6 m, 60°, c = 20 kPa, φ = 15°"

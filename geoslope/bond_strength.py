@@ -1,4 +1,4 @@
-"""Contact-bond strengths from the macro cohesion (DESIGN.md §4).
+"""Contact-bond strengths from the macro cohesion (docs/method.md §1).
 
 The paper's bond strength ("6 kPa") has no consistent unit, so geoslope derives
 it from the cohesion c: NBS = SBS = c · thickness · ℓ, with ℓ the mean length of

@@ -1,4 +1,4 @@
-"""Edge sequences: the dual path that stands for a trial slip surface (DESIGN.md §3).
+"""Edge sequences: the dual path that stands for a trial slip surface (docs/method.md §4).
 
 For each surface the search runs on the void graph's dual edges whose contact
 point lies within ``band × r_max`` of the surface. Two virtual terminals stand

@@ -1,7 +1,7 @@
 """The slope being analysed: ground surface, domain, soil layers, water.
 
 Coordinates in m, x to the right, y up. The default is the paper's slope
-(DESIGN.md §4): 6 m high at 60°, facing -x, toe at (4, 3), domain x in [0, 16],
+(docs/validation.md): 6 m high at 60°, facing -x, toe at (4, 3), domain x in [0, 16],
 foundation down to y = 0.
 """
 

@@ -1,6 +1,6 @@
 """Trial slip surfaces: circles and polylines, with the sliding frame at any point.
 
-Frame at a point p (DESIGN.md §2):
+Frame at a point p (docs/method.md §3):
 
 - S′, unit tangent pointing in the sliding direction (toward the slope's facing side);
 - N′, unit normal pointing out of the sliding mass (into the bed);

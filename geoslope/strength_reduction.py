@@ -1,4 +1,4 @@
-"""Strength reduction with progressive failure (DESIGN.md §3), many sequences at once.
+"""Strength reduction with progressive failure (docs/method.md §6), many sequences at once.
 
 Every sequence s is a slice ``ptr[s]:ptr[s+1]`` of flat edge arrays. At a trial
 factor F each edge k has
@@ -486,7 +486,7 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
     tolerance : float
         Half-width of the final bisection bracket.
     mode : {"progressive", "fixed-point"}
-        "progressive" is DESIGN.md §3 read literally: loads are passed edge by
+        "progressive" is the paper read literally (docs/method.md §6): loads are passed edge by
         edge and kept, and the impact factor multiplies only the load arriving in a
         sweep. "fixed-point" (default) recomputes the loads from E1 for the broken set and
         applies the impact factor to all received load; its result does not depend

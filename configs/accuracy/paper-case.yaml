@@ -1,4 +1,4 @@
-# Accuracy suite, calibration part (CALIBRATION): the paper's case, DESIGN.md §4.
+# Accuracy suite, calibration part (CALIBRATION): the paper's case (docs/validation.md).
 # H = 6 m, β = 60°, φ = 15°, c/(γH) = 0.18; run by benchmarks/accuracy_suite.py
 # (docs/validation.md, "Accuracy suite"); alone:  geoslope run configs/accuracy/paper-case.yaml
 # Scene, source, graph, surfaces and sequences are those of configs/paper-case.yaml (a test

@@ -1,4 +1,4 @@
-"""Failure criteria of an edge sequence (DESIGN.md §3): when has a trial surface slid?
+"""Failure criteria of an edge sequence (docs/method.md §6): when has a trial surface slid?
 
 Every criterion works on the flat arrays the reduction engine hands over after the
 cascade at one trial factor F (see `geoslope.FailureCriterion`): ``e1``, ``broken``

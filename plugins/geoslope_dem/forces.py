@@ -1,11 +1,11 @@
 """Contact forces: linear springs, Coulomb friction, PFC contact bonds, segment walls.
 
-Conventions (geoslope's, DESIGN.md §2): for pair k = (a, b), a < b, the unit
+Conventions (geoslope's, docs/method.md §1): for pair k = (a, b), a < b, the unit
 normal n points from a to b, t = (-n_y, n_x); ``fn[k] > 0`` is compression and
 ``fs[k]`` is the shear force on b along t, so the force on b is ``fn n + fs t``
 (compression pushes b away from a) and the force on a its opposite.
 
-Contact stiffnesses are the particle stiffnesses in series (DESIGN.md Eq. 1–2):
+Contact stiffnesses are the particle stiffnesses in series (the paper's Eq. 1–2):
 ``Kn = kn_a kn_b / (kn_a + kn_b)``, likewise Ks and the particle–wall pair.
 The shear force is incremental: ``fs -= Ks * v_t * dt`` with v_t the sliding
 velocity of b's contact point relative to a's along t.

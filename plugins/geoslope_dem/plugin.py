@@ -52,7 +52,7 @@ class CalibrationParams(geoslope.PluginParams):
 
 
 class DemParams(geoslope.PluginParams):
-    """Micro parameters (DESIGN.md §4 defaults) and run control of the Numba DEM."""
+    """Micro parameters (the paper's, docs/validation.md) and run control of the Numba DEM."""
 
     rmin: float = Field(0.05, gt=0, description="smallest radius (m)")
     rmax: float = Field(0.1, gt=0, description="largest radius (m); radii uniform in [rmin, rmax]")

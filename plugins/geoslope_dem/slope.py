@@ -33,7 +33,7 @@ class SlopeRun:
     """Settings of a slope run (lengths m, forces N).
 
     bond_rule "cohesion": NBS = SBS = bond_factor · c · thickness · ℓ (geoslope.bond_strength;
-    bond_factor 1 is DESIGN.md's rule, other values a calibration);
+    bond_factor 1 is the cohesion rule of docs/method.md §1, other values a calibration);
     "given": `nbs`, `sbs`; "none": no bonds (a cohesionless control).
     match_unit_weight: scale the masses once settled so that the packing weighs what the
     scene's unit weight says (`match_unit_weight`).

@@ -1,7 +1,7 @@
 """`void-cells` graph builder: void cells by half-edge face traversal of the contact graph.
 
 Contacts
-    The state's own contact list is used (DESIGN.md §3): a contact enters the
+    The state's own contact list is used (docs/method.md §2): a contact enters the
     graph while its bond holds or while its overlap ``r_i + r_j - |x_j - x_i|``
     is at least ``-gap``. No extra near pairs are searched: a dual edge must
     stand for a contact of the state (``edge_contact``), and a pair the particle

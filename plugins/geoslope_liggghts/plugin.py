@@ -66,7 +66,7 @@ class LiggghtsParams(geoslope.PluginParams):
                              "forces refer to (m); 1 for a LIGGGHTS 'dimension 2' run")
     bonds: Literal["cohesion", "given", "none"] = Field(
         "cohesion", description="contact bonds at every contact: strength from the scene's "
-        "cohesion (DESIGN.md §4), given nbs/sbs, or none")
+        "cohesion (docs/method.md §1), given nbs/sbs, or none")
     nbs: float | None = Field(None, ge=0, description="normal bond strength (N), bonds: given")
     sbs: float | None = Field(None, ge=0, description="shear bond strength (N), bonds: given")
     walls: Literal["box", "none"] | list[WallSpec] = Field(

@@ -1,4 +1,4 @@
-"""The paper's weight model (DESIGN.md §3, paper Eq. 9–18): E1, E2pre, E2post, E3.
+"""The paper's weight model (docs/method.md §5a, paper Eq. 9–18): E1, E2pre, E2post, E3.
 
 For the contact k crossed by a sequence, Fc is the force the bed particle exerts
 on the mass particle. The state's force on j from i is
@@ -14,7 +14,7 @@ mass into the bed, arm = |p − O| for circles, 1 for polylines):
   contact's load can grow before the bond fails in shear or in tension;
 - E2post = tanφ · Fn′ · arm with Fn′ = max(−Fc · N′, 0): a bed that pushes on the
   mass pushes along −N′, so the compressive normal force on the surface is −Fc·N′
-  (DESIGN writes Fn′ = Fc·N′ with the opposite sign of N′); E2post = 0 in tension
+  (the paper writes Fn′ = Fc·N′ with the opposite sign of N′); E2post = 0 in tension
   (fn < 0) and when Fc pulls the mass toward the bed;
 - E3 = 1 (broken from the start) for unbonded contacts.
 

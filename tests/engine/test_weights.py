@@ -1,4 +1,4 @@
-"""The paper weight model on hand-built contacts (DESIGN.md §3)."""
+"""The paper weight model on hand-built contacts (docs/method.md §5a)."""
 
 import math
 
