@@ -24,9 +24,11 @@ source:
   rmin: 0.0669
   rmax: 0.1337
   density: 2229.0
-  kn: 2.0e7
-  ks: 0.4e7
-  friction: 0.1
+  kn: 1.0e8
+  ks: 2.0e7
+  friction: 0.45
+  rolling_friction: 0.45   # φ = 30°: disks without rolling resistance top out at φ ≈ 22–27°;
+                          # the calibration keeps μ_r / μp (docs/calibration.md)
   calibrate: true        # kn, μp and NBS = SBS from virtual biaxial tests (docs/calibration.md)
 
 graph: {plugin: void-cells}

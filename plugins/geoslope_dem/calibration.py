@@ -17,8 +17,10 @@ the middle of the tested stresses: unlike c, it does not trade off against φ).
 The Jacobian is fitted to all iterations so far by ridge regression towards `PRIOR`
 (E ∝ kn^0.9, t_ref ∝ S^0.6 μp^0.3, tan φ ∝ μp^1.2, measured on the paper's micro
 parameters). The first step is capped at a factor 4 per unknown, later ones at 1.5. It
-stops once the peak c, φ and E are all within `tolerance` (relative, φ in degrees) of the
-targets, and fails with a clear error after `max_iterations`.
+stops once the peak c, φ and E are all within `tolerance` (relative) of the targets, φ
+within max(tolerance × φ, `phi_tolerance`) degrees, and fails with a clear error after
+`max_iterations`. The rolling friction μ_r, if any, follows μp at the run's ratio
+μ_r / μp (`with_micro`): disks need it above φ ≈ 22° (docs/calibration.md).
 
 Results are cached as JSON under `cache_dir` (default ``$XDG_CACHE_HOME/geoslope/
 calibration`` or ``~/.cache/geoslope/calibration``), named by the SHA-256 of the micro
@@ -47,7 +49,7 @@ from geoslope_dem.slope import SlopeRun, build_slope
 if TYPE_CHECKING:
     from geoslope_dem.plugin import CalibrationParams
 
-CACHE_VERSION = 2
+CACHE_VERSION = 3
 """Bump when the lab tests or the iteration change, so old cache files are not reused."""
 
 PRIOR = np.array([[0.9, 0.0, 0.0], [0.0, 0.6, 0.3], [0.0, 0.0, 1.2]])
@@ -64,7 +66,8 @@ class LabSettings:
 
     pressures : confining pressures σ3 (Pa). width, height : specimen (m). seed : packing.
     inertial_number, max_strain : biaxial loading (see `geoslope_dem.biaxial`).
-    tolerance : relative tolerance on c, φ (degrees) and E. max_iterations : cap.
+    tolerance : relative tolerance on c, φ (degrees) and E. phi_tolerance : φ passes
+        within max(tolerance φ, phi_tolerance) (degrees). max_iterations : cap.
     reconsolidate : once the targets are met, consolidate the specimen again with the
         found kn, μp if they differ by > 10 % from the consolidation's, and go on.
     """
@@ -76,6 +79,7 @@ class LabSettings:
     inertial_number: float = 1e-4
     max_strain: float = 0.05
     tolerance: float = 0.05
+    phi_tolerance: float = 0.5
     max_iterations: int = 12
     reconsolidate: bool = False
 
@@ -84,7 +88,7 @@ class LabSettings:
 class Calibration:
     """A calibrated micro parameter set and the macro values its biaxial tests gave.
 
-    kn, ks (N/m), friction (μp), bond (N, NBS = SBS): found. cohesion (Pa),
+    kn, ks (N/m), friction (μp), rolling_friction (μ_r), bond (N, NBS = SBS): found. cohesion (Pa),
     friction_angle (deg), young (Pa), poisson: peak macro values reached;
     residual_cohesion (Pa), residual_friction_angle (deg). targets: c (Pa), φ (deg), E (Pa).
     history: one dict per iteration (micro and macro). curves: per test k, arrays
@@ -96,6 +100,7 @@ class Calibration:
     kn: float
     ks: float
     friction: float
+    rolling_friction: float
     bond: float
     cohesion: float
     friction_angle: float
@@ -157,11 +162,16 @@ def _write_atomic(path: Path, data: dict) -> None:
 
 def with_micro(run: SlopeRun, kn: float, friction: float, bond: float) -> SlopeRun:
     """`run` with particle stiffnesses scaled to `kn` (ks / kn and the walls' stiffnesses
-    scaled alike), particle friction `friction` and bonds NBS = SBS = `bond` (N)."""
+    scaled alike), particle friction `friction` (the rolling friction μ_r scaled alike,
+    μ_r / μp kept as in `run`; μ_r unchanged if the run's μp is 0) and bonds NBS = SBS =
+    `bond` (N)."""
     p = run.physics
     scale = kn / p.kn
+    rolling = p.rolling_friction * friction / p.friction if p.friction > 0 \
+        else p.rolling_friction
     physics = dataclasses.replace(p, kn=kn, ks=p.ks * scale, wall_kn=p.wall_kn * scale,
-                                  wall_ks=p.wall_ks * scale, friction=friction)
+                                  wall_ks=p.wall_ks * scale, friction=friction,
+                                  rolling_friction=rolling)
     return dataclasses.replace(run, physics=physics, bond_rule="given", nbs=bond, sbs=bond)
 
 
@@ -209,14 +219,14 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
         res = biaxial(with_micro(run, kn, mu, bond), bond, bond, list(lab.pressures),
                       lab.width, lab.height, lab.seed, consolidated=consolidated,
                       inertial_number=lab.inertial_number, max_strain=lab.max_strain)
-        history.append({"kn": kn, "bond": bond, "friction": mu, "young": res.young,
+        history.append({"kn": kn, "bond": bond, "friction": mu,
+                        "rolling_friction": with_micro(run, kn, mu, bond).physics.rolling_friction,
+                        "young": res.young,
                         "cohesion": res.peak.cohesion,
                         "friction_angle": res.peak.friction_angle, "poisson": res.poisson,
                         "consolidated_kn": float(np.exp(packed_with[0])),
                         "consolidated_friction": float(np.exp(packed_with[2]))})
-        err = np.array([res.young / targets["young"], res.peak.cohesion / targets["cohesion"],
-                        res.peak.friction_angle / targets["friction_angle"]]) - 1.0
-        if np.all(np.abs(err) <= lab.tolerance):
+        if _within(res, targets, lab):
             moved = np.abs((x - packed_with)[[0, 2]]) > np.log(1.1)
             if not (lab.reconsolidate and moved.any()):
                 result = _result(run, kn, mu, bond, res, targets, history,
@@ -237,12 +247,21 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
         x = x + np.clip(step, -cap, cap)
     last = history[-1]
     raise ValueError(
-        f"calibration: c, φ, E not all within tolerance = {lab.tolerance:g} of the targets "
+        f"calibration: c, φ, E not all within tolerance = {lab.tolerance:g} (φ: "
+        f"phi_tolerance = {lab.phi_tolerance:g}°) of the targets "
         f"(c {targets['cohesion']:g} Pa, φ {targets['friction_angle']:g}°, E "
         f"{targets['young']:g} Pa) after max_iterations = {lab.max_iterations}; last: c "
         f"{last['cohesion']:.4g} Pa, φ {last['friction_angle']:.3g}°, E {last['young']:.4g} "
         f"Pa at kn {last['kn']:.4g} N/m, μp {last['friction']:.3g}, NBS = SBS "
         f"{last['bond']:.4g} N")
+
+
+def _within(res: Biaxial, targets: dict, lab: LabSettings) -> bool:
+    """Whether the peak c, φ and E of `res` meet the targets (see `LabSettings`)."""
+    rel = np.array([res.young / targets["young"], res.peak.cohesion / targets["cohesion"]])
+    dphi = abs(res.peak.friction_angle - targets["friction_angle"])
+    return bool(np.all(np.abs(rel - 1.0) <= lab.tolerance)
+                and dphi <= max(lab.tolerance * targets["friction_angle"], lab.phi_tolerance))
 
 
 def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targets: dict,
@@ -255,6 +274,7 @@ def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targ
                        f"volumetric_{k}": t.volumetric[::every]})
     return Calibration(
         kn=float(kn), ks=float(run.physics.ks * kn / run.physics.kn), friction=float(mu),
+        rolling_friction=float(with_micro(run, kn, mu, bond).physics.rolling_friction),
         bond=float(bond), cohesion=float(res.peak.cohesion),
         friction_angle=float(res.peak.friction_angle), young=res.young, poisson=res.poisson,
         residual_cohesion=float(res.residual.cohesion),
@@ -271,7 +291,8 @@ def lab_settings(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams
     return LabSettings(pressures=tuple(m * level for m in params.pressures), width=width,
                        height=params.height * width, seed=params.seed,
                        inertial_number=params.inertial_number, max_strain=params.max_strain,
-                       tolerance=params.tolerance, max_iterations=params.max_iterations,
+                       tolerance=params.tolerance, phi_tolerance=params.phi_tolerance,
+                       max_iterations=params.max_iterations,
                        reconsolidate=params.reconsolidate)
 
 
@@ -281,6 +302,7 @@ def extra_group(cal: Calibration, lab: LabSettings) -> geoslope.ExtraGroup:
              "c_residual": cal.residual_cohesion, "phi_residual": cal.residual_friction_angle,
              "target_c": cal.targets["cohesion"], "target_phi": cal.targets["friction_angle"],
              "target_E": cal.targets["young"], "tolerance": lab.tolerance,
+             "phi_tolerance": lab.phi_tolerance, "rolling_friction": cal.rolling_friction,
              "kn": cal.kn, "ks": cal.ks, "friction": cal.friction, "nbs": cal.bond,
              "sbs": cal.bond, "n_particles": cal.n_particles, "iterations": len(cal.history),
              "history": cal.history, "seconds": cal.seconds, "key": cal.key,

@@ -36,6 +36,9 @@ class CalibrationParams(geoslope.PluginParams):
     max_strain: float = Field(0.05, gt=0, lt=0.5, description="axial strain of each test")
     tolerance: float = Field(0.05, gt=0, lt=1,
                              description="relative tolerance on c, φ (degrees) and E")
+    phi_tolerance: float = Field(
+        0.5, ge=0, description="φ also passes within this many degrees (small φ: 5 % of "
+        "5° is finer than a specimen's scatter)")
     max_iterations: int = Field(12, gt=0, description="iteration cap")
     reconsolidate: bool = Field(
         False, description="once met, consolidate the specimen again with the found kn, μp "

@@ -97,3 +97,13 @@ def test_params_refuse_a_bond_rule_with_calibrate():
     with pytest.raises(ValueError, match="pressures"):
         CalibrationParams(pressures=[1.0, -1.0, 2.0])
     assert DemParams(calibrate=True).calibration.pressures == [0.25, 0.5, 1.0, 1.5]
+
+
+def test_rolling_friction_follows_particle_friction():
+    """μ_r / μp is kept as given when the calibration changes μp, and left alone at μp = 0."""
+    run = DemParams(friction=0.3, rolling_friction=0.15).run()
+    p = cal.with_micro(run, 4e7, 0.45, 1000.0).physics
+    assert (p.friction, p.rolling_friction) == pytest.approx((0.45, 0.225))
+    p0 = cal.with_micro(DemParams(friction=0.0, rolling_friction=0.1).run(), 4e7, 0.2,
+                        1000.0).physics
+    assert p0.rolling_friction == pytest.approx(0.1)
