@@ -122,6 +122,15 @@ class Scene:
         x, y = xy[:, 0], xy[:, 1]
         return (x >= self.xmin) & (x <= self.xmax) & (y >= self.base) & (y <= self.ground_y(x))
 
+    def pore_pressure(self, xy: np.ndarray) -> np.ndarray:
+        """(K,) pore pressure (Pa) at the points (K, 2): ``gamma_water`` times their depth
+        below the water table (hydrostatic), 0 above it or without one."""
+        xy = np.atleast_2d(xy)
+        if self.water_table is None:
+            return np.zeros(len(xy))
+        head = np.interp(xy[:, 0], self.water_table[:, 0], self.water_table[:, 1])
+        return self.gamma_water * np.maximum(head - xy[:, 1], 0.0)
+
     def layer_index(self, xy: np.ndarray) -> np.ndarray:
         """(K,) int: index of the layer each point lies in (the lowest whose top is above it)."""
         xy = np.atleast_2d(xy)

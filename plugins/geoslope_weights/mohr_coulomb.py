@@ -21,6 +21,13 @@ contact stands for:
   0) · arm, split so that the softening law scales only the friction: E2post =
   max(tanφ · Fn′, 0) · arm, E2fixed = the residual cohesion a tensile Fn′ leaves; an
   unbonded contact starts yielded (E3 = 1) with no cohesion;
+- pore water: below the scene's water table the normal force is effective, Fn′ =
+  −Fc · N′ − u ℓ_k thickness with u = γ_w × depth below the table
+  (`geoslope.Scene.pore_pressure`), as the limit-equilibrium slices take N′ = N − U;
+- tension crack (``scene.tension_crack_depth`` z_c > 0): the crossings on the crest side
+  of the surface's deepest crossing that lie less than z_c below the ground stand for an
+  open crack and carry no strength (E2 = 0, E3 = 1), like the limit-equilibrium surface
+  that ends at the crack's foot; their E1 is the DEM's;
 - ℓ_k: the contacts' projections on the surface (``surface.arc_position``) are
   sorted, and each contact takes the stretch of surface between the midpoints to
   its neighbours; the two end contacts reach to the surface's ground crossings.
@@ -110,6 +117,26 @@ def band_average(positions: np.ndarray, values: np.ndarray, lengths: np.ndarray,
     return out
 
 
+def in_crack(points: np.ndarray, positions: np.ndarray, crest_end: float | None,
+             scene: geoslope.Scene) -> np.ndarray:
+    """(K,) bool: the crossings (K, 2) that stand in the scene's tension crack.
+
+    Those less than ``scene.tension_crack_depth`` (m) below the ground and, along the
+    surface (arc positions (K,), m), on the crest side of the deepest crossing: the side
+    of `crest_end` (arc position of the crest-side ground crossing, m) or, if None, of
+    the higher of the two extreme crossings. All False without a crack.
+    """
+    if scene.tension_crack_depth <= 0.0 or len(points) == 0:
+        return np.zeros(len(points), bool)
+    depth = scene.ground_y(points[:, 0]) - points[:, 1]
+    deepest = positions[np.argmax(depth)]
+    if crest_end is None:
+        lo, hi = np.argmin(positions), np.argmax(positions)
+        crest_end = positions[hi] if points[hi, 1] >= points[lo, 1] else positions[lo]
+    crest_side = (positions - deepest) * (crest_end - deepest) > 0.0
+    return crest_side & (depth < scene.tension_crack_depth)
+
+
 class MohrCoulombWeights(geoslope.WeightModel):
     """Contact forces against the macro Mohr–Coulomb strength (module docstring)."""
 
@@ -117,14 +144,11 @@ class MohrCoulombWeights(geoslope.WeightModel):
     description = ("Mohr–Coulomb weights: DEM contact forces against c·ℓ + tanφ·Fn′ of the "
                    "surface's share per contact; yielded runs carry their capacity")
     Params = MohrCoulombParams
-    reads = {k: PaperWeights.reads[k] for k in ("fn", "fs", "bonded", "point", "normal")}
-    writes = {
-        **PaperWeights.writes,
-        "e2_pre": {"units": "as e1", "doc": "Mohr–Coulomb strength while intact, >= 0"},
-        "e2_post": {"units": "as e1", "doc": "friction once yielded (softened), >= 0"},
-        "e2_fixed": {"units": "as e1", "doc": "residual cohesion once yielded, >= 0"},
-        "e3": {"units": "-", "doc": "yielded from the start (unbonded contact)"},
-    }
+    reads = ("i", "j", "fn", "fs", "bonded", "point", "normal", "contacts", "mass_particle",
+             "crossings", "layers")
+    writes = ("e1", "e2_pre", "e2_post", "e2_fixed", "e3", "tension")
+    """E2pre the Mohr–Coulomb strength while intact, E2post the friction once yielded
+    (softened), e2_fixed the residual cohesion once yielded, E3 yielded from the start."""
 
     def weights(self, state: geoslope.ParticleState, sequence: geoslope.EdgeSequence,
                 surface: geoslope.SlipSurface, scene: geoslope.Scene) -> geoslope.EdgeWeights:
@@ -140,10 +164,13 @@ class MohrCoulombWeights(geoslope.WeightModel):
         bonded = state.bonded[c]
         cohesive = np.where(bonded, cohesion * ell * state.thickness * arm, 0.0)
         width = self.params.normal_band * float(state.radius.mean())
-        normal = band_average(position, -np.einsum("ij,ij->i", fc, n_out), ell, width)
+        water = scene.pore_pressure(points) * ell * state.thickness
+        normal = band_average(position, -np.einsum("ij,ij->i", fc, n_out) - water, ell, width)
         if self.params.tension == "cutoff":
             normal = np.maximum(normal, 0.0)
         friction = tan_phi * normal * arm
+        crack = in_crack(points, position, None if ends is None else ends[0], scene)
+        cohesive[crack], friction[crack] = 0.0, 0.0
         residual = self.params.residual_cohesion * cohesive
         # after yield the softening law scales the friction, not the residual cohesion:
         # their sum max(residual + friction, 0) split into a compressive friction part
@@ -152,7 +179,7 @@ class MohrCoulombWeights(geoslope.WeightModel):
             e1=e1, e2_pre=np.maximum(cohesive + friction, 0.0),
             e2_post=np.maximum(friction, 0.0),
             e2_fixed=np.maximum(residual + np.minimum(friction, 0.0), 0.0),
-            e3=~bonded, tension=state.fn[c] < 0)
+            e3=~bonded | crack, tension=state.fn[c] < 0)
 
 
 @geoslope.hookimpl

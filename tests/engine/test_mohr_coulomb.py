@@ -140,3 +140,55 @@ def test_weights_from_the_recorded_crossings_are_identical(weighed):
         b = model.weights(state, replace(seq, crossings=None), surface, SCENE)
         for name in ("e1", "e2_pre", "e2_post", "e3", "tension"):
             assert np.array_equal(getattr(a, name), getattr(b, name)), name
+
+
+def test_pore_pressure_takes_tanphi_u_l_off_the_normal_force(weighed):
+    """Below a water table the friction falls by tanφ · (band-averaged u ℓ thickness) · arm
+    per contact (N′ = N − U, as in the slices); a table below the surfaces changes nothing."""
+    import dataclasses
+
+    from geoslope_weights.mohr_coulomb import surface_lengths
+
+    state, surfaces, seqs = weighed
+    model = MohrCoulombWeights(MohrCoulombParams(tension="cutoff"))
+    wet = dataclasses.replace(SCENE, water_table=np.array([[0.0, 2.5], [9.0, 2.5]]))
+    dry_low = dataclasses.replace(SCENE, water_table=np.array([[0.0, -1.0], [9.0, -1.0]]))
+    width = model.params.normal_band * float(state.radius.mean())
+    for surface, seq in zip(surfaces, seqs, strict=True):
+        dry = model.weights(state, seq, surface, SCENE)
+        np.testing.assert_array_equal(model.weights(state, seq, surface, dry_low).e2_pre,
+                                      dry.e2_pre)
+        w = model.weights(state, seq, surface, wet)
+        points = state.point[seq.contacts]
+        pos = surface.arc_position(points)
+        ell = surface_lengths(pos, tuple(surface.arc_position(seq.crossings)))
+        _, _, arm = surface.frame(points)
+        u = wet.gamma_water * np.maximum(2.5 - points[:, 1], 0.0)
+        drop = SCENE.material.tan_phi * band_average(pos, u * ell * state.thickness, ell,
+                                                     width) * arm
+        # where neither the wet nor the dry friction is cut off at 0
+        free = w.e2_post > 0
+        assert free.sum() > 10 and np.any(drop[free] > 0)
+        np.testing.assert_allclose(dry.e2_post[free] - w.e2_post[free], drop[free],
+                                   rtol=1e-9, atol=1e-9 * dry.e2_post.max())
+        assert np.all(w.e2_pre <= dry.e2_pre + 1e-9)
+
+
+def test_tension_crack_takes_the_strength_of_its_crest_side_crossings(weighed):
+    import dataclasses
+
+    state, surfaces, seqs = weighed
+    model = MohrCoulombWeights(MohrCoulombParams())
+    depth = 0.4
+    cracked = dataclasses.replace(SCENE, tension_crack_depth=depth)
+    for surface, seq in zip(surfaces, seqs, strict=True):
+        dry = model.weights(state, seq, surface, SCENE)
+        w = model.weights(state, seq, surface, cracked)
+        points = state.point[seq.contacts]
+        below = SCENE.ground_y(points[:, 0]) - points[:, 1]
+        crest_side = points[:, 0] > points[np.argmax(below), 0]   # the slope faces -x
+        crack = crest_side & (below < depth)
+        assert crack.any() and (~crest_side & (below < depth)).any()
+        assert np.all(w.e2_pre[crack] == 0) and np.all(w.e3[crack])
+        np.testing.assert_array_equal(w.e2_pre[~crack], dry.e2_pre[~crack])
+        np.testing.assert_array_equal(w.e1, dry.e1)
