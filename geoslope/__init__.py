@@ -1,11 +1,15 @@
 """geoslope: stability of cohesive granular slopes from the particle scale up.
 
-Public API for users and plugin authors. Importing this package compiles no
-Numba kernel and imports no plotting library.
+Public API for users and plugin authors: the names in ``__all__`` and the module
+`geoslope.testing` (contract checks for plugin authors); plugins use nothing else
+(docs/plugin-authoring.md). Importing this package compiles no Numba kernel and
+imports no plotting library.
 """
 
 from geoslope.agreement import Agreement, agreement
+from geoslope.bond_strength import cohesion_bond_strength
 from geoslope.edge_sequence import EdgeSequence, EdgeWeights
+from geoslope.fields import FIELDS, FieldInfo
 from geoslope.hookspecs import hookimpl
 from geoslope.paths import InputFile, StudyPath
 from geoslope.progress import progress_bar
@@ -24,7 +28,13 @@ from geoslope.roles import (
 )
 from geoslope.scene import Layer, Material, Scene, slope_scene
 from geoslope.slip_surface import CircularSurface, PolylineSurface, SlipSurface
-from geoslope.state import ExtraGroup, ParticleState, Walls, contact_force_vectors
+from geoslope.state import (
+    ExtraGroup,
+    ParticleState,
+    Walls,
+    contact_force_vectors,
+    particles_touching_walls,
+)
 from geoslope.surface_distance import SurfaceDistance, surface_distance
 from geoslope.void_graph import OUTSIDE, VoidGraph
 
@@ -32,13 +42,14 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Agreement", "CircularSurface",
-    "EdgeSequence", "EdgeWeights", "ExtraGroup", "FailureCriterion", "GraphBuilder",
+    "EdgeSequence", "EdgeWeights", "ExtraGroup", "FIELDS", "FailureCriterion", "FieldInfo",
+    "GraphBuilder",
     "InputFile", "StudyPath",
     "Layer", "Material", "OUTSIDE", "ParticleSource", "ParticleState", "Plugin",
     "PluginParams", "PolylineSurface", "ReferenceMethod", "ReferenceResult", "Scene",
     "SlipSurface", "SofteningLaw", "SofteningModel", "SurfaceDistance", "SurfaceGenerator",
-    "VoidGraph", "Walls", "WeightModel", "agreement", "contact_force_vectors", "hookimpl",
-    "load_results",
+    "VoidGraph", "Walls", "WeightModel", "agreement", "cohesion_bond_strength",
+    "contact_force_vectors", "hookimpl", "load_results", "particles_touching_walls",
     "progress_bar", "slope_scene", "surface_distance", "__version__",
 ]
 

@@ -17,24 +17,20 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
 from geoslope.methods import DEFAULT_METHOD, METHODS, with_method
 from geoslope.paths import StudyPath
 from geoslope.plugins import PluginError, PluginRegistry, get_registry
-from geoslope.roles import Plugin
+from geoslope.roles import ROLES, Plugin
 from geoslope.scene import Layer, Material, Scene, slope_scene
 
 __all__ = ["StudyError", "Study", "StudyConfig", "load_study", "parse_study", "apply_overrides"]
 
-# role section -> plugin used when the section is left out (None: stage skipped)
-DEFAULT_PLUGINS: dict[str, str | None] = {
-    "source": None,
-    "graph": "void-cells",
-    "surfaces": "circular",
-    **{role: METHODS[DEFAULT_METHOD][role]["plugin"]
-       for role in ("weights", "softening", "criterion")},
-}
+DEFAULT_PLUGINS: dict[str, str | None] = {role: cls.default for role, cls in ROLES.items()
+                                           if not cls.many}
+"""Single-plugin section -> the plugin used when it is left out (None: stage skipped), from
+the role classes (`geoslope.roles`)."""
 VARIANT_ROLES = ("weights", "softening", "criterion")
 VARIANT_KEYS = (*VARIANT_ROLES, "method", "reduction")
 
@@ -182,8 +178,8 @@ class SweepConfig(_Strict):
         return self
 
 
-class StudyConfig(_Strict):
-    """The core sections; plugin sections are raw dicts checked by `parse_study`."""
+class _CoreSections(_Strict):
+    """The core sections of a study; `StudyConfig` adds one plugin section per role."""
 
     seed: int = Field(1, ge=0)
     title: str = ""
@@ -191,18 +187,11 @@ class StudyConfig(_Strict):
                         "softening / criterion / reduction.mode (geoslope.methods); explicit "
                         "sections override it")
     scene: SceneConfig = SceneConfig()
-    source: dict[str, Any] | None = None
-    graph: dict[str, Any] | None = None
-    surfaces: dict[str, Any] | None = None
     sequences: SequencesConfig = SequencesConfig()
-    weights: dict[str, Any] | None = None
-    softening: dict[str, Any] | None = None
-    criterion: dict[str, Any] | None = None
     reduction: ReductionConfig = ReductionConfig()
-    references: list[dict[str, Any]] = Field(default_factory=list)
 
     @model_validator(mode="after")
-    def _known_method(self) -> StudyConfig:
+    def _known_method(self) -> _CoreSections:
         if self.method not in METHODS:
             raise ValueError(f"method: unknown method {self.method!r}; choices: "
                              f"{', '.join(METHODS)}")
@@ -219,10 +208,25 @@ class StudyConfig(_Strict):
     sweep: SweepConfig | None = None
 
     @model_validator(mode="after")
-    def _seeds_once(self) -> StudyConfig:
+    def _seeds_once(self) -> _CoreSections:
         if self.seeds is not None and self.sweep is not None and self.sweep.seeds is not None:
             raise ValueError("seeds: given twice (seeds and sweep.seeds); keep one")
         return self
+
+
+def _plugin_section(cls: type[Plugin]) -> tuple[Any, Any]:
+    """The schema of a role's study section: a raw mapping (a list of them if ``many``)."""
+    what = f"{cls.__name__} plugin{'s' if cls.many else ''}: plugin: NAME and its parameters"
+    if cls.many:
+        return list[dict[str, Any]], Field(default_factory=list, description=what)
+    return dict[str, Any] | None, Field(None, description=what)
+
+
+StudyConfig = create_model(
+    "StudyConfig", __base__=_CoreSections, __module__=__name__,
+    __doc__="The study: core sections, and one plugin section per role (`geoslope.roles`), "
+            "kept raw here and checked by `parse_study`.",
+    **{role: _plugin_section(cls) for role, cls in ROLES.items()})
 
 
 @dataclass

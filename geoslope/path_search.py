@@ -42,24 +42,12 @@ from geoslope.edge_sequence import EdgeSequence
 from geoslope.progress import progress_bar
 from geoslope.scene import Scene
 from geoslope.slip_surface import CircularSurface, SlipSurface
-from geoslope.state import ParticleState
+from geoslope.state import ParticleState, particles_touching_walls
 from geoslope.void_graph import OUTSIDE, VoidGraph
 
-__all__ = ["SequenceTracer", "trace_sequences", "trace_sequence", "particles_touching_walls",
-           "ground_misfit"]
+__all__ = ["SequenceTracer", "trace_sequences", "trace_sequence", "ground_misfit"]
 
 log = logging.getLogger(__name__)
-
-
-def particles_touching_walls(state: ParticleState, gap: float = 0.0) -> np.ndarray:
-    """(N,) bool: the particle's disk comes within `gap` (m) of a wall segment.
-
-    Geometric test against ``state.walls.segments``: distance from the centre to
-    the segment <= radius + gap.
-    """
-    if len(state.walls.segments) == 0:
-        return np.zeros(state.n_particles, bool)
-    return (state.walls.distance(state.xy) <= state.radius[:, None] + gap).any(axis=1)
 
 
 def ground_misfit(points: np.ndarray, scene: Scene, step: float,

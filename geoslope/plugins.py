@@ -18,21 +18,15 @@ from importlib.metadata import entry_points
 import pluggy
 
 from geoslope import hookspecs
+from geoslope.fields import declaration_problems
 from geoslope.roles import ROLES, Plugin
 
 __all__ = ["PluginRegistry", "PluginError", "get_registry", "ENTRY_POINT_GROUP"]
 
 ENTRY_POINT_GROUP = "geoslope"
 
-HOOKS = {
-    "source": "register_particle_sources",
-    "graph": "register_graph_builders",
-    "surfaces": "register_surface_generators",
-    "weights": "register_weight_models",
-    "softening": "register_softening_models",
-    "criterion": "register_failure_criteria",
-    "references": "register_reference_methods",
-}
+HOOKS: dict[str, str] = {role: cls.hook for role, cls in ROLES.items()}
+"""Role -> the hook its plugins register with (`geoslope.roles`)."""
 
 
 class PluginError(LookupError):
@@ -65,6 +59,8 @@ class PluginRegistry:
         self.errors: list[LoadError] = []
         self.warnings: list[str] = []
         self._dists: dict[str, tuple[str, str]] = {}
+        self.rejected: dict[tuple[str, str], str] = {}
+        """(role, name) -> why that plugin class was refused (see `errors`)."""
         if os.environ.get("GEOSLOPE_TRACE_HOOKS"):
             self.pm.trace.root.setwriter(lambda s: print(s, end="", file=sys.stderr))
             self.pm.enable_tracing()
@@ -92,22 +88,43 @@ class PluginRegistry:
         self.pm.register(module, name=name)
         self._index = None
 
+    def _hook_results(self, hook: str) -> list[tuple[str, list]]:
+        """(plugin name, the classes it returned) for every module implementing `hook`.
+
+        Each implementation is called through pluggy, alone (``subset_hook_caller``), so
+        tracing sees every call and an exception is charged to its own plugin.
+        """
+        out = []
+        plugins = self.pm.get_plugins()
+        for impl in getattr(self.pm.hook, hook).get_hookimpls():
+            plugin_name = self.pm.get_name(impl.plugin) or "?"
+            caller = self.pm.subset_hook_caller(hook, [p for p in plugins
+                                                       if p is not impl.plugin])
+            try:
+                results = caller()
+            except Exception as exc:
+                self.errors.append(LoadError(plugin_name, hook, repr(exc)))
+                continue
+            out.append((plugin_name, [c for r in results for c in (r or [])]))
+        return out
+
     def _build_index(self) -> dict[str, dict[str, PluginInfo]]:
         index: dict[str, dict[str, PluginInfo]] = {role: {} for role in ROLES}
+        self.rejected = {}
         for role, hook in HOOKS.items():
-            caller = getattr(self.pm.hook, hook)
-            for impl in caller.get_hookimpls():
-                plugin_name = self.pm.get_name(impl.plugin) or "?"
+            for plugin_name, classes in self._hook_results(hook):
                 package, version = self._dists.get(plugin_name, (plugin_name, "?"))
-                try:
-                    classes = impl.function() or []
-                except Exception as exc:
-                    self.errors.append(LoadError(plugin_name, hook, repr(exc)))
-                    continue
                 for cls in classes:
                     if not (isinstance(cls, type) and issubclass(cls, ROLES[role])):
                         self.errors.append(LoadError(plugin_name, hook,
                                                      f"{cls!r} is not a {ROLES[role].__name__}"))
+                        continue
+                    problems = declaration_problems(cls)
+                    if problems:
+                        why = (f"{role} plugin {cls.name!r} ({package}, {cls.__module__}."
+                               f"{cls.__qualname__}): " + "; ".join(problems))
+                        self.errors.append(LoadError(plugin_name, hook, why))
+                        self.rejected[(role, cls.name)] = why
                         continue
                     if cls.name in index[role]:
                         self.warnings.append(
@@ -133,6 +150,8 @@ class PluginRegistry:
         try:
             return self.index[role][name].cls
         except KeyError:
+            if (role, name) in self.rejected:
+                raise PluginError(f"{self.rejected[role, name]}; it was not loaded") from None
             choices = self.names(role)
             close = difflib.get_close_matches(str(name), choices, n=3)
             hint = f" Did you mean {', '.join(map(repr, close))}?" if close else ""

@@ -1,19 +1,31 @@
-"""The roles a plugin can fill: one base class each.
+"""The roles a plugin can fill: one base class each, the one place a role is declared.
+
+A role base class carries everything the core needs to know about the role: ``role``
+(its study section and key), ``hook`` (the hookspec plugins register it with,
+`geoslope.hookspecs`), ``default`` (the plugin used when the section is left out),
+``many`` (the section is a list) and ``writes_at`` (the field location its plugins write,
+`geoslope.fields`). `ROLES`, the plugin manager's hooks, the study's default plugins
+and the study schema are derived from them; adding a role is one class here (decorated
+with `_role`) and one hookspec.
 
 A plugin class sets ``name`` (what studies write after ``plugin:``), a one-line
-``description``, a ``Params`` model (its config schema, with defaults and
-ranges) and, Landlab style, the fields it ``reads`` and ``writes`` with units.
-The study runner builds it as ``Cls(params)`` with validated ``Params``.
+``description``, a ``Params`` model (its config schema, with defaults and ranges) and,
+Landlab style, the fields it ``reads`` and ``writes`` (names from `geoslope.FIELDS`).
+The study runner builds it as ``Cls(params)`` with validated ``Params``. The contract
+of every method is in its docstring and in docs/plugin-authoring.md.
 """
 
 from __future__ import annotations
 
 import math
+from abc import abstractmethod
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict
+
+from geoslope.methods import DEFAULT_METHOD, METHODS
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -38,14 +50,24 @@ class PluginParams(BaseModel):
 
 
 class Plugin:
-    """Common part of all roles."""
+    """Common part of all roles.
+
+    Each role base class marks the method its plugins must write with `abc.abstractmethod`
+    (checked by `geoslope.testing.check_plugin`). ``params`` is the validated ``Params``
+    instance; a plugin must not modify it, nor any argument the core passes to its methods
+    (states, graphs, sequences, scenes).
+    """
 
     role: ClassVar[str] = ""
+    hook: ClassVar[str] = ""
+    default: ClassVar[str | None] = None
+    many: ClassVar[bool] = False
+    writes_at: ClassVar[str | None] = None
     name: ClassVar[str] = ""
     description: ClassVar[str] = ""
     Params: ClassVar[type[PluginParams]] = PluginParams
-    reads: ClassVar[dict[str, dict]] = {}
-    writes: ClassVar[dict[str, dict]] = {}
+    reads: ClassVar[tuple[str, ...]] = ()
+    writes: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, params: PluginParams | None = None) -> None:
         self.params = params if params is not None else self.Params()
@@ -53,31 +75,62 @@ class Plugin:
             raise TypeError(f"{self.name}: params must be {self.Params.__name__}")
 
 
+ROLES: dict[str, type[Plugin]] = {}
+"""Study section -> role base class, in the order of the study's stages."""
+
+
+def _role(cls: type[Plugin]) -> type[Plugin]:
+    """Declare `cls` a role: list it in `ROLES` under its study section."""
+    ROLES[cls.role] = cls
+    return cls
+
+
+def _preset(role: str) -> str:
+    """The plugin the default graph method (`geoslope.methods`) uses for `role`."""
+    return METHODS[DEFAULT_METHOD][role]["plugin"]
+
+
+@_role
 class ParticleSource(Plugin):
-    """Produces the packing: scene + config -> `ParticleState`."""
+    """Produces the packing: scene + config -> `ParticleState`. Section ``source``; none by
+    default (without it the graph-method stages are skipped)."""
 
     role = "source"
+    hook = "register_particle_sources"
+    writes_at = "state"
 
+    @abstractmethod
     def load(self, scene: Scene, seed: int) -> ParticleState:
+        """The packing of `scene` (m, SI) for random `seed` (>= 0).
+
+        Must return a `ParticleState` whose optional fields (`geoslope.FIELDS`) are those
+        in ``writes``; a packing unfit to analyse says why in ``provenance["collapsed"]``.
+        Must not modify `scene`. Raises ValueError naming the file, line or parameter
+        for bad input.
+        """
         raise NotImplementedError
 
     def figures(self, state: ParticleState, outdir: Path, dpi: int) -> list[Path]:
         """PNG figures of what the source added to `state` (e.g. its calibration, from
-        ``state.extras``), written into `outdir` when a study's figures are on; returns
-        their paths. None by default."""
+        ``state.extras``), written into `outdir` at `dpi` when a study's figures are on.
+
+        Returns their paths (none by default). Must not modify `state`.
+        """
         return []
 
     def check(self, scene: Scene) -> None:
-        """Check the files the source reads, before any work; ValueError naming file and line.
+        """Check the files the source reads, before any work.
 
-        Called by ``geoslope validate`` and before a run. The default checks nothing.
+        Called by ``geoslope validate`` and before a run; raises ValueError naming the
+        file and line. The default checks nothing. Must not modify `scene`.
         """
 
     def radius_range(self) -> tuple[float, float] | None:
         """Smallest and largest radius (m) the source will make, if known before it runs.
 
-        Used by the pre-run checks (particle count, slope size). The default reads
-        ``rmin`` and ``rmax`` from the params, if the schema has them; None otherwise.
+        Used by the pre-run checks (particle count, slope size). Must be cheap. The
+        default reads ``rmin`` and ``rmax`` from the params, if the schema has them;
+        None otherwise.
         """
         lo, hi = getattr(self.params, "rmin", None), getattr(self.params, "rmax", None)
         if isinstance(lo, int | float) and isinstance(hi, int | float):
@@ -85,23 +138,47 @@ class ParticleSource(Plugin):
         return None
 
 
+@_role
 class GraphBuilder(Plugin):
-    """`ParticleState` -> `VoidGraph`."""
+    """`ParticleState` -> `VoidGraph`. Section ``graph``, ``void-cells`` by default."""
 
     role = "graph"
+    hook = "register_graph_builders"
+    default = "void-cells"
+    writes_at = "graph"
 
+    @abstractmethod
     def build(self, state: ParticleState) -> VoidGraph:
+        """The void graph of `state`'s packing (N particles, M contacts).
+
+        Must return a `VoidGraph` (V vertices, vertex 0 the outside; E edges, each a
+        contact of `state`). Must not modify `state`. Raises ValueError if the packing
+        has no graph.
+        """
         raise NotImplementedError
 
 
+@_role
 class SurfaceGenerator(Plugin):
-    """Scene (and packing, if any) -> trial `SlipSurface` list."""
+    """Scene (and packing, if any) -> trial `SlipSurface` list. Section ``surfaces``,
+    ``circular`` by default."""
 
     role = "surfaces"
+    hook = "register_surface_generators"
+    default = "circular"
+    writes_at = "surfaces"
     needs_state: ClassVar[bool] = False
-    """True if `generate` needs the packing; otherwise it is tried before any work starts."""
+    """True if `generate` needs the packing; otherwise it is tried before any work starts
+    (and a study without a particle source that sets it is refused)."""
 
+    @abstractmethod
     def generate(self, scene: Scene, state: ParticleState | None) -> list[SlipSurface]:
+        """The trial surfaces (m) that cut the slope of `scene`.
+
+        `state` is the packing when ``needs_state`` is True, else None. Must return a list
+        of `SlipSurface`, dropping those that do not cut the ground. Must not modify
+        `scene` or `state`. Raises ValueError (prefixed ``surfaces:``) when none is left.
+        """
         raise NotImplementedError
 
     def count(self, scene: Scene) -> int | None:
@@ -113,14 +190,20 @@ class SurfaceGenerator(Plugin):
         return None
 
 
+@_role
 class WeightModel(Plugin):
-    """E1, E2 before and after the bond breaks, E3 for the edges of one sequence."""
+    """E1, E2 before and after the bond breaks, E3 for the edges of one sequence. Section
+    ``weights``; by default the default method's (`geoslope.methods`)."""
 
     role = "weights"
+    hook = "register_weight_models"
+    default = _preset("weights")
+    writes_at = "weights"
 
     @property
     def impact_factor(self) -> float:
-        """Multiplier on passed-on load for the breakage check (paper §4.2.1)."""
+        """Multiplier on passed-on load for the breakage check (dimensionless, >= 1; paper
+        §4.2.1). The default reads ``impact_factor`` from the params, else 2."""
         return float(getattr(self.params, "impact_factor", 2.0))
 
     @property
@@ -129,8 +212,16 @@ class WeightModel(Plugin):
         or "run" (the run's net overload, a yielded zone); see `geoslope.reduce_strength`."""
         return str(getattr(self.params, "load_passing", "edge"))
 
+    @abstractmethod
     def weights(self, state: ParticleState, sequence: EdgeSequence, surface: SlipSurface,
                 scene: Scene) -> EdgeWeights:
+        """The weights of the K edges of `sequence`, the dual path of `surface` in `state`.
+
+        Must return an `EdgeWeights` of K entries in the sequence's order (N·m per
+        thickness for a circle, N for a polyline), E1, E2 finite, carrying only the
+        optional fields in ``writes``. Must not modify its arguments. An exception is
+        reported as a ValueError naming the plugin and the surface.
+        """
         raise NotImplementedError
 
 
@@ -154,17 +245,29 @@ class SofteningLaw:
                                                                     / self.decay)
 
 
+@_role
 class SofteningModel(Plugin):
-    """How friction changes after a bond breaks."""
+    """How friction changes after a bond breaks. Section ``softening``; by default the
+    default method's (`geoslope.methods`)."""
 
     role = "softening"
+    hook = "register_softening_models"
+    default = _preset("softening")
 
+    @abstractmethod
     def law(self, tan_phi: float) -> SofteningLaw:
+        """The softening law for a peak friction coefficient `tan_phi` (dimensionless, >= 0).
+
+        Must return a `SofteningLaw` whose ``ratio`` is finite and >= 0 on damage in
+        [0, 1]. An exception is reported as a ValueError naming the plugin.
+        """
         raise NotImplementedError
 
 
+@_role
 class FailureCriterion(Plugin):
-    """Decides, at one trial factor F, which sequences have slid.
+    """Decides, at one trial factor F, which sequences have slid. Section ``criterion``;
+    by default the default method's (`geoslope.methods`).
 
     All arrays are flat over S sequences; ``ptr`` (S+1,) gives each sequence's
     slice. ``load`` and ``capacity`` are the current plain load and capacity of
@@ -172,10 +275,19 @@ class FailureCriterion(Plugin):
     """
 
     role = "criterion"
+    hook = "register_failure_criteria"
+    default = _preset("criterion")
 
+    @abstractmethod
     def slid(self, e1: np.ndarray, broken: np.ndarray, load: np.ndarray,
              capacity: np.ndarray, ptr: np.ndarray, factor: float) -> np.ndarray:
-        """(S,) bool."""
+        """Which of the S sequences have slid at trial factor `factor` (> 0).
+
+        `e1`, `load`, `capacity` (E,) float in the weights' units, `broken` (E,) bool,
+        `ptr` (S+1,) int64. Must return an (S,) bool array and must not modify the
+        arrays (the engine reuses them). An exception is reported as a ValueError
+        naming the plugin.
+        """
         raise NotImplementedError
 
 
@@ -199,24 +311,26 @@ class ReferenceResult:
     notes: str = ""
 
 
+@_role
 class ReferenceMethod(Plugin):
-    """A method to compare against (limit equilibrium, DEM strength reduction, ...)."""
+    """A method to compare against (limit equilibrium, DEM strength reduction, ...).
+    Section ``references``, a list; none by default."""
 
     role = "references"
+    hook = "register_reference_methods"
+    many = True
     needs_state: ClassVar[bool] = False
+    """True if `evaluate` needs the packing (a study without a particle source that
+    names the method is refused)."""
 
+    @abstractmethod
     def evaluate(self, scene: Scene, surfaces: list[SlipSurface],
                  state: ParticleState | None, seed: int) -> ReferenceResult:
+        """The method's FS for each of the S `surfaces` of `scene`, and its own critical FS.
+
+        `state` is the packing, if the study has one (always when ``needs_state``);
+        `seed` (>= 0) for random methods. Must return a `ReferenceResult` with (S,)
+        ``fs`` and ``flags``. Must not modify its arguments. Raises ValueError when
+        the scene is outside what the method handles.
+        """
         raise NotImplementedError
-
-
-ROLES: dict[str, type[Plugin]] = {
-    "source": ParticleSource,
-    "graph": GraphBuilder,
-    "surfaces": SurfaceGenerator,
-    "weights": WeightModel,
-    "softening": SofteningModel,
-    "criterion": FailureCriterion,
-    "references": ReferenceMethod,
-}
-"""Study section -> role base class."""

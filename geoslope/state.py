@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 __all__ = ["ExtraGroup", "ParticleState", "Walls", "contact_force_vectors",
-           "distance_to_segments"]
+           "distance_to_segments", "particles_touching_walls"]
 
 
 def distance_to_segments(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
@@ -79,6 +79,17 @@ class Walls:
     def distance(self, points: np.ndarray) -> np.ndarray:
         """(K, W) distance (m) from each of the points (K, 2) to each wall segment."""
         return distance_to_segments(np.atleast_2d(points), self.segments)
+
+
+def particles_touching_walls(state: ParticleState, gap: float = 0.0) -> np.ndarray:
+    """(N,) bool: the particle's disk comes within `gap` (m) of a wall segment.
+
+    Geometric test against ``state.walls.segments``: distance from the centre to
+    the segment <= radius + gap.
+    """
+    if len(state.walls.segments) == 0:
+        return np.zeros(state.n_particles, bool)
+    return (state.walls.distance(state.xy) <= state.radius[:, None] + gap).any(axis=1)
 
 
 RESERVED_GROUPS = ("state", "contacts", "walls", "graph", "surfaces", "sequences", "map",

@@ -15,13 +15,6 @@ from pydantic import Field
 
 import geoslope
 
-_EDGE_FIELDS = {
-    "e1": {"units": "N·m (circle) or N (polyline)", "doc": "sliding moment E1 per edge"},
-    "broken": {"units": "-", "doc": "E3, the bond is broken"},
-    "load": {"units": "as e1", "doc": "plain load after the cascade"},
-    "capacity": {"units": "as e1", "doc": "E2pre/F intact, E2post·ratio/F broken"},
-}
-
 
 def segment_ids(ptr: np.ndarray) -> np.ndarray:
     """(E,) int64: the sequence index of every flat edge, from ``ptr`` (S+1,)."""
@@ -52,7 +45,7 @@ class BrokenFraction(geoslope.FailureCriterion):
     name = "broken-fraction"
     description = "Slid when the broken fraction of load-carrying edges (E1 > 0) hits a threshold"
     Params = BrokenFractionParams
-    reads = {k: _EDGE_FIELDS[k] for k in ("e1", "broken")}
+    reads = ("e1", "broken", "ptr")
 
     def slid(self, e1, broken, load, capacity, ptr, factor):
         carrying = np.asarray(e1) > 0
@@ -74,7 +67,7 @@ class CutThrough(geoslope.FailureCriterion):
 
     name = "cut-through"
     description = "Slid when the broken edges run unbroken from end to end (all edges broken)"
-    reads = {"broken": _EDGE_FIELDS["broken"]}
+    reads = ("broken", "ptr")
 
     def slid(self, e1, broken, load, capacity, ptr, factor):
         n_edges = np.diff(ptr)
@@ -97,7 +90,7 @@ class MomentBalance(geoslope.FailureCriterion):
 
     name = "moment-balance"
     description = "Slid when the sliding moment exceeds the summed capacities (ΣE1 > ΣE2/F)"
-    reads = {k: _EDGE_FIELDS[k] for k in ("e1", "capacity")}
+    reads = ("e1", "capacity", "ptr")
 
     def slid(self, e1, broken, load, capacity, ptr, factor):
         return segment_sum(e1, ptr) > segment_sum(capacity, ptr)

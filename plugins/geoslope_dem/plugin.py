@@ -133,14 +133,8 @@ class NumbaDem(geoslope.ParticleSource):
     name = "numba-dem"
     description = "Numba 2D bonded-disk DEM: radius expansion, settle, bond, remove ground walls"
     Params = DemParams
-    writes = {
-        "xy": {"units": "m", "doc": "settled centres"},
-        "fn": {"units": "N", "doc": "normal contact force, > 0 compression"},
-        "fs": {"units": "N", "doc": "shear force on j along t = (-n_y, n_x)"},
-        "nbs": {"units": "N", "doc": "normal bond strength"},
-        "sbs": {"units": "N", "doc": "shear bond strength"},
-        "walls.force": {"units": "N", "doc": "force the particles exert on base/left/right"},
-    }
+    writes = ("xy", "radius", "mass", "i", "j", "point", "normal", "gravity", "velocity",
+              "fixed", "fn", "fs", "bonded", "nbs", "sbs", "walls.segments", "walls.force")
 
     def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
         from geoslope_dem.slope import build_slope
@@ -220,6 +214,8 @@ class _DemReference(geoslope.ReferenceMethod):
 
     Params = ReductionParams
     needs_state = True
+    reads = ("xy", "radius", "mass", "i", "j", "point", "normal", "gravity", "fn", "fs",
+             "bonded", "nbs", "sbs", "walls.segments", "ground")
     mode: str = ""
 
     def evaluate(self, scene, surfaces, state, seed) -> geoslope.ReferenceResult:

@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 import geoslope
-from geoslope.bond_strength import cohesion_bond_strength
 from geoslope_dem.model import DemModel, Physics
 from geoslope_dem.packing import (
     expand,
@@ -160,7 +159,7 @@ def _converge(model: DemModel, tol: float, max_steps: int, stage: str) -> int:
 def bond_strengths(model: DemModel, run: SlopeRun, cohesion: float) -> tuple[float, float, dict]:
     """(NBS, SBS, provenance entries) by the run's bond rule."""
     if run.bond_rule == "cohesion":
-        strength, ell = cohesion_bond_strength(model.to_state({}), cohesion)
+        strength, ell = geoslope.cohesion_bond_strength(model.to_state({}), cohesion)
         strength *= run.bond_factor
         return strength, strength, {"bond_rule": "cohesion", "cohesion_Pa": cohesion,
                                     "length_per_contact_m": ell, "bond_factor": run.bond_factor}

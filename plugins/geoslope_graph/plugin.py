@@ -46,17 +46,9 @@ class VoidCells(geoslope.GraphBuilder):
     name = "void-cells"
     description = "Void cells by planar half-edge face traversal of the contact graph"
     Params = VoidCellsParams
-    reads = {
-        "xy": {"units": "m", "doc": "particle centres"},
-        "radius": {"units": "m", "doc": "particle radii"},
-        "contacts": {"units": "-", "doc": "i, j, point, fn, bonded of every contact"},
-        "walls.segments": {"units": "m", "doc": "wall segments (faces closed by walls)"},
-    }
-    writes = {
-        "vertex_xy": {"units": "m", "doc": "void-cell centroids"},
-        "vertex_area": {"units": "m2", "doc": "void-cell polygon areas"},
-        "edge_vertices": {"units": "-", "doc": "faces left and right of each contact"},
-    }
+    reads = ("xy", "radius", "i", "j", "fn", "bonded", "walls.segments")
+    writes = ("vertex_xy", "vertex_area", "vertex_boundary", "edge_contact", "edge_vertices",
+              "contact_edge", "face_ptr", "face_particles", "dropped_contacts")
 
     def build(self, state: geoslope.ParticleState) -> geoslope.VoidGraph:
         from geoslope_graph.faces import crossing_pairs, drop_crossings
@@ -86,14 +78,13 @@ def graph_contacts(state: geoslope.ParticleState, gap: float) -> np.ndarray:
 def assemble(state: geoslope.ParticleState, used: np.ndarray, dropped: np.ndarray,
              gap: float) -> geoslope.VoidGraph:
     """Trace the faces of the contacts `used` and build the `VoidGraph`."""
-    from geoslope.path_search import particles_touching_walls
     from geoslope_graph.faces import face_geometry, trace_faces
 
     face_of, ptr, particles = trace_faces(state.i[used], state.j[used], state.xy)
     area, centroid = face_geometry(ptr, particles, state.xy)
     bounded = area > 0
     if len(state.walls.segments) and bounded.any():
-        touch = particles_touching_walls(state, gap)
+        touch = geoslope.particles_touching_walls(state, gap)
         all_touch = np.logical_and.reduceat(touch[particles], ptr[:-1])
         bounded &= ~all_touch
     faces = np.flatnonzero(bounded)

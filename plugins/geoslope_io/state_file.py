@@ -18,6 +18,9 @@ class StateFile(geoslope.ParticleSource):
     name = "state-file"
     description = "Load a saved ParticleState from an HDF5 file"
     Params = StateFileParams
+    writes = ("xy", "radius", "mass", "i", "j", "point", "normal", "gravity", "velocity",
+              "fixed", "fn", "fs", "bonded", "nbs", "sbs", "walls.segments", "walls.force")
+    """Whatever the saved state holds."""
 
     def check(self, scene: geoslope.Scene) -> None:
         """The file is HDF5 and holds a state under `group`."""

@@ -68,12 +68,7 @@ class _SliceMethod(geoslope.ReferenceMethod):
 
     Params = LemParams
     method: ClassVar[str] = ""
-    reads = {"scene": {"units": "m, N/m³, Pa, deg",
-                       "doc": "ground, layers (γ, c, φ), water table, tension crack"}}
-    writes = {"fs": {"units": "-", "doc": "FS per trial surface, NaN where rejected"},
-              "flags": {"units": "bit mask", "doc": "per-surface flags (module docstring)"},
-              "lambda": {"units": "-", "doc": "interslice force scaling λ per surface"},
-              "grid_fs": {"units": "-", "doc": "minimum FS over radii at each search centre"}}
+    reads = ("ground", "layers", "water_table", "tension_crack_depth", "surfaces")
 
     def solver(self):
         """The `methods.Solver` for these params (imports the Numba kernels)."""
@@ -157,7 +152,7 @@ class LogSpiral(geoslope.ReferenceMethod):
 
     name = "log-spiral"
     description = "Log-spiral upper bound (limit analysis) of a homogeneous simple slope"
-    reads = {"scene": {"units": "m, N/m³, Pa, deg", "doc": "height, angle, γ, c, φ"}}
+    reads = ("ground", "layers", "water_table", "tension_crack_depth")
 
     def evaluate(self, scene: geoslope.Scene, surfaces: list[geoslope.SlipSurface],
                  state: geoslope.ParticleState | None, seed: int) -> geoslope.ReferenceResult:

@@ -17,7 +17,6 @@ import numpy as np
 from pydantic import Field, model_validator
 
 import geoslope
-from geoslope.bond_strength import cohesion_bond_strength
 
 from .convert import (
     PLANES,
@@ -95,15 +94,11 @@ class Liggghts(geoslope.ParticleSource):
     name = "liggghts"
     description = "Import a LIGGGHTS packing from dump custom + dump local (pair/gran/local)"
     Params = LiggghtsParams
-    writes = {
-        "xy": {"units": "m", "doc": "centres, projected onto `plane`"},
-        "radius": {"units": "m", "doc": "radii"},
-        "mass": {"units": "kg", "doc": "mass column, or density*pi*r^2*thickness"},
-        "fn": {"units": "N", "doc": "normal force on j, > 0 in compression"},
-        "fs": {"units": "N", "doc": "shear force on j along t = (-n_y, n_x)"},
-        "nbs": {"units": "N", "doc": "bond strengths assigned at import (rule in provenance)"},
-        "walls.force": {"units": "N", "doc": "reconstructed from fx fy minus weight and contacts"},
-    }
+    writes = ("xy", "radius", "mass", "i", "j", "point", "normal", "gravity", "velocity",
+              "fn", "fs", "bonded", "nbs", "sbs", "walls.segments", "walls.force")
+    """Centres projected onto `plane`; mass from the dump, or density·πr²·thickness; bond
+    strengths by the `bonds` rule (in provenance); wall forces reconstructed from fx fy
+    minus weight and contacts."""
 
     def _script(self) -> ScriptInfo:
         p = self.params
@@ -199,7 +194,7 @@ class Liggghts(geoslope.ParticleSource):
             nbs, sbs, extra = p.nbs, p.sbs, {}
         else:
             c = scene.material.cohesion
-            nbs, ell = cohesion_bond_strength(state, c, seed=seed)
+            nbs, ell = geoslope.cohesion_bond_strength(state, c, seed=seed)
             sbs = nbs
             extra = {"cohesion": c, "ell": ell}
         state.bonded[:] = True

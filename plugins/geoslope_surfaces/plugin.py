@@ -131,8 +131,8 @@ class Circular(geoslope.SurfaceGenerator):
     name = "circular"
     description = "Circles on a grid of centres times a set of radii (list, range, through toe)"
     Params = CircularParams
-    reads = {"scene.ground": {"units": "m", "doc": "ground polyline, toe and base"}}
-    writes = {"surfaces": {"units": "m", "doc": "circles (cx, cy, r) cutting the slope"}}
+    reads = ("ground",)
+    writes = ("surfaces",)
 
     def radii_for(self, center: np.ndarray, scene: geoslope.Scene) -> np.ndarray:
         """Radii (m) tried about one centre (m)."""

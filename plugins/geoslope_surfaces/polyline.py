@@ -57,8 +57,8 @@ class Polyline(geoslope.SurfaceGenerator):
     name = "polyline"
     description = "Random noncircular polylines from the toe region to behind the crest"
     Params = PolylineParams
-    reads = {"scene.ground": {"units": "m", "doc": "ground polyline, toe, crest, base"}}
-    writes = {"surfaces": {"units": "m", "doc": "polylines (x0, y0, x1, y1, ...)"}}
+    reads = ("ground",)
+    writes = ("surfaces",)
 
     def one(self, scene: geoslope.Scene, rng: np.random.Generator) -> geoslope.PolylineSurface:
         """One random polyline (may still fail `cuts_slope`)."""

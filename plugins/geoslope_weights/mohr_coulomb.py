@@ -48,7 +48,7 @@ import numpy as np
 from pydantic import Field
 
 import geoslope
-from geoslope_weights.plugin import PaperWeights, crossed_contacts
+from geoslope_weights.plugin import crossed_contacts
 
 
 class MohrCoulombParams(geoslope.PluginParams):

@@ -117,22 +117,9 @@ class PaperWeights(geoslope.WeightModel):
     name = "paper"
     description = "The paper's weights: E1 sliding moment, E2 anti-sliding before/after break, E3"
     Params = PaperWeightsParams
-    reads = {
-        "fn": {"units": "N", "doc": "normal contact force on j from i, > 0 in compression"},
-        "fs": {"units": "N", "doc": "shear contact force on j along t = (-n_y, n_x)"},
-        "nbs": {"units": "N", "doc": "normal bond strength"},
-        "sbs": {"units": "N", "doc": "shear bond strength"},
-        "bonded": {"units": "-", "doc": "a contact bond is present"},
-        "point": {"units": "m", "doc": "contact point"},
-        "normal": {"units": "-", "doc": "unit normal from i to j"},
-    }
-    writes = {
-        "e1": {"units": "N·m (circle), N (polyline)", "doc": "sliding moment, > 0 resisting"},
-        "e2_pre": {"units": "as e1", "doc": "anti-sliding moment while bonded, >= 0"},
-        "e2_post": {"units": "as e1", "doc": "anti-sliding moment after break, >= 0"},
-        "e3": {"units": "-", "doc": "bond broken from the start (unbonded contact)"},
-        "tension": {"units": "-", "doc": "contact in tension, fn < 0"},
-    }
+    reads = ("i", "j", "fn", "fs", "nbs", "sbs", "bonded", "point", "normal", "contacts",
+             "mass_particle", "layers")
+    writes = ("e1", "e2_pre", "e2_post", "e3", "tension")
 
     def tan_phi(self, scene: geoslope.Scene, points: np.ndarray) -> np.ndarray:
         """(K,) friction coefficient after break at the points: layer macro tanφ, or μp."""

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import re
-
 import pytest
 
 from geoslope.plugins import get_registry
-from geoslope.roles import ROLES, PluginParams
+from geoslope.roles import ROLES
+from geoslope.testing import check_plugin
 
 REG = get_registry()
 ALL = [(role, name) for role in ROLES for name in REG.names(role)]
@@ -26,15 +25,7 @@ def test_builtin_families_all_load():
 
 
 @pytest.mark.parametrize("role,name", ALL)
-def test_plugin_declares_itself(role, name):
+def test_plugin_keeps_the_contract(role, name):
     cls = REG.get(role, name)
     assert issubclass(cls, ROLES[role])
-    assert re.fullmatch(r"[a-z][a-z0-9-]*", cls.name), cls.name
-    assert cls.description and "\n" not in cls.description
-    assert issubclass(cls.Params, PluginParams)
-    assert cls.Params.model_config.get("extra") == "forbid"
-    for fields in (cls.reads, cls.writes):
-        for field, info in fields.items():
-            assert {"units", "doc"} <= set(info), f"{name}: {field} lacks units or doc"
-    for field, info in cls.Params.model_fields.items():
-        assert info.description, f"{role} plugin {name}: parameter {field!r} has no description"
+    check_plugin(cls)
