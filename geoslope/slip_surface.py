@@ -1,4 +1,10 @@
-"""Trial slip surfaces: circles and polylines, with the sliding frame at any point.
+"""Trial slip surfaces: an open set of kinds (circles, polylines, any a plugin defines),
+with the sliding frame at any point.
+
+A subclass of `SlipSurface` that sets ``kind`` registers itself under that name
+(`surface_kinds`); results files store a surface as ``(kind, params)`` and
+`surface_from_params` rebuilds it through the class's `SlipSurface.from_params`
+(docs/plugin-authoring.md, "Surface kinds").
 
 Frame at a point p (docs/method.md §3):
 
@@ -14,12 +20,16 @@ For a circle the frame is taken at p itself (radial direction of p), so that
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from geoslope.state import distance_to_segments
 
-__all__ = ["SlipSurface", "CircularSurface", "PolylineSurface", "surface_from_params"]
+__all__ = ["SlipSurface", "CircularSurface", "PolylineSurface", "surface_from_params",
+           "surface_kinds"]
+
+_KINDS: dict[str, type[SlipSurface]] = {}
 
 
 def _rot_out(s: np.ndarray, facing: int) -> np.ndarray:
@@ -30,15 +40,53 @@ def _rot_out(s: np.ndarray, facing: int) -> np.ndarray:
 
 
 class SlipSurface:
-    """A trial slip surface. Subclasses define the geometry."""
+    """A trial slip surface. Subclasses define the geometry.
 
-    kind: str = ""
+    A subclass that sets ``kind`` (a name not yet taken) is registered under it, and
+    must define `from_params`, `params`, `signed_distance`, `frame`, `sample` and
+    `arc_position`; `pivot`, `param_names` and `describe` are optional.
+    """
+
+    kind: ClassVar[str] = ""
     facing: int = -1
+    param_names: ClassVar[tuple[str, ...] | None] = None
+    """Names of the `params`, when there is a fixed number of them (table columns)."""
+
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        kind = cls.__dict__.get("kind")
+        if not kind:
+            return  # an abstract intermediate class, or a subclass of a registered kind
+        if not isinstance(kind, str):
+            raise TypeError(f"{cls.__qualname__}.kind: expected a str, got {kind!r}")
+        if cls.from_params.__func__ is SlipSurface.from_params.__func__:
+            raise TypeError(f"surface kind {kind!r} ({cls.__qualname__}) does not define "
+                            "from_params(params, facing)")
+        old = _KINDS.get(kind)
+        if old is not None and (old.__module__, old.__qualname__) != (cls.__module__,
+                                                                      cls.__qualname__):
+            raise TypeError(f"surface kind {kind!r} of {cls.__module__}.{cls.__qualname__} "
+                            f"is already registered by {old.__module__}.{old.__qualname__}")
+        _KINDS[kind] = cls
+
+    @classmethod
+    def from_params(cls, params: np.ndarray, facing: int = -1) -> SlipSurface:
+        """The surface of these flat `params` (as `params` returns them) facing ±x."""
+        raise NotImplementedError
 
     @property
     def params(self) -> np.ndarray:
         """Flat parameters as stored in results (circle: cx, cy, r; polyline: x0, y0, x1, ...)."""
         raise NotImplementedError
+
+    @property
+    def pivot(self) -> tuple[float, float] | None:
+        """The point the sliding mass rotates about (m), None if it does not (polylines)."""
+        return None
+
+    def describe(self) -> str:
+        """One short line for summaries: the kind and its parameters (m)."""
+        return f"{self.kind} {np.round(self.params, 3)}"
 
     def signed_distance(self, p: np.ndarray) -> np.ndarray:
         """(K,) distance of points (K, 2) from the surface (m); < 0 on the sliding-mass side."""
@@ -85,6 +133,19 @@ class SlipSurface:
         order = np.argsort(ends[:, 0] * scene.facing)
         return ends[order]
 
+    def cuts(self, scene) -> bool:
+        """The surface enters and leaves the ground strictly inside the domain, above the base.
+
+        `ground_crossings` also returns a "crossing" where the surface is still under
+        ground at the domain's side edge; such an end lies within one sampling step
+        (of the 2000 samples it uses) of the edge and is refused.
+        """
+        ends = self.ground_crossings(scene)
+        if ends is None:
+            return False
+        tol = float(np.max(np.abs(np.diff(self.sample(2000)[:, 0])))) + 1e-9
+        return bool(np.all((ends[:, 0] > scene.xmin + tol) & (ends[:, 0] < scene.xmax - tol)))
+
 
 @dataclass
 class CircularSurface(SlipSurface):
@@ -94,6 +155,7 @@ class CircularSurface(SlipSurface):
     radius: float
     facing: int = -1
     kind = "circle"
+    param_names = ("center_x", "center_y", "radius")
 
     def __post_init__(self) -> None:
         self.center = (float(self.center[0]), float(self.center[1]))
@@ -101,9 +163,21 @@ class CircularSurface(SlipSurface):
         if self.radius <= 0:
             raise ValueError(f"circle radius must be > 0, got {self.radius}")
 
+    @classmethod
+    def from_params(cls, params: np.ndarray, facing: int = -1) -> CircularSurface:
+        params = np.asarray(params, float)
+        if params.shape != (3,):
+            raise ValueError(f"circle params: expected (cx, cy, r), got {params.shape[0]} "
+                             "numbers")
+        return cls((params[0], params[1]), params[2], facing)
+
     @property
     def params(self) -> np.ndarray:
         return np.array([self.center[0], self.center[1], self.radius])
+
+    @property
+    def pivot(self) -> tuple[float, float]:
+        return self.center
 
     def signed_distance(self, p: np.ndarray) -> np.ndarray:
         p = np.atleast_2d(p)
@@ -146,9 +220,22 @@ class PolylineSurface(SlipSurface):
         if len(self.vertices) < 2 or np.any(np.diff(self.vertices[:, 0]) <= 0):
             raise ValueError("polyline vertices: expected >= 2 points with x strictly increasing")
 
+    @classmethod
+    def from_params(cls, params: np.ndarray, facing: int = -1) -> PolylineSurface:
+        params = np.asarray(params, float)
+        if params.size % 2:
+            raise ValueError(f"polyline params: expected x0, y0, x1, y1, ..., got an odd "
+                             f"count {params.size}")
+        return cls(params.reshape(-1, 2), facing)
+
     @property
     def params(self) -> np.ndarray:
         return self.vertices.ravel().copy()
+
+    def describe(self) -> str:
+        p = self.vertices
+        return (f"{self.kind}, {len(p)} vertices, ({p[0, 0]:.2f}, {p[0, 1]:.2f}) to "
+                f"({p[-1, 0]:.2f}, {p[-1, 1]:.2f})")
 
     def _nearest_segment(self, p: np.ndarray):
         segments = np.stack([self.vertices[:-1], self.vertices[1:]], axis=1)
@@ -184,11 +271,20 @@ class PolylineSurface(SlipSurface):
         return np.stack([x, np.interp(x, self.vertices[:, 0], self.vertices[:, 1])], axis=1)
 
 
+def surface_kinds() -> dict[str, type[SlipSurface]]:
+    """The registered surface kinds: kind name -> `SlipSurface` subclass."""
+    return dict(_KINDS)
+
+
 def surface_from_params(kind: str, params: np.ndarray, facing: int = -1) -> SlipSurface:
-    """Rebuild a surface from the (kind, params) stored in a results file."""
-    params = np.asarray(params, float)
-    if kind == "circle":
-        return CircularSurface((params[0], params[1]), params[2], facing)
-    if kind == "polyline":
-        return PolylineSurface(params.reshape(-1, 2), facing)
-    raise ValueError(f"unknown surface kind {kind!r}; expected 'circle' or 'polyline'")
+    """Rebuild a surface from the (kind, params) stored in a results file.
+
+    The kind must be registered, i.e. the module defining its class imported (a
+    plugin's surface kinds are, once the plugin registry has loaded it).
+    """
+    cls = _KINDS.get(kind)
+    if cls is None:
+        raise ValueError(f"unknown surface kind {kind!r}; registered kinds: "
+                         f"{', '.join(sorted(_KINDS))} (is the plugin that defines it "
+                         "installed?)")
+    return cls.from_params(np.asarray(params, float), facing)

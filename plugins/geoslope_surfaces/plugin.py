@@ -53,20 +53,6 @@ def _span(value: Range) -> np.ndarray:
     return value[0] + value[2] * np.arange(_span_count(value))
 
 
-def cuts_slope(surface: geoslope.SlipSurface, scene: geoslope.Scene) -> bool:
-    """The surface enters and leaves the ground strictly inside the domain, above the base.
-
-    `SlipSurface.ground_crossings` also returns a "crossing" where the surface is
-    still under ground at the domain's side edge; such an end lies within one
-    sampling step (of the 2000 samples it uses) of the edge and is refused.
-    """
-    ends = surface.ground_crossings(scene)
-    if ends is None:
-        return False
-    tol = float(np.max(np.abs(np.diff(surface.sample(2000)[:, 0])))) + 1e-9
-    return bool(np.all((ends[:, 0] > scene.xmin + tol) & (ends[:, 0] < scene.xmax - tol)))
-
-
 class Centers(geoslope.PluginParams):
     x: Range = Field(description="circle-centre x as [min, max, step] (m)")
     y: Range = Field(description="circle-centre y as [min, max, step] (m)")
@@ -167,7 +153,7 @@ class Circular(geoslope.SurfaceGenerator):
                     continue
                 for r in radii:
                     c = geoslope.CircularSurface((x, y), float(r), scene.facing)
-                    if cuts_slope(c, scene):
+                    if c.cuts(scene):
                         kept.append(c)
                     else:
                         dropped += 1

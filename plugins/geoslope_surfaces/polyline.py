@@ -61,7 +61,7 @@ class Polyline(geoslope.SurfaceGenerator):
     writes = ("surfaces",)
 
     def one(self, scene: geoslope.Scene, rng: np.random.Generator) -> geoslope.PolylineSurface:
-        """One random polyline (may still fail `cuts_slope`)."""
+        """One random polyline (may still fail `SlipSurface.cuts`)."""
         p, h, f = self.params, scene.height, scene.facing
         x_toe = scene.toe[0] + rng.uniform(-p.toe_window, p.toe_window)
         x_top = scene.crest[0] - f * h * rng.uniform(*p.crest_offset)
@@ -84,15 +84,13 @@ class Polyline(geoslope.SurfaceGenerator):
 
     def generate(self, scene: geoslope.Scene,
                  state: geoslope.ParticleState | None = None) -> list[geoslope.SlipSurface]:
-        from geoslope_surfaces.plugin import cuts_slope
-
         rng = np.random.default_rng(self.params.seed)
         kept: list[geoslope.SlipSurface] = []
         tries = 0
         while len(kept) < self.params.count and tries < 20 * self.params.count:
             tries += 1
             surface = self.one(scene, rng)
-            if cuts_slope(surface, scene):
+            if surface.cuts(scene):
                 kept.append(surface)
         log.info("polyline: %d surfaces kept, %d dropped", len(kept), tries - len(kept))
         if not kept:
