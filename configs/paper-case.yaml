@@ -45,4 +45,5 @@ references:
   - {plugin: dem-strength-reduction}    # the paper: slides at 72 % strength (FS ≈ 1.39)
   - {plugin: dem-gravity-increase}
 
-outputs: {dir: results/paper-case, figures: true, dpi: 150}
+# overlay: the reference drawn dashed with the graph's critical circle (the paper's Janbu)
+outputs: {dir: results/paper-case, figures: true, dpi: 150, overlay: janbu}

@@ -138,6 +138,9 @@ class OutputsConfig(_Strict):
     figures: bool = True
     dpi: int = Field(150, ge=30, le=1200)
     vtk: bool = Field(False, description="also write VTK files for ParaView (docs/sweeps.md)")
+    overlay: str | None = Field(None, description="the reference whose critical surface the "
+                                "packing, FS map and centre figures draw dashed; default: the "
+                                "first listed reference that has one")
 
 
 class LimitsConfig(_Strict):
@@ -509,6 +512,10 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
                                 default)
     refs = [_plugin(registry, "references", r, ("references", k), errors, base_dir, None)
             for k, r in enumerate(cfg.references)]
+    listed = [r.get("plugin") for r in cfg.references]
+    if cfg.outputs.overlay is not None and cfg.outputs.overlay not in listed:
+        errors.append((("outputs", "overlay"), f"{cfg.outputs.overlay!r} is not a reference of "
+                       f"the study; references: {', '.join(map(str, listed)) or '(none)'}"))
     variants: list[Variant] = []
     if cfg.variants and not graph_method:
         errors.append((("variants",), "variants need a particle source (section 'source')"))

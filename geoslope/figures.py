@@ -83,12 +83,14 @@ def _colorbar(fig, sc, ax) -> None:
     cb.set_label("FS")
 
 
-def _reference_circle(res):
-    for name in ("janbu", "bishop", "spencer", "morgenstern-price", "ordinary"):
-        r = res.references.get(name)
-        if r is not None and r.critical is not None:
-            return name, r
-    return None, None
+def _overlay_reference(res):
+    """(name, result) of the reference drawn with the graph method's critical surface:
+    ``outputs.overlay``, else the first listed one with a critical surface; (None, None)."""
+    name = res.study.config.outputs.overlay
+    if name is None:
+        name = next((n for n, r in res.references.items() if r.critical is not None), None)
+    ref = res.references.get(name)
+    return (name, ref) if ref is not None and ref.critical is not None else (None, None)
 
 
 def _overlays(res, variant):
@@ -97,7 +99,7 @@ def _overlays(res, variant):
     if c is not None:
         out.append((res.surfaces[c], {"color": "k", "lw": 2.0,
                                       "label": f"critical, graph FS {variant.fs_min:.2f}"}))
-    name, ref = _reference_circle(res)
+    name, ref = _overlay_reference(res)
     if ref is not None:
         out.append((ref.critical, {"color": "k", "lw": 1.5, "ls": "--",
                                    "label": f"{name} critical, FS {ref.fs_min:.2f}"}))
@@ -205,8 +207,7 @@ def study_figures(res, outdir: Path, dpi: int = 150) -> list[Path]:
         sc = None
         for ax, v in zip(axes.ravel(), res.variants, strict=False):
             sc = plot_fs_map(ax, res.graph, v.vertex_fs, scene, _overlays(res, v))
-            fs = f"{v.fs_min:.3f}" if v.critical is not None else "> F_max"
-            ax.set_title(f"FS map ({v.name}): FS = {fs}")
+            ax.set_title(f"FS map ({v.name}): FS = {v.fs_label()}")
             ax.set_xlabel("x (m)")
             ax.set_ylabel("y (m)")
             if ax.get_legend_handles_labels()[0]:
@@ -222,12 +223,13 @@ def study_figures(res, outdir: Path, dpi: int = 150) -> list[Path]:
 
 
 def _grid_figure(res, outdir: Path, dpi: int) -> list[Path]:
-    circles = [k for k, s in enumerate(res.surfaces) if s.kind == "circle"]
+    """Minimum graph FS about each centre of the surfaces that have one (`SlipSurface.pivot`)."""
+    pivoted = [k for k, s in enumerate(res.surfaces) if s.pivot is not None]
     v = res.variants[0]
-    if len(circles) < 4:
+    if len(pivoted) < 4:
         return []
-    centres = np.array([res.surfaces[k].params[:2] for k in circles])
-    fs = np.where(v.slid[circles], v.fs[circles], np.nan)
+    centres = np.array([res.surfaces[k].pivot for k in pivoted])
+    fs = np.where(v.slid[pivoted], v.fs[pivoted], np.nan)
     keys, inv = np.unique(np.round(centres, 6), axis=0, return_inverse=True)
     best = np.full(len(keys), np.nan)
     for k in range(len(keys)):
@@ -240,16 +242,16 @@ def _grid_figure(res, outdir: Path, dpi: int) -> list[Path]:
     fig, ax = plt.subplots(figsize=(6, 5))
     t = ax.tricontourf(keys[ok, 0], keys[ok, 1], best[ok], levels=14, cmap="viridis")
     ax.plot(keys[ok, 0], keys[ok, 1], "k.", ms=2)
-    fig.colorbar(t, ax=ax, label="min FS over radii")
+    fig.colorbar(t, ax=ax, label="min FS about the centre")
     k = int(np.nanargmin(best))
     ax.plot(*keys[k], "r*", ms=12, label=f"min {best[k]:.3f}")
-    _, ref = _reference_circle(res)
-    if ref is not None:
-        ax.plot(*ref.critical.params[:2], "wx", ms=10, mew=2, label="LEM critical centre")
+    name, ref = _overlay_reference(res)
+    if ref is not None and ref.critical.pivot is not None:
+        ax.plot(*ref.critical.pivot, "wx", ms=10, mew=2, label=f"{name} critical centre")
     ax.legend(fontsize=8)
     ax.set_xlabel("centre x (m)")
     ax.set_ylabel("centre y (m)")
-    ax.set_title(f"graph FS over circle centres ({v.name})")
+    ax.set_title(f"graph FS over surface centres ({v.name})")
     ax.set_aspect("equal")
     return [_save(fig, outdir / "fs_centres.png", dpi)]
 

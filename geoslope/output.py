@@ -11,7 +11,8 @@ import h5py
 import numpy as np
 
 from geoslope.results import _put, atomic_h5, write_graph, write_state
-from geoslope.study import STATUS, StudyResult
+from geoslope.status import STATUS_LABELS
+from geoslope.study import StudyResult
 
 __all__ = ["write_results", "write_outputs", "summary_table", "prepare_output_dir", "MANIFEST"]
 
@@ -48,7 +49,7 @@ def _surfaces(g: h5py.Group, res: StudyResult) -> None:
         v = res.variants[0]
         _put(s, "fs", v.fs)
         _put(s, "status", v.status)
-        s.attrs["status_codes"] = json.dumps(STATUS)
+        s.attrs["status_codes"] = json.dumps(STATUS_LABELS)
 
 
 def _sequences(g: h5py.Group, res: StudyResult) -> None:
@@ -93,11 +94,7 @@ def write_results(res: StudyResult, path: str | Path) -> Path:
     main = res.variants[0] if res.variants else None
     with atomic_h5(path) as h5:
         h5.attrs["fs_min"] = main.fs_min if main else np.nan
-        red = res.study.config.reduction
-        h5.attrs["fs_min_status"] = ("no graph analysis" if main is None else
-                                     f"> {red.stop}" if main.critical is None else
-                                     f"<= {red.start}" if main.status[main.critical] == 3
-                                     else "slid")
+        h5.attrs["fs_min_status"] = "no graph analysis" if main is None else main.fs_status()
         h5.attrs["critical_surface"] = -1 if main is None or main.critical is None \
             else main.critical
         h5.attrs["config"] = res.study.text
@@ -128,29 +125,16 @@ def write_results(res: StudyResult, path: str | Path) -> Path:
 
 
 def describe_surface(surface) -> str:
-    """One short line for a slip surface: a circle's [cx cy r], a polyline's ends (m)."""
-    if surface is None:
-        return "-"
-    if surface.kind == "circle":
-        return f"circle {np.round(surface.params, 3)}"
-    p = np.asarray(surface.params, float).reshape(-1, 2)
-    return (f"{surface.kind}, {len(p)} vertices, ({p[0, 0]:.2f}, {p[0, 1]:.2f}) to "
-            f"({p[-1, 0]:.2f}, {p[-1, 1]:.2f})")
+    """One short line for a slip surface (`SlipSurface.describe`), "-" for none."""
+    return "-" if surface is None else surface.describe()
 
 
 def summary_table(res: StudyResult) -> str:
     """Plain-text summary: FS per variant and reference, counts, timings."""
     rows = [f"{'analysis':28s} {'FS':>8s}  critical surface"]
     for v in res.variants:
-        c = v.critical
-        surf = "-" if c is None else describe_surface(res.surfaces[c])
-        if c is None:
-            fs = f"{'>' + str(res.study.config.reduction.stop):>8s}"
-        elif v.status[c] == 3:
-            fs = f"{'<=' + str(res.study.config.reduction.start):>8s}"
-        else:
-            fs = f"{v.fs_min:8.3f}"
-        rows.append(f"{'graph: ' + v.name:28s} {fs}  {surf}")
+        surf = "-" if v.critical is None else describe_surface(res.surfaces[v.critical])
+        rows.append(f"{'graph: ' + v.name:28s} {v.fs_label():>8s}  {surf}")
     for name, r in res.references.items():
         surf = describe_surface(r.critical)
         if np.isfinite(r.fs_min):

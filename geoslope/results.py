@@ -16,7 +16,9 @@ from typing import TYPE_CHECKING, Any
 import h5py
 import numpy as np
 
+from geoslope.slip_surface import SlipSurface, surface_from_params, surface_kinds
 from geoslope.state import ExtraGroup, ParticleState, Walls
+from geoslope.status import Status
 from geoslope.void_graph import VoidGraph
 
 if TYPE_CHECKING:
@@ -131,13 +133,19 @@ class Results:
     timings: dict[str, float]
     variants: dict[str, dict] = field(default_factory=dict)
 
-    def surface(self, k: int):
-        """Trial surface k as a `SlipSurface` (circle or polyline)."""
-        from geoslope.slip_surface import surface_from_params
-
+    def surface(self, k: int) -> SlipSurface:
+        """Trial surface k as a `SlipSurface` of its stored kind (`surface_from_params`)."""
         n = int(self.surfaces["n_params"][k])
         return surface_from_params(self.surfaces["kind"][k].decode(),
                                    self.surfaces["params"][k][:n],
+                                   int(self.surfaces.get("facing", -1)))
+
+    def reference_critical(self, name: str) -> SlipSurface | None:
+        """The critical surface reference `name` found, None if it gave none."""
+        r = self.references[name]
+        if "critical_kind" not in r:
+            return None
+        return surface_from_params(str(r["critical_kind"]), r["critical_params"],
                                    int(self.surfaces.get("facing", -1)))
 
     @property
@@ -151,24 +159,24 @@ class Results:
     def to_dataframe(self) -> pd.DataFrame:
         """The per-surface table, one row a trial surface (pandas).
 
-        Columns: ``kind``; ``center_x, center_y, radius`` for circles (m), or ``params``
-        (the stored parameters) for other kinds; ``valid, reason`` of the edge sequence;
+        Columns: ``kind``; the kind's `SlipSurface.param_names` when every surface is of
+        one kind that names its parameters (circles: ``center_x, center_y, radius``, m),
+        else ``params`` (the stored parameters); ``valid, reason`` of the edge sequence;
         ``fs, status, status_label, broken_fraction`` of the first graph-method variant
         (``fs`` NaN unless it slid: see docs/results-format.md), ``fs_graph_<name>``,
         ``status_graph_<name>`` of the others; ``fs_<reference>, flags_<reference>``.
         """
         import pandas as pd
 
-        from geoslope.study import STATUS
-
         sf = self.surfaces
         if not sf:
             return pd.DataFrame()
         kind = np.char.decode(sf["kind"].astype("S"))
         cols: dict[str, Any] = {"kind": kind}
-        if np.all(kind == "circle"):
-            cols.update(center_x=sf["params"][:, 0], center_y=sf["params"][:, 1],
-                        radius=sf["params"][:, 2])
+        cls = surface_kinds().get(kind[0]) if len(set(kind)) == 1 else None
+        names = None if cls is None else cls.param_names
+        if names and np.all(sf["n_params"] == len(names)):
+            cols.update(zip(names, sf["params"][:, :len(names)].T, strict=True))
         else:
             cols["params"] = [row[:n].tolist() for row, n in zip(sf["params"], sf["n_params"],
                                                                  strict=True)]
@@ -183,7 +191,7 @@ class Results:
             cols[f"fs{tag}"] = v["fs"]
             cols[f"status{tag}"] = v["status"]
             if k == 0:
-                cols["status_label"] = [STATUS[int(x)] for x in v["status"]]
+                cols["status_label"] = [Status(int(x)).label for x in v["status"]]
                 cols["broken_fraction"] = v["broken_fraction"]
         for name, r in self.references.items():
             cols[f"fs_{name}"] = r["fs"]

@@ -21,24 +21,21 @@ from geoslope.progress import note, progress_bar
 from geoslope.roles import ReferenceResult, SofteningLaw
 from geoslope.slip_surface import SlipSurface
 from geoslope.state import ParticleState
+from geoslope.status import Status, fs_label, fs_status, slid
 from geoslope.void_graph import VoidGraph
 
 __all__ = ["VariantResult", "StudyResult", "run_study", "analyse", "preflight",
-           "output_dir_problem", "estimate_particles", "STATUS"]
+           "output_dir_problem", "estimate_particles"]
 
 log = logging.getLogger("geoslope")
-
-STATUS = {0: "slid", 1: "> F_max", 2: "invalid", 3: "slid at F_0 (FS <= F_0)"}
-"""Per-surface status codes stored in results. FS is a number for status 0; for status 3
-it is F_0, an upper bound (the surface had already slid at the first trial factor)."""
-
 
 @dataclass
 class VariantResult:
     """Outcome of one analysis setting on the shared sequences.
 
-    fs : (S,) FS per surface; NaN for status 1 and 2, F_0 (an upper bound) for status 3.
-    status : (S,) int, see `STATUS`.
+    fs : (S,) FS per surface; NaN for `Status.NOT_SLID` and `Status.INVALID`, F_0 (an
+        upper bound) for `Status.SLID_AT_START`.
+    status : (S,) int, `geoslope.status.Status` codes.
     vertex_fs : (V,) minimum FS of the sequences through each vertex, NaN where none slid.
     """
 
@@ -51,8 +48,8 @@ class VariantResult:
 
     @property
     def slid(self) -> np.ndarray:
-        """(S,) bool: the surface slid below F_max (status 0 or 3)."""
-        return np.isin(self.status, (0, 3))
+        """(S,) bool: the surface slid below F_max (`Status.SLID` or `SLID_AT_START`)."""
+        return slid(self.status)
 
     @property
     def critical(self) -> int | None:
@@ -65,6 +62,18 @@ class VariantResult:
     def fs_min(self) -> float:
         c = self.critical
         return float("nan") if c is None else float(self.fs[c])
+
+    def _critical_status(self) -> tuple[int | None, float, float]:
+        c, red = self.critical, self.settings["reduction"]
+        return (None if c is None else int(self.status[c])), red["start"], red["stop"]
+
+    def fs_status(self) -> str:
+        """How `fs_min` stands: ``slid``, ``<= F_0`` or ``> F_max`` (`geoslope.status`)."""
+        return fs_status(*self._critical_status())
+
+    def fs_label(self) -> str:
+        """`fs_min` as shown: ``1.453``, ``<= 0.5`` or ``> 5.0`` (`geoslope.status`)."""
+        return fs_label(self.fs_min, *self._critical_status())
 
 
 @dataclass
@@ -236,7 +245,7 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
                for k in valid]
     law = _softening_law(variant.softening, scene.material.tan_phi)
     fs = np.full(len(surfaces), np.nan)
-    status = np.full(len(surfaces), 2, np.int64)
+    status = np.full(len(surfaces), Status.INVALID, np.int64)
     broken = np.full(len(surfaces), np.nan)
     if valid:
         red = reduce_strength(weights, variant.criterion, law,
@@ -246,11 +255,12 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
                               passing=variant.weights.load_passing)
         idx = np.asarray(valid)
         fs[idx] = np.where(red.slid, red.fs, np.nan)
-        status[idx] = np.where(red.below_start, 3, np.where(red.slid, 0, 1))
+        status[idx] = np.where(red.below_start, Status.SLID_AT_START,
+                               np.where(red.slid, Status.SLID, Status.NOT_SLID))
         ptr = red.ptr
         broken[idx] = np.add.reduceat(red.broken.astype(float), ptr[:-1]) / np.maximum(
             np.diff(ptr), 1) if len(red.broken) else 0.0
-    vfs = vertex_fs(n_vertices, sequences, np.where(np.isin(status, (0, 3)), fs, np.inf))
+    vfs = vertex_fs(n_vertices, sequences, np.where(slid(status), fs, np.inf))
     settings = {
         "weights": variant.weights.name, "softening": variant.softening.name,
         "criterion": variant.criterion.name,
@@ -323,9 +333,7 @@ def run_study(study: Study, checkpoint: Path | None = None,
                                         graph.n_vertices, variant.reduction))
                 bar.update()
             bar.close()
-        _done(timings, "reduction", "; ".join(
-            f"{v.name}: {v.fs_min:.3f}" if v.critical is not None else
-            f"{v.name}: no surface slid up to F_max = {cfg.reduction.stop}" for v in variants))
+        _done(timings, "reduction", "; ".join(f"{v.name}: {v.fs_label()}" for v in variants))
     refs: dict[str, ReferenceResult] = {}
     for ref in study.references:
         name = f"reference:{ref.name}"

@@ -208,14 +208,11 @@ def _packing_seconds(path: Path) -> float:
 
 def _row(res) -> dict[str, Any]:
     """A case's summary columns from its `StudyResult`."""
-    cfg = res.study.config
     row: dict[str, Any] = {}
     for k, v in enumerate(res.variants):
-        c = v.critical
         suffix = "" if k == 0 else f"_graph_{v.name}"
         row[f"fs{suffix}"] = v.fs_min
-        row[f"fs_status{suffix}"] = (f"> {cfg.reduction.stop}" if c is None else
-                                     f"<= {cfg.reduction.start}" if v.status[c] == 3 else "slid")
+        row[f"fs_status{suffix}"] = v.fs_status()
     for name, r in res.references.items():
         row[f"fs_{name}"] = r.fs_min
     for stage, t in res.timings.items():

@@ -90,7 +90,7 @@ def test_show_reads_results_and_state_and_gives_nan_reasons(study, tmp_path, cap
     out = tmp_path / "shown"
     assert main(["-q", "run", str(study), "-o", str(out), "--set", "reduction.stop=0.6"]) == 0
     summary = capsys.readouterr().out
-    assert "graph: main" in summary and ">0.6" in summary
+    assert "graph: main" in summary and "> 0.6" in summary
     assert main(["show", str(out / "results.h5")]) == 0
     shown = capsys.readouterr().out
     assert "FS (graph method): n/a (> 0.6)" in shown
