@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["DumpFrame", "MissingTimestep", "read_dump_frame", "dump_timesteps"]
+__all__ = ["DumpFrame", "MissingTimestep", "read_dump_frame", "dump_timesteps", "read_bytes"]
 
 _FRAME = re.compile(rb"^ITEM: TIMESTEP[ \t\r]*$", re.MULTILINE)
 _SECTIONS = {"atoms": (b"NUMBER OF ATOMS", b"ATOMS"), "entries": (b"NUMBER OF ENTRIES", b"ENTRIES")}
@@ -77,11 +77,15 @@ class DumpFrame:
         return self.first_line + int(row)
 
 
-def _read_bytes(path: Path) -> bytes:
+def read_bytes(path: Path, what: str = "dump file") -> bytes:
+    """The bytes of file `path`, decompressed if they are gzip data (recognised by content).
+
+    ValueError naming the file (`what` it is) when it cannot be read or is corrupt.
+    """
     try:
         raw = path.read_bytes()
     except OSError as exc:
-        raise ValueError(f"{path}: cannot read the dump file ({exc.strerror})") from None
+        raise ValueError(f"{path}: cannot read the {what} ({exc.strerror})") from None
     if raw[:2] == b"\x1f\x8b":
         try:
             raw = gzip.decompress(raw)
@@ -116,7 +120,7 @@ def _timestep_at(raw: bytes, start: int, path: Path) -> int:
 def dump_timesteps(path: str | Path) -> list[int]:
     """Time step numbers of all frames in the file, in file order."""
     path = Path(path)
-    raw = _read_bytes(path)
+    raw = read_bytes(path)
     return [_timestep_at(raw, s, path) for s in _frame_starts(raw, path)]
 
 
@@ -223,7 +227,7 @@ def read_dump_frame(path: str | Path, section: str, timestep: int | None = None)
     if section not in _SECTIONS:
         raise ValueError(f"section: expected one of {sorted(_SECTIONS)}, got {section!r}")
     path = Path(path)
-    raw = _read_bytes(path)
+    raw = read_bytes(path)
     starts = _frame_starts(raw, path)
     steps = [_timestep_at(raw, s, path) for s in starts]
     if timestep is None:

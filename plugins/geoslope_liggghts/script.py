@@ -11,11 +11,12 @@ order the keywords are given in (LIGGGHTS-PUBLIC 3.8, measured): see `PAIR_KEYWO
 
 from __future__ import annotations
 
-import gzip
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from geoslope_liggghts.dump import read_bytes
 
 __all__ = ["PAIR_KEYWORDS", "PAIR_DEFAULT_KEYWORDS", "ScriptInfo", "read_script",
            "pair_layout", "find_script"]
@@ -47,21 +48,12 @@ class ScriptInfo:
     pair_computes: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
 
-def _text(path: Path) -> str:
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read the LIGGGHTS script ({exc.strerror})") from None
-    if raw[:2] == b"\x1f\x8b":
-        raw = gzip.decompress(raw)
-    return raw.decode(errors="replace")
-
-
 def read_script(path: str | Path) -> ScriptInfo:
     """Parse `path` (an input script or ``log.liggghts``); later lines override earlier ones."""
     path = Path(path)
     info = ScriptInfo(path=path)
-    for line_no, line in enumerate(_text(path).splitlines(), start=1):
+    text = read_bytes(path, "LIGGGHTS script").decode(errors="replace")
+    for line_no, line in enumerate(text.splitlines(), start=1):
         words = line.split("#", 1)[0].split()
         if not words or any("${" in w or "$(" in w for w in words):
             continue
