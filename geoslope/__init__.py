@@ -27,7 +27,13 @@ from geoslope.roles import (
     WeightModel,
 )
 from geoslope.scene import Layer, Material, Scene, slope_scene
-from geoslope.slip_surface import CircularSurface, PolylineSurface, SlipSurface
+from geoslope.slip_surface import (
+    CircularSurface,
+    PolylineSurface,
+    SlipSurface,
+    surface_from_params,
+    surface_kinds,
+)
 from geoslope.state import (
     ExtraGroup,
     ParticleState,
@@ -35,6 +41,7 @@ from geoslope.state import (
     contact_force_vectors,
     particles_touching_walls,
 )
+from geoslope.status import Status
 from geoslope.surface_distance import SurfaceDistance, surface_distance
 from geoslope.void_graph import OUTSIDE, VoidGraph
 
@@ -47,7 +54,8 @@ __all__ = [
     "InputFile", "StudyPath",
     "Layer", "Material", "OUTSIDE", "ParticleSource", "ParticleState", "Plugin",
     "PluginParams", "PolylineSurface", "ReferenceMethod", "ReferenceResult", "Scene",
-    "SlipSurface", "SofteningLaw", "SofteningModel", "SurfaceDistance", "SurfaceGenerator",
+    "SlipSurface", "SofteningLaw", "SofteningModel", "Status", "SurfaceDistance",
+    "SurfaceGenerator", "surface_from_params", "surface_kinds",
     "VoidGraph", "Walls", "WeightModel", "agreement", "cohesion_bond_strength",
     "contact_force_vectors", "hookimpl", "load_results", "particles_touching_walls",
     "progress_bar", "slope_scene", "surface_distance", "__version__",

@@ -279,10 +279,15 @@ def surface_kinds() -> dict[str, type[SlipSurface]]:
 def surface_from_params(kind: str, params: np.ndarray, facing: int = -1) -> SlipSurface:
     """Rebuild a surface from the (kind, params) stored in a results file.
 
-    The kind must be registered, i.e. the module defining its class imported (a
-    plugin's surface kinds are, once the plugin registry has loaded it).
+    A kind not registered yet is looked for in the installed plugins: loading the
+    plugin registry imports them, and their `SlipSurface` subclasses register.
     """
     cls = _KINDS.get(kind)
+    if cls is None:
+        from geoslope.plugins import get_registry
+
+        get_registry()
+        cls = _KINDS.get(kind)
     if cls is None:
         raise ValueError(f"unknown surface kind {kind!r}; registered kinds: "
                          f"{', '.join(sorted(_KINDS))} (is the plugin that defines it "
