@@ -141,6 +141,10 @@ class Scene:
         return idx
 
 
+VERTICAL_RUN = 1e-4
+"""Smallest horizontal run of a slope face, per m of height (`slope_scene`)."""
+
+
 def slope_scene(height: float = 6.0, angle: float = 60.0, toe: tuple[float, float] = (4.0, 3.0),
                 width: float = 16.0, base: float = 0.0, facing: int = -1,
                 material: Material | None = None, **kw) -> Scene:
@@ -149,7 +153,8 @@ def slope_scene(height: float = 6.0, angle: float = 60.0, toe: tuple[float, floa
     Parameters
     ----------
     height : slope height (m), > 0.
-    angle : slope angle from horizontal (degrees), in (0, 90].
+    angle : slope angle from horizontal (degrees), in (0, 90]; a face steeper than
+        atan(1 / `VERTICAL_RUN`) (89.994°) is built at that angle.
     toe : toe point (m).
     width : domain width (m); the domain is x in [0, width].
     base : y of the base (m).
@@ -157,7 +162,8 @@ def slope_scene(height: float = 6.0, angle: float = 60.0, toe: tuple[float, floa
     material : the homogeneous soil (default: the paper's).
     """
     tx, ty = toe
-    run = height / np.tan(np.radians(angle))
+    # the ground's x must increase strictly: a vertical face gets a run of 1e-4 H (89.994°)
+    run = max(height / np.tan(np.radians(angle)), VERTICAL_RUN * height)
     if facing == -1:
         crest = (tx + run, ty + height)
         ground = [(0.0, ty), (tx, ty), crest, (width, ty + height)]

@@ -146,7 +146,7 @@ class LogSpiral(geoslope.ReferenceMethod):
     """The log-spiral upper bound (Chen 1975, Michalowski 2002) on the scene's FS.
 
     Defined for a homogeneous dry simple slope (one layer, no water table or tension crack,
-    horizontal ground at the toe and the crest, c > 0, φ > 0); elsewhere ``fs_min`` is NaN
+    horizontal ground at the toe and the crest, c > 0 or φ > 0); elsewhere ``fs_min`` is NaN
     and the notes say why. ``flags`` is 1 for every given surface (not evaluated per surface).
     """
 
@@ -180,8 +180,8 @@ def _not_simple(scene: geoslope.Scene) -> str | None:
     if len(scene.layers) != 1 or scene.water_table is not None or scene.tension_crack_depth:
         return "the scene has layers, a water table or a tension crack"
     m = scene.layers[0].material
-    if not (m.cohesion > 0 and m.friction_angle > 0):
-        return "needs c > 0 and φ > 0"
+    if not (m.cohesion > 0 or m.friction_angle > 0):
+        return "needs c > 0 or φ > 0"
     y = scene.ground[:, 1]
     if len(y) != 4 or not np.all(np.isin(y, [scene.toe[1], scene.crest[1]])):
         return "the ground is not a simple slope (flat, one face, flat)"

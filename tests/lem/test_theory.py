@@ -120,6 +120,30 @@ def test_slices_break_at_layer_crossings():
 
 def test_log_spiral_vertical_cut_is_chen():
     assert critical_height_ratio(90.0, 1e-3) == pytest.approx(3.83, abs=0.01)
+    # φ = 0 exactly: the circle's limit, continuous with small φ
+    assert critical_height_ratio(90.0, 0.0) == pytest.approx(3.83, abs=0.01)
+    assert critical_height_ratio(90.0, 0.0) == pytest.approx(critical_height_ratio(90.0, 1e-3),
+                                                             rel=1e-3)
+
+
+def test_log_spiral_phi_zero_is_taylors_toe_circle_and_c_zero_the_infinite_slope():
+    # Taylor (1937): β = 60°, toe circle, stability number c / (γ H F) = 0.191
+    assert 1.0 / critical_height_ratio(60.0, 0.0) == pytest.approx(0.191, abs=0.001)
+    fs = log_spiral_fs(5.0, 60.0, 20e3, 0.0, 19e3)
+    assert fs == pytest.approx(20e3 / (0.191 * 19e3 * 5.0), rel=0.005)
+    assert log_spiral_fs(5.0, 25.0, 0.0, 35.0, 19e3) == pytest.approx(
+        np.tan(np.radians(35.0)) / np.tan(np.radians(25.0)), rel=1e-12)
+    with pytest.raises(ValueError, match="no strength"):
+        log_spiral_fs(5.0, 25.0, 0.0, 0.0, 19e3)
+
+
+def test_vertical_slope_scene_has_a_vertical_face():
+    scene = geoslope.slope_scene(height=5.0, angle=90.0, toe=(8.0, 3.0), width=19.0)
+    assert np.all(np.diff(scene.ground[:, 0]) > 0)
+    face = np.diff(scene.ground, axis=0)[1]
+    assert face[1] == pytest.approx(5.0) and 0 < face[0] <= 1e-3
+    np.testing.assert_allclose(scene.crest, (8.0005, 8.0))
+    assert scene.ground_y(12.0) == pytest.approx(8.0)   # the crest stays flat behind the face
 
 
 @pytest.mark.parametrize("make, h, beta, mat", [
