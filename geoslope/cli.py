@@ -20,6 +20,7 @@ Stability of cohesive granular slopes from the particle scale up.
   geoslope chart STUDY.yaml -o DIR  every method timed and scored: DIR/speed_accuracy.png
   geoslope show DIR/results.h5    summarise a results (or state) file
   geoslope plugins                list the installed plugins by role
+  geoslope plugins --params NAME  a plugin's parameters and the fields it reads and writes
 
 Progress goes to stderr: bars on a terminal, timestamped lines otherwise (-q: none).
 """
@@ -159,11 +160,65 @@ def cmd_chart(args) -> int:
     return 0
 
 
+_BOUNDS = {"gt": ">", "ge": ">=", "lt": "<", "le": "<=", "min_length": "len >=",
+           "max_length": "len <="}
+
+
+def _type_name(annotation) -> str:
+    name = getattr(annotation, "__name__", None)
+    return (name if name and not getattr(annotation, "__args__", None)
+            else str(annotation).replace("typing.", ""))
+
+
+def plugin_params(name: str) -> str:
+    """What ``geoslope plugins --params NAME`` prints: each plugin called `name` with its
+    parameters (type, default, range, description with units) and the fields it reads and
+    writes (`geoslope.FIELDS`). ValueError naming the choices for an unknown name."""
+    from geoslope.fields import FIELDS
+    from geoslope.plugins import get_registry
+
+    reg = get_registry()
+    infos = [reg.index[role][name] for role in reg.index if name in reg.index[role]]
+    if not infos:
+        known = sorted({n for role in reg.index for n in reg.index[role]})
+        raise ValueError(f"no plugin named {name!r}; installed: {', '.join(known)}")
+    out = []
+    for info in infos:
+        cls = info.cls
+        out.append(f"{info.role} plugin {name!r} ({info.package} {info.version}, "
+                   f"{cls.__module__}.{cls.__qualname__}): {info.description}")
+        out.append(f"\nparameters (study section {info.role}, plugin: {name}):")
+        fields = cls.Params.model_fields
+        if not fields:
+            out.append("  (none)")
+        for key, f in fields.items():
+            default = "required" if f.is_required() else f"default {f.get_default()!r}"
+            bounds = " ".join(f"{op} {getattr(m, k)}" for m in f.metadata
+                              for k, op in _BOUNDS.items() if hasattr(m, k))
+            out.append(f"  {key}: {_type_name(f.annotation)}, {default}"
+                       + (f", {bounds}" if bounds else ""))
+            if f.description:
+                out.append(f"      {f.description}")
+        for title, names in (("reads", cls.reads), ("writes", cls.writes)):
+            out.append(f"\n{title}:" + ("" if names else " (nothing)"))
+            for n in names:
+                fi = FIELDS[n]
+                out.append(f"  {n:18s} {fi.location:9s} [{fi.units}] {fi.shape} {fi.dtype}: "
+                           f"{fi.doc}")
+        if getattr(cls, "needs_state", False):
+            out.append("\nneeds_state: the packing (a study with a particle source)")
+        out.append("")
+    return "\n".join(out).rstrip()
+
+
 def cmd_plugins(args) -> int:
     import geoslope
     from geoslope.plugins import get_registry
     from geoslope.roles import ROLES
 
+    if args.params:
+        print(plugin_params(args.params))
+        return 0
     reg = get_registry()
     print(f"geoslope {geoslope.__version__}")
     for role in ROLES:
@@ -351,7 +406,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--quick", action="store_true",
                    help="2 seeds, sizes 20 30 study, DEM at 20, densities 1 0.3, searches 5 15, "
                         "reference 25 (options given explicitly win)")
-    command("plugins", "list installed plugins by role")
+    s = command("plugins", "list installed plugins by role")
+    s.add_argument("--params", metavar="NAME",
+                   help="print the plugin NAME's parameters (defaults, ranges, units) and the "
+                        "fields it reads and writes")
     s = command("show", "summarise a results file (results.h5) or a state file (state.h5)")
     s.add_argument("results", type=Path, help="an HDF5 file written by geoslope")
     s.add_argument("--json", action="store_true",
