@@ -14,7 +14,7 @@ from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm  # noqa: E402
 
 __all__ = ["FS_BANDS", "plot_packing", "plot_surface", "plot_fs_map", "plot_reference_surfaces",
-           "study_figures"]
+           "study_figures", "save_figure"]
 
 FS_BANDS = np.array([0.0, 1.0, 1.25, 1.5, 1.75, 2.25, 2.5, 3.0, 1e9])
 """Band edges of the paper's FS map (Fig. 14): red, orange, yellow, green, cyan, blue, > 3."""
@@ -158,10 +158,10 @@ def _critical_surfaces(res, outdir: Path, dpi: int) -> list[Path]:
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8)
-    return [_save(fig, outdir / "critical_surfaces.png", dpi)]
+    return [save_figure(fig, outdir / "critical_surfaces.png", dpi)]
 
 
-def _save(fig, path: Path, dpi: int) -> Path:
+def save_figure(fig, path: Path, dpi: int) -> Path:
     """Write to a temporary name, then rename: no truncated figure survives a crash."""
     tmp = path.with_name(path.stem + ".partial" + path.suffix)
     try:
@@ -194,7 +194,7 @@ def study_figures(res, outdir: Path, dpi: int = 150) -> list[Path]:
         ax.set_ylabel("y (m)")
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="lower right", fontsize=8)
-        written.append(_save(fig, outdir / "packing.png", dpi))
+        written.append(save_figure(fig, outdir / "packing.png", dpi))
         written += _critical_surfaces(res, outdir, dpi)
     if res.graph is not None and res.variants:
         n = len(res.variants)
@@ -213,8 +213,8 @@ def study_figures(res, outdir: Path, dpi: int = 150) -> list[Path]:
             if ax.get_legend_handles_labels()[0]:
                 ax.legend(loc="lower right", fontsize=8)
         _colorbar(fig, sc, axes.ravel()[:n].tolist())
-        written.append(_save(fig, outdir / ("fs_map_comparison.png" if n > 1 else "fs_map.png"),
-                             dpi))
+        written.append(save_figure(
+            fig, outdir / ("fs_map_comparison.png" if n > 1 else "fs_map.png"), dpi))
         written += _grid_figure(res, outdir, dpi)
         written += _versus_reference(res, outdir, dpi)
         if n > 1:
@@ -253,7 +253,7 @@ def _grid_figure(res, outdir: Path, dpi: int) -> list[Path]:
     ax.set_ylabel("centre y (m)")
     ax.set_title(f"graph FS over surface centres ({v.name})")
     ax.set_aspect("equal")
-    return [_save(fig, outdir / "fs_centres.png", dpi)]
+    return [save_figure(fig, outdir / "fs_centres.png", dpi)]
 
 
 def _comparison_bars(res, outdir: Path, dpi: int) -> Path:
@@ -276,7 +276,7 @@ def _comparison_bars(res, outdir: Path, dpi: int) -> Path:
                          label=f"{v.name}: {v.fs_min:.3f}")
     a2.legend(loc="lower right", fontsize=8)
     a2.set_title("critical surfaces")
-    return _save(fig, outdir / "comparison.png", dpi)
+    return save_figure(fig, outdir / "comparison.png", dpi)
 
 
 def _versus_reference(res, outdir: Path, dpi: int) -> list[Path]:
@@ -297,4 +297,4 @@ def _versus_reference(res, outdir: Path, dpi: int) -> list[Path]:
     ax.set_ylabel("graph-method FS of the surface")
     ax.set_title("surface by surface")
     ax.legend(fontsize=8)
-    return [_save(fig, outdir / "fs_vs_reference.png", dpi)]
+    return [save_figure(fig, outdir / "fs_vs_reference.png", dpi)]

@@ -10,7 +10,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from geoslope.results import _put, atomic_h5, write_graph, write_state
+from geoslope.results import atomic_h5, write_dataset, write_graph, write_state
 from geoslope.status import STATUS_LABELS
 from geoslope.study import StudyResult
 
@@ -38,36 +38,36 @@ def _surfaces(g: h5py.Group, res: StudyResult) -> None:
     params = np.full((n, width), np.nan)
     for k, surf in enumerate(res.surfaces):
         params[k, :len(surf.params)] = surf.params
-    _put(s, "kind", np.array([x.kind for x in res.surfaces], dtype="S"))
-    _put(s, "params", params)
-    _put(s, "n_params", np.array([len(x.params) for x in res.surfaces]))
+    write_dataset(s, "kind", np.array([x.kind for x in res.surfaces], dtype="S"))
+    write_dataset(s, "params", params)
+    write_dataset(s, "n_params", np.array([len(x.params) for x in res.surfaces]))
     s.attrs["facing"] = res.study.scene.facing
     if res.sequences:
-        _put(s, "valid", np.array([q.valid for q in res.sequences]))
-        _put(s, "reason", np.array([q.reason for q in res.sequences], dtype="S"))
+        write_dataset(s, "valid", np.array([q.valid for q in res.sequences]))
+        write_dataset(s, "reason", np.array([q.reason for q in res.sequences], dtype="S"))
     if res.variants:
         v = res.variants[0]
-        _put(s, "fs", v.fs)
-        _put(s, "status", v.status)
+        write_dataset(s, "fs", v.fs)
+        write_dataset(s, "status", v.status)
         s.attrs["status_codes"] = json.dumps(STATUS_LABELS)
 
 
 def _sequences(g: h5py.Group, res: StudyResult) -> None:
     q = g.create_group("sequences")
-    _put(q, "ptr", np.r_[0, np.cumsum([len(x) for x in res.sequences])])
-    _put(q, "vertex_ptr", np.r_[0, np.cumsum([len(x.vertices) for x in res.sequences])])
+    write_dataset(q, "ptr", np.r_[0, np.cumsum([len(x) for x in res.sequences])])
+    write_dataset(q, "vertex_ptr", np.r_[0, np.cumsum([len(x.vertices) for x in res.sequences])])
     for name in ("vertices", "edges", "contacts", "mass_particle"):
-        _put(q, name, np.concatenate([getattr(x, name) for x in res.sequences]))
+        write_dataset(q, name, np.concatenate([getattr(x, name) for x in res.sequences]))
 
 
 def _variants(g: h5py.Group, res: StudyResult) -> None:
     vg = g.create_group("variants")
     for v in res.variants:
         h = vg.create_group(v.name)
-        _put(h, "fs", v.fs)
-        _put(h, "status", v.status)
-        _put(h, "vertex_fs", v.vertex_fs)
-        _put(h, "broken_fraction", v.broken_fraction)
+        write_dataset(h, "fs", v.fs)
+        write_dataset(h, "status", v.status)
+        write_dataset(h, "vertex_fs", v.vertex_fs)
+        write_dataset(h, "broken_fraction", v.broken_fraction)
         h.attrs["fs_min"] = v.fs_min
         h.attrs["critical_surface"] = -1 if v.critical is None else v.critical
         h.attrs["settings"] = json.dumps(v.settings)
@@ -77,15 +77,15 @@ def _references(g: h5py.Group, res: StudyResult) -> None:
     rg = g.create_group("references")
     for name, r in res.references.items():
         h = rg.create_group(name)
-        _put(h, "fs", r.fs)
-        _put(h, "flags", r.flags)
+        write_dataset(h, "fs", r.fs)
+        write_dataset(h, "flags", r.flags)
         h.attrs["fs_min"] = r.fs_min
         h.attrs["notes"] = r.notes
         if r.critical is not None:
             h.attrs["critical_kind"] = r.critical.kind
             h.attrs["critical_params"] = r.critical.params
         for key, arr in r.arrays.items():
-            _put(h, key, arr)
+            write_dataset(h, key, arr)
 
 
 def write_results(res: StudyResult, path: str | Path) -> Path:
@@ -115,7 +115,7 @@ def write_results(res: StudyResult, path: str | Path) -> Path:
             _sequences(h5, res)
         if main is not None:
             m = h5.create_group("map")
-            _put(m, "vertex_fs", main.vertex_fs)
+            write_dataset(m, "vertex_fs", main.vertex_fs)
             _variants(h5, res)
         _references(h5, res)
         t = h5.create_group("timings")

@@ -24,7 +24,7 @@ from geoslope.void_graph import VoidGraph
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["write_state", "read_state", "write_graph", "read_graph", "atomic_h5",
+__all__ = ["write_state", "read_state", "write_graph", "read_graph", "write_dataset", "atomic_h5",
            "Results", "load_results"]
 
 
@@ -43,7 +43,9 @@ def atomic_h5(path: str | Path):
         raise
 
 
-def _put(g: h5py.Group, name: str, data: Any, units: str | None = None) -> None:
+def write_dataset(g: h5py.Group, name: str, data: Any, units: str | None = None) -> None:
+    """Write `data` as dataset `name` of `g` (replacing one of that name), gzipped when it
+    has more than 1024 elements, with a ``units`` attribute if given."""
     if name in g:
         del g[name]
     arr = np.asarray(data)
@@ -56,21 +58,21 @@ def _put(g: h5py.Group, name: str, data: Any, units: str | None = None) -> None:
 def write_state(g: h5py.Group, s: ParticleState) -> None:
     """Groups ``state``, ``contacts``, ``walls`` under g."""
     st = g.require_group("state")
-    _put(st, "xy", s.xy, "m")
-    _put(st, "radius", s.radius, "m")
-    _put(st, "mass", s.mass, "kg")
-    _put(st, "velocity", s.velocity, "m/s")
-    _put(st, "fixed", s.fixed)
+    write_dataset(st, "xy", s.xy, "m")
+    write_dataset(st, "radius", s.radius, "m")
+    write_dataset(st, "mass", s.mass, "kg")
+    write_dataset(st, "velocity", s.velocity, "m/s")
+    write_dataset(st, "fixed", s.fixed)
     st.attrs["gravity"] = s.gravity
     st.attrs["thickness"] = s.thickness
     st.attrs["provenance"] = json.dumps(s.provenance, default=str)
     c = g.require_group("contacts")
     units = {"point": "m", "fn": "N", "fs": "N", "nbs": "N", "sbs": "N"}
     for name in ParticleState.CONTACT_FIELDS:
-        _put(c, name, getattr(s, name), units.get(name))
+        write_dataset(c, name, getattr(s, name), units.get(name))
     w = g.require_group("walls")
-    _put(w, "segments", s.walls.segments, "m")
-    _put(w, "force", s.walls.force, "N")
+    write_dataset(w, "segments", s.walls.segments, "m")
+    write_dataset(w, "force", s.walls.force, "N")
     w.attrs["names"] = json.dumps(s.walls.names)
     st.attrs["extras"] = json.dumps(sorted(s.extras))
     for name, extra in s.extras.items():
@@ -79,7 +81,7 @@ def write_state(g: h5py.Group, s: ParticleState) -> None:
             e.attrs[key] = value if isinstance(value, (int, float, str, bool)) \
                 else json.dumps(value, default=str)
         for key, arr in extra.arrays.items():
-            _put(e, key, arr, extra.units.get(key))
+            write_dataset(e, key, arr, extra.units.get(key))
 
 
 def _read_extra(g: h5py.Group) -> ExtraGroup:
@@ -111,7 +113,7 @@ GRAPH_FIELDS = ("vertex_xy", "vertex_area", "vertex_boundary", "edge_contact",
 def write_graph(g: h5py.Group, graph: VoidGraph) -> None:
     gr = g.require_group("graph")
     for name in GRAPH_FIELDS:
-        _put(gr, name, getattr(graph, name))
+        write_dataset(gr, name, getattr(graph, name))
 
 
 def read_graph(g: h5py.Group) -> VoidGraph:

@@ -509,7 +509,7 @@ def plot_chart(chart: Chart, path: Path, dpi: int = 150) -> Path:
     """
     import matplotlib.pyplot as plt
 
-    from geoslope.figures import _save
+    from geoslope.figures import save_figure
 
     fig, ax = plt.subplots(figsize=(10, 6.5))
     methods = list(dict.fromkeys(r.method for r in chart.rows))
@@ -549,7 +549,7 @@ def plot_chart(chart: Chart, path: Path, dpi: int = 150) -> Path:
                  fontsize=9)
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-    return _save(fig, path, dpi)
+    return save_figure(fig, path, dpi)
 
 
 def write_chart(chart: Chart, outdir: str | Path, dpi: int = 150) -> list[Path]:

@@ -488,7 +488,7 @@ def ensemble_maps(summary: pd.DataFrame, outdir: Path) -> Path | None:
     import h5py
     from scipy.spatial import cKDTree
 
-    from geoslope.results import _put, atomic_h5
+    from geoslope.results import atomic_h5, write_dataset
 
     if "seed" not in summary:
         return None
@@ -521,10 +521,10 @@ def ensemble_maps(summary: pd.DataFrame, outdir: Path) -> Path | None:
             e = out.create_group(f"ensemble_{k}")
             e.attrs["keys"] = json.dumps(keys, default=str)
             e.attrs["spacing"] = h
-            _put(e, "x", x, "m")
-            _put(e, "y", y, "m")
-            _put(e, "fs_median", median.reshape(len(y), len(x)))
-            _put(e, "n_seeds", count.reshape(len(y), len(x)))
+            write_dataset(e, "x", x, "m")
+            write_dataset(e, "y", y, "m")
+            write_dataset(e, "fs_median", median.reshape(len(y), len(x)))
+            write_dataset(e, "n_seeds", count.reshape(len(y), len(x)))
     return dest
 
 

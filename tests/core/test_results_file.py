@@ -18,7 +18,7 @@ def _state(n=20):
 def test_failure_mid_write_leaves_no_file(tmp_path, monkeypatch):
     target = tmp_path / "results.h5"
     calls = {"n": 0}
-    real_put = results._put
+    real_put = results.write_dataset
 
     def failing_put(*a, **k):
         calls["n"] += 1
@@ -26,7 +26,7 @@ def test_failure_mid_write_leaves_no_file(tmp_path, monkeypatch):
             raise KeyboardInterrupt("simulated kill mid-write")
         return real_put(*a, **k)
 
-    monkeypatch.setattr(results, "_put", failing_put)
+    monkeypatch.setattr(results, "write_dataset", failing_put)
     with pytest.raises(KeyboardInterrupt):
         with results.atomic_h5(target) as h5:
             results.write_state(h5, _state())
