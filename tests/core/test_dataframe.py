@@ -25,7 +25,8 @@ outputs: {figures: false}
 def test_per_surface_table(tmp_path):
     res = run_study(parse_study(STUDY))
     write_outputs(res, tmp_path)
-    df = geoslope.load_results(tmp_path / "results.h5").to_dataframe()
+    results = geoslope.load_results(tmp_path / "results.h5")
+    df = results.to_dataframe()
     n = len(res.surfaces)
     assert len(df) == n and df.index.name == "surface"
     assert {"kind", "center_x", "center_y", "radius", "valid", "reason", "fs", "status",
@@ -37,6 +38,7 @@ def test_per_surface_table(tmp_path):
     bishop = res.references["bishop"]  # its minimum may lie on a circle of its own search
     assert np.allclose(df["fs_bishop"], bishop.fs, equal_nan=True)
     assert df["fs_bishop"].min() >= bishop.fs_min - 1e-9
+    assert results.reference_critical("bishop") == bishop.critical  # its search's circle
     crit = df.loc[df["fs"].idxmin()]
     assert (crit["center_x"], crit["center_y"], crit["radius"]) == pytest.approx(
         tuple(res.surfaces[peak.critical].params))
