@@ -44,6 +44,7 @@ from geoslope.agreement import spearman, subsample_min_drift
 from geoslope.config import StudyError, load_study
 from geoslope.methods import METHODS
 from geoslope.progress import note
+from geoslope.status import Status
 from geoslope.study import run_study
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -191,8 +192,9 @@ def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Pa
 
 
 def scored(fs: np.ndarray, status: np.ndarray) -> np.ndarray:
-    """Per-surface FS for `subsample_min_drift`: NaN invalid (2), +inf > F_max (1)."""
-    return np.where(status == 1, np.inf, np.where(status == 2, np.nan, fs))
+    """Per-surface FS for `subsample_min_drift`: NaN invalid, +inf > F_max."""
+    return np.where(status == Status.NOT_SLID, np.inf,
+                    np.where(status == Status.INVALID, np.nan, fs))
 
 
 def _mean(values) -> float:

@@ -28,6 +28,7 @@ from geoslope.methods import METHODS
 from geoslope.path_search import trace_sequences
 from geoslope.plugins import get_registry
 from geoslope.state import ParticleState
+from geoslope.status import Status
 from geoslope.study import analyse
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -109,7 +110,7 @@ def main() -> None:
         variant = method_variant(study, label, method, weights, criterion, mode)
         v = analyse(variant, state, study.scene, surfaces, seqs, graph.n_vertices,
                     variant.reduction)
-        fs = np.where(v.status == 0, v.fs, np.nan)
+        fs = np.where(v.status == Status.SLID, v.fs, np.nan)
         a = agreement(fs, bishop)
         k = v.critical
         crit_b = f"{bishop[k]:.3f}" if k is not None else "—"
