@@ -2,8 +2,8 @@
 
 import pytest
 
-import geoslope
 from geoslope.plugins import get_registry
+from geoslope.testing import check_plugin
 
 EXPECTED = {
     "weights": ["paper"],
@@ -18,8 +18,5 @@ def test_registered(role, names):
     assert set(names) <= set(reg.names(role))
     for name in names:
         cls = reg.get(role, name)
-        assert cls.name == name and cls.description
-        assert issubclass(cls.Params, geoslope.PluginParams)
+        check_plugin(cls)
         cls(cls.Params())  # defaults are valid
-        for field in {**cls.reads, **cls.writes}.values():
-            assert set(field) == {"units", "doc"}
