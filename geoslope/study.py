@@ -25,6 +25,7 @@ from geoslope.status import Status, fs_label, fs_status, slid
 from geoslope.void_graph import VoidGraph
 
 __all__ = ["VariantResult", "StudyResult", "run_study", "analyse", "preflight",
+           "invalid_reasons", "NO_VALID_SURFACE",
            "output_dir_problem", "estimate_particles"]
 
 log = logging.getLogger("geoslope")
@@ -67,13 +68,37 @@ class VariantResult:
         c, red = self.critical, self.settings["reduction"]
         return (None if c is None else int(self.status[c])), red["start"], red["stop"]
 
+    @property
+    def scored(self) -> int:
+        """Number of surfaces with a valid edge sequence (status not `Status.INVALID`)."""
+        return int(np.count_nonzero(self.status != Status.INVALID))
+
     def fs_status(self) -> str:
-        """How `fs_min` stands: ``slid``, ``<= F_0`` or ``> F_max`` (`geoslope.status`)."""
+        """How `fs_min` stands: ``slid``, ``<= F_0``, ``> F_max`` (`geoslope.status`) or
+        ``no valid surface`` when no surface could be scored."""
+        if not self.scored:
+            return NO_VALID_SURFACE
         return fs_status(*self._critical_status())
 
     def fs_label(self) -> str:
-        """`fs_min` as shown: ``1.453``, ``<= 0.5`` or ``> 5.0`` (`geoslope.status`)."""
+        """`fs_min` as shown: ``1.453``, ``<= 0.5``, ``> 5.0`` (`geoslope.status`) or ``no
+        valid surface``."""
+        if not self.scored:
+            return NO_VALID_SURFACE
         return fs_label(self.fs_min, *self._critical_status())
+
+
+NO_VALID_SURFACE = "no valid surface"
+"""The graph FS where no trial surface has a valid edge sequence: not "> F_max"."""
+
+
+def invalid_reasons(sequences: list[EdgeSequence]) -> dict[str, int]:
+    """Why sequences are invalid: reason -> count, most frequent first."""
+    counts: dict[str, int] = {}
+    for q in sequences:
+        if not q.valid:
+            counts[q.reason] = counts.get(q.reason, 0) + 1
+    return dict(sorted(counts.items(), key=lambda kv: -kv[1]))
 
 
 @dataclass
@@ -319,13 +344,17 @@ def run_study(study: Study, checkpoint: Path | None = None,
         from geoslope.path_search import trace_sequences
 
         with _stage(timings, "graph"):
-            graph = study.graph.build(state)
+            graph = _returned(study.graph, "graph", "build()",
+                              _call(study.graph, "graph", "build", state), VoidGraph)
+        _check_writes(study.graph, "graph", "build", graph)
         _done(timings, "graph", f"{graph.n_vertices} vertices, {graph.n_edges} edges")
         with _stage(timings, "sequences"):
             sequences = trace_sequences(graph, state, study.scene, surfaces,
                                         band=cfg.sequences.band)
+        why = invalid_reasons(sequences)
         _done(timings, "sequences", f"{sum(q.valid for q in sequences)} of {len(surfaces)} "
-              "trial surfaces have a valid edge sequence")
+              "trial surfaces have a valid edge sequence" + "".join(
+                  f"; {n} invalid: {reason}" for reason, n in list(why.items())[:3]))
         with _stage(timings, "reduction"):
             bar = progress_bar(len(study.variants), "variants", "variant")
             for variant in study.variants:

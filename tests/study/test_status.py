@@ -40,3 +40,23 @@ reduction: {{start: 0.5, stop: 5.0}}
     write_results(res, tmp_path / "r.h5")
     r = geoslope.load_results(tmp_path / "r.h5")
     assert r.attrs["fs_min_status"] == f"<= {f0}"
+
+
+def test_no_scored_surface_reads_no_valid_surface_with_the_reasons_counted():
+    """Zero valid sequences is "no valid surface", never "> F_max" (which reads as safe)."""
+    from geoslope.edge_sequence import EdgeSequence
+    from geoslope.study import NO_VALID_SURFACE, VariantResult, invalid_reasons
+
+    settings = {"reduction": {"start": 0.5, "stop": 5.0}}
+    n = 4
+    none = VariantResult("v", np.full(n, np.nan), np.full(n, 2), np.zeros(0), np.zeros(n),
+                         settings)
+    assert none.fs_label() == NO_VALID_SURFACE and none.fs_status() == NO_VALID_SURFACE
+    safe = VariantResult("v", np.full(n, np.nan), np.array([2, 1, 1, 2]), np.zeros(0),
+                         np.zeros(n), settings)
+    assert safe.scored == 2 and safe.fs_label() == "> 5.0"
+    empty = np.zeros(0, np.int64)
+    seqs = [EdgeSequence(empty, empty, empty, empty, np.zeros(0, bool), valid=False, reason=r)
+            for r in ("a", "b", "a")]
+    seqs.append(EdgeSequence([0], empty, empty, empty, np.zeros(0, bool)))
+    assert invalid_reasons(seqs) == {"a": 2, "b": 1}
