@@ -7,6 +7,7 @@ import json
 import logging
 import math
 import sys
+import traceback
 from pathlib import Path
 
 __all__ = ["main", "build_parser"]
@@ -434,6 +435,8 @@ def main(argv: list[str] | None = None) -> int:
         print(exc, file=sys.stderr)
         return 2
     except (ValueError, OSError) as exc:
+        if args.verbose:  # the traceback, the plugin's own frames included
+            traceback.print_exc()
         print(f"error: {exc}", file=sys.stderr)
         return 1
     finally:

@@ -241,6 +241,9 @@ class Variant:
     softening: Plugin
     criterion: Plugin
     reduction: ReductionConfig = field(default_factory=ReductionConfig)
+    sections: dict[str, str] = field(default_factory=dict)
+    """Role -> the study section that chose its plugin (``variants.2.softening``), for errors;
+    a role not listed comes from the study's own section of that name."""
 
 
 @dataclass
@@ -528,6 +531,7 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
             if key not in VARIANT_KEYS:
                 errors.append((("variants", k, key),
                                f"unknown key; a variant may set {', '.join(VARIANT_KEYS)}"))
+        given = set(v)
         if "method" in v:
             v = _with_method(v, ("variants", k), errors)
         chosen = {role: (plugins[role] if role not in v else
@@ -545,7 +549,9 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
         elif "reduction" in v:
             errors.append((("variants", k, "reduction"), "expected a mapping of reduction "
                            "settings"))
-        variants.append(Variant(str(name), **chosen, reduction=reduction))
+        sections = {role: f"variants.{k}.{role if role in given else 'method'}"
+                    for role in VARIANT_ROLES if role in given or "method" in given}
+        variants.append(Variant(str(name), **chosen, reduction=reduction, sections=sections))
     names = [v.name for v in variants]
     if len(set(names)) != len(names):
         errors.append((("variants",), f"variant names must be unique, got {names}"))

@@ -227,11 +227,15 @@ class WeightModel(Plugin):
 
 @dataclass(frozen=True)
 class SofteningLaw:
-    """Friction after a bond breaks, as a ratio of the peak tanφ.
+    """Friction after a bond breaks, as a ratio of the peak tanφ, a function of the damage D.
 
-    ``ratio(D) = residual + (peak - residual) * exp(-D / decay)`` with D the damage
-    of the sequence: the fraction of its edges broken so far (0..1). ``decay = inf``
-    keeps the ratio at ``peak``.
+    D is the damage of the sequence: the fraction of its edges broken so far (0..1).
+    This class is the exponential law ``ratio(D) = residual + (peak - residual) *
+    exp(-D / decay)`` (``decay = inf`` keeps the ratio at ``peak``); a subclass may
+    override `ratio` with any law. The engine tabulates ``ratio`` at every D a sequence
+    can reach (k / n for its n edges) and reads the table in Numba, so the law is
+    evaluated exactly (`geoslope.strength_reduction.ratio_table`); it must take a NumPy
+    array of damages and return one finite ratio >= 0 each (docs/plugin-authoring.md).
     """
 
     peak: float = 1.0
@@ -239,6 +243,7 @@ class SofteningLaw:
     decay: float = math.inf
 
     def ratio(self, damage: float | np.ndarray) -> float | np.ndarray:
+        """Ratio (dimensionless) at damage D, a float or an array (n,) -> (n,)."""
         if math.isinf(self.decay):
             return self.peak + 0.0 * np.asarray(damage)
         return self.residual + (self.peak - self.residual) * np.exp(-np.asarray(damage)

@@ -5,7 +5,8 @@ factor F each edge k has
 
 - a **capacity** ``E2pre[k] / F`` while its bond is intact, and
   ``(E2fixed[k] + E2post[k] * ratio(D)) / F`` once broken, where ``ratio`` is the
-  sequence's `SofteningLaw`, D the fraction of the sequence's edges broken so far and
+  sequence's `SofteningLaw`, D the fraction of the sequence's edges broken so far (read
+  from a table of ``ratio(k / n)``, k = 0 .. n, made once per call: `ratio_table`) and
   E2fixed the part of the post-break strength that softening does not touch (a
   residual cohesion; 0 for the paper's weights);
 - a **load** ``E1[k] + received[k] - passed[k]`` (plain values, same units as E1).
@@ -54,7 +55,7 @@ The loads on intact edges only grow with the broken set and the capacities only
 shrink with F, so the broken set grows monotonically with F (persistence holds by
 construction) and the FS never falls when any bond or friction is raised, for the
 monotone criteria (`broken-fraction`, `cut-through`, `moment-balance`) and softening
-laws whose ratio does not grow with the damage (residual <= peak).
+laws whose ratio(D) does not grow with the damage D (for the exponential law: residual <= peak).
 
 ``passing="run"`` (fixed-point only) makes a run of broken edges one yielded zone:
 it carries its summed capacity and passes on only its net overload
@@ -83,7 +84,7 @@ from geoslope.edge_sequence import EdgeWeights
 from geoslope.progress import progress_bar
 from geoslope.roles import FailureCriterion, SofteningLaw
 
-__all__ = ["ReductionResult", "reduce_strength", "pack_weights"]
+__all__ = ["ReductionResult", "reduce_strength", "pack_weights", "ratio_table", "law_ratio"]
 
 
 @dataclass
@@ -130,6 +131,16 @@ class ReductionResult:
 
 
 @numba.njit(cache=True)
+def _ratio(table, t0, n_broken):
+    """The softening ratio of a sequence with ``n_broken`` broken edges: ``table[t0 + n_broken]``.
+
+    The one place the engine reads a `SofteningLaw`: `ratio_table` holds ``ratio(k / n)`` for
+    every k = 0 .. n of each sequence of n edges, so any law is evaluated exactly.
+    """
+    return table[t0 + n_broken]
+
+
+@numba.njit(cache=True)
 def _share(arrivals, lo, hi, x):
     """Pass x half to each intact edge lo, hi; all of it to the one that exists (-1: none)."""
     if lo >= 0 and hi >= 0:
@@ -142,14 +153,13 @@ def _share(arrivals, lo, hi, x):
 
 
 @numba.njit(cache=True)
-def _cascade_one(a, b, f, impact, e1, e2pre, e2post, e2fix, peak, residual, decay,
-                 broken, load, cap, arrivals, left, right):
+def _cascade_one(a, b, f, impact, e1, e2pre, e2post, e2fix, table, t0, broken, load, cap,
+                 arrivals, left, right):
     """Run one cascade on the edges a:b at factor f, in place; True if the sequence slid.
 
     ``broken`` and ``load`` hold the state on entry and are updated; ``cap`` receives
     the capacities of the final state. ``arrivals``, ``left`` and ``right`` are scratch.
     """
-    n_edges = b - a
     n_broken = 0
     for k in range(a, b):
         if broken[k]:
@@ -160,7 +170,7 @@ def _cascade_one(a, b, f, impact, e1, e2pre, e2post, e2fix, peak, residual, deca
             if not broken[k] and load[k] > e2pre[k] / f:
                 broken[k] = True
                 n_broken += 1
-        ratio = residual + (peak - residual) * math.exp(-(n_broken / n_edges) / decay)
+        ratio = _ratio(table, t0, n_broken)
         any_excess = False
         for k in range(a, b):
             if broken[k] and load[k] > (e2fix[k] + e2post[k] * ratio) / f:
@@ -202,15 +212,15 @@ def _cascade_one(a, b, f, impact, e1, e2pre, e2post, e2fix, peak, residual, deca
                     broken[k] = True
                     n_broken += 1
                 load[k] += x
-    ratio = residual + (peak - residual) * math.exp(-(n_broken / n_edges) / decay)
+    ratio = _ratio(table, t0, n_broken)
     for k in range(a, b):
         cap[k] = ((e2fix[k] + e2post[k] * ratio) if broken[k] else e2pre[k]) / f
     return slid
 
 
 @numba.njit(cache=True)
-def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, e2fix, peak, residual, decay,
-                     broken, load, cap, arrivals, net_runs):
+def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, e2fix, table, t0, broken, load, cap,
+                     arrivals, net_runs):
     """Order-independent cascade (``mode="fixed-point"``) on edges a:b at factor f, in place.
 
     Loads are recomputed from E1 for the current broken set: every maximal run of
@@ -225,14 +235,13 @@ def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, e2fix, peak, residual, 
     ``max(sum(E1 - capacity), 0)`` ("run" passing: the run yields as one plastic
     zone, its edges below capacity take up the overload of the others).
     """
-    n_edges = b - a
     n_broken = 0
     for k in range(a, b):
         if broken[k]:
             n_broken += 1
     slid = False
     while True:
-        ratio = residual + (peak - residual) * math.exp(-(n_broken / n_edges) / decay)
+        ratio = _ratio(table, t0, n_broken)
         for k in range(a, b):
             arrivals[k] = 0.0
         k = a
@@ -263,7 +272,7 @@ def _fixed_point_one(a, b, f, impact, e1, e2pre, e2post, e2fix, peak, residual, 
                 new = True
         if not new:
             break
-    ratio = residual + (peak - residual) * math.exp(-(n_broken / n_edges) / decay)
+    ratio = _ratio(table, t0, n_broken)
     for k in range(a, b):
         if broken[k]:
             cap[k] = (e2fix[k] + e2post[k] * ratio) / f
@@ -298,8 +307,8 @@ def _spread_run_loads(a, b, e1, broken, load, cap):
 
 @numba.njit(cache=True)
 def _advance(seqs, factors, ptr, fixed_point, net_runs, impact, e1, e2pre, e2post, e2fix,
-             initial, peak, residual, decay, src_broken, src_load, broken, load, cap, arrivals,
-             left, right, slid, engine_broke):
+             initial, table, src_broken, src_load, broken, load, cap, arrivals, left, right, slid,
+             engine_broke):
     """Copy the state of each sequence in ``seqs`` from src to dst and cascade it at factors[s].
 
     Writes ``slid[s]`` (no intact edge left to take a load) and ``engine_broke[s]``
@@ -311,14 +320,13 @@ def _advance(seqs, factors, ptr, fixed_point, net_runs, impact, e1, e2pre, e2pos
         for k in range(a, b):
             broken[k] = src_broken[k]
             load[k] = src_load[k]
+        t0 = a + s  # sequence s's ratio table: table[t0 + n_broken], n_broken = 0 .. b - a
         if fixed_point:
-            slid[s] = _fixed_point_one(a, b, factors[s], impact, e1, e2pre, e2post, e2fix,
-                                       peak[s], residual[s], decay[s], broken, load, cap,
-                                       arrivals, net_runs)
+            slid[s] = _fixed_point_one(a, b, factors[s], impact, e1, e2pre, e2post, e2fix, table,
+                                       t0, broken, load, cap, arrivals, net_runs)
         else:
-            slid[s] = _cascade_one(a, b, factors[s], impact, e1, e2pre, e2post, e2fix, peak[s],
-                                   residual[s], decay[s], broken, load, cap, arrivals, left,
-                                   right)
+            slid[s] = _cascade_one(a, b, factors[s], impact, e1, e2pre, e2post, e2fix, table, t0,
+                                   broken, load, cap, arrivals, left, right)
         any_new = False
         for k in range(a, b):
             if broken[k] and not initial[k]:
@@ -380,20 +388,51 @@ def pack_weights(weights: list[EdgeWeights]) -> tuple[np.ndarray, ...]:
     return e1, e2pre, e2post, e2fix, e3, ptr
 
 
-def _law_arrays(laws: list[SofteningLaw] | SofteningLaw, n: int) -> tuple[np.ndarray, ...]:
-    """(peak, residual, decay) arrays (n,) from one law or one law per sequence."""
+def law_ratio(law: SofteningLaw, damage: np.ndarray) -> np.ndarray:
+    """``law.ratio(damage)`` for damages (n,) in [0, 1], checked: (n,) finite ratios >= 0.
+
+    Raises ValueError naming the law when its ``ratio`` fails or returns anything else.
+    """
+    name = type(law).__name__
+    try:
+        out = np.asarray(law.ratio(damage), np.float64)
+    except Exception as exc:
+        raise ValueError(f"laws: {name}.ratio(D) on an array of damages (n,) raised "
+                         f"{type(exc).__name__}: {exc}; ratio() must take a NumPy array of "
+                         "broken fractions and return one ratio each") from exc
+    if out.shape != damage.shape:
+        raise ValueError(f"laws: {name}.ratio(D) returned shape {out.shape} for damages of "
+                         f"shape {damage.shape}; it must return one ratio per damage")
+    bad = ~(np.isfinite(out) & (out >= 0))
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        raise ValueError(f"laws: {name}.ratio(D) must be finite and >= 0, got {out[k]} at "
+                         f"D = {damage[k]:.6g}")
+    return out
+
+
+def ratio_table(laws: list[SofteningLaw] | SofteningLaw, ptr: np.ndarray) -> np.ndarray:
+    """(E + S,) softening ratios the engine reads (`_ratio`), from one law or one per sequence.
+
+    Sequence s of n = ptr[s+1] - ptr[s] edges owns entries ``ptr[s] + s + k`` = ratio(k / n),
+    k = 0 .. n: every broken fraction it can reach, so any law is evaluated exactly.
+    """
+    n_s = len(ptr) - 1
     if isinstance(laws, SofteningLaw):
-        laws = [laws] * n
-    if len(laws) != n:
-        raise ValueError(f"laws: expected one SofteningLaw or {n}, got {len(laws)}")
-    peak = np.array([law.peak for law in laws], np.float64)
-    residual = np.array([law.residual for law in laws], np.float64)
-    decay = np.array([law.decay for law in laws], np.float64)
-    if np.any(peak < 0) or np.any(residual < 0):
-        raise ValueError("laws: peak and residual ratios must be >= 0")
-    if np.any(~(decay > 0)):
-        raise ValueError("laws: decay must be > 0 (inf for no decay)")
-    return peak, residual, decay
+        laws = [laws] * n_s
+    if len(laws) != n_s:
+        raise ValueError(f"laws: expected one SofteningLaw or {n_s}, got {len(laws)}")
+    n = np.diff(ptr)
+    owner = np.repeat(np.arange(n_s), n + 1)
+    damage = (np.arange(len(owner)) - (ptr[:-1] + np.arange(n_s))[owner]) / n[owner]
+    table = np.empty(len(owner))
+    groups: dict[int, tuple[SofteningLaw, list[int]]] = {}
+    for s, law in enumerate(laws):
+        groups.setdefault(id(law), (law, []))[1].append(s)
+    for law, seqs in groups.values():
+        rows = np.isin(owner, seqs) if len(groups) > 1 else slice(None)
+        table[rows] = law_ratio(law, damage[rows])
+    return table
 
 
 def _check_settings(impact_factor, start, step, stop, tolerance) -> None:
@@ -408,12 +447,13 @@ def _check_settings(impact_factor, start, step, stop, tolerance) -> None:
 class _Engine:
     """The flat state of one `reduce_strength` call: a 'lo' (last standing) and 'hi' state."""
 
-    def __init__(self, e1, e2pre, e2post, e2fix, e3, ptr, laws, impact, criterion, fixed_point,
+    def __init__(self, e1, e2pre, e2post, e2fix, e3, ptr, table, impact, criterion, fixed_point,
                  net_runs):
         self.e1, self.e2pre, self.e2post, self.e2fix = e1, e2pre, e2post, e2fix
         self.initial, self.ptr = e3, ptr
-        self.peak, self.residual, self.decay = laws
-        self.impact, self.criterion, self.fixed_point = impact, criterion, fixed_point
+        self.table = table
+        self.impact, self.fixed_point = impact, fixed_point
+        self.criterion, self.criterion_label = criterion
         self.net_runs = net_runs
         n_e, n_s = len(e1), len(ptr) - 1
         self.lo = (e3.copy(), e1.copy(), np.zeros(n_e))
@@ -427,9 +467,8 @@ class _Engine:
     def evaluate(self, seqs: np.ndarray, factors: np.ndarray, dst: tuple) -> np.ndarray:
         """Cascade the lo state of ``seqs`` at factors[s] into ``dst``; (len(seqs),) slid."""
         _advance(seqs, factors, self.ptr, self.fixed_point, self.net_runs, self.impact, self.e1,
-                 self.e2pre, self.e2post, self.e2fix, self.initial, self.peak, self.residual,
-                 self.decay,
-                 self.lo[0], self.lo[1], *dst, *self.scratch, self.slid_rule, self.engine_broke)
+                 self.e2pre, self.e2post, self.e2fix, self.initial, self.table, self.lo[0],
+                 self.lo[1], *dst, *self.scratch, self.slid_rule, self.engine_broke)
         broke = seqs[self.engine_broke[seqs]]
         self.first_break[broke] = np.fmin(self.first_break[broke], factors[broke])
         slid = self.slid_rule[seqs].copy()
@@ -449,13 +488,16 @@ class _Engine:
         try:
             out = np.asarray(self.criterion.slid(*arrays, f))
         except Exception as exc:
-            crit = self.criterion
-            name = getattr(crit, "name", "") or type(crit).__name__
-            raise ValueError(f"criterion plugin {name!r} ({type(crit).__module__}): slid() at "
-                             f"F = {f:.4g} raised {type(exc).__name__}: {exc}") from exc
+            raise ValueError(f"{self.criterion_label}: slid() at F = {f:.4g} raised "
+                             f"{type(exc).__name__}: {exc}") from exc
         if out.shape != (len(seqs),):
-            raise ValueError(f"criterion {type(self.criterion).__name__}.slid returned shape "
-                             f"{out.shape}, expected ({len(seqs)},)")
+            raise ValueError(f"{self.criterion_label}: slid() at F = {f:.4g} returned shape "
+                             f"{out.shape}, expected ({len(seqs)},): one bool per sequence")
+        odd = out[~np.isin(out, (0, 1))] if out.dtype != np.bool_ else out[:0]
+        if len(odd):
+            raise ValueError(f"{self.criterion_label}: slid() at F = {f:.4g} returned "
+                             f"{out.dtype} values other than 0 / 1 (e.g. {odd[0]}), expected "
+                             "one bool per sequence")
         return out.astype(bool)
 
     def keep(self, seqs: np.ndarray, src: tuple, dst: tuple) -> None:
@@ -466,7 +508,7 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
                     laws: list[SofteningLaw] | SofteningLaw, impact_factor: float = 2.0,
                     start: float = 0.5, step: float = 0.01, stop: float = 5.0,
                     tolerance: float = 0.001, mode: str = "fixed-point",
-                    passing: str = "edge") -> ReductionResult:
+                    passing: str = "edge", criterion_label: str | None = None) -> ReductionResult:
     """Factor of safety of every sequence by progressive strength reduction.
 
     Parameters
@@ -478,7 +520,9 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
     criterion : FailureCriterion
         Decides, after each cascade, which standing sequences have slid.
     laws : SofteningLaw or list of S
-        Friction ratio after a break as a function of the sequence's broken fraction.
+        Friction ratio after a break as a function of the sequence's broken fraction D;
+        ``ratio`` is evaluated (vectorised) at every D = k / n a sequence of n edges can
+        reach, so a law of any shape is honoured exactly (`ratio_table`).
     impact_factor : float
         Multiplier (> 0) on passed-on load for the breakage check (paper §4.2.1).
     start, step, stop : float
@@ -498,6 +542,8 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
         yielded zone and passes only its net overload ``max(sum(E1 - capacity), 0)``,
         so broken edges below their capacity take up the others' (plastic
         redistribution, docs/method.md). "run" needs ``mode="fixed-point"``.
+    criterion_label : str, optional
+        How errors of ``criterion.slid`` name the criterion (default: its name and module).
 
     Returns
     -------
@@ -514,8 +560,11 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
                          "load edge by edge)")
     e1, e2pre, e2post, e2fix, e3, ptr = pack_weights(weights)
     n_s = len(weights)
-    eng = _Engine(e1, e2pre, e2post, e2fix, e3, ptr, _law_arrays(laws, n_s), float(impact_factor),
-                  criterion, mode == "fixed-point", passing == "run")
+    label = criterion_label or (f"criterion plugin {criterion.name!r} "
+                                f"({type(criterion).__module__})")
+    eng = _Engine(e1, e2pre, e2post, e2fix, e3, ptr, ratio_table(laws, ptr),
+                  float(impact_factor), (criterion, label), mode == "fixed-point",
+                  passing == "run")
     scan = start + step * np.arange(int(math.floor((stop - start) / step + 1e-9)) + 1)
     fs_hi = np.full(n_s, np.nan)
     active = np.arange(n_s, dtype=np.int64)

@@ -162,7 +162,8 @@ def preflight(study: Study, outdir: Path | None = None,
 
     The files the particle source reads (`ParticleSource.check`), the sizes the study
     implies against ``limits`` (trial surfaces, estimated particles), the slope against
-    the particle size, the output folder (`outdir`, named `outdir_key` in errors) and,
+    the particle size, each variant's softening law (`_softening_law`), the output folder
+    (`outdir`, named `outdir_key` in errors) and,
     for generators that do not need the packing, the trial surfaces themselves (at
     least one must cut the slope). Raises `StudyError` listing every problem; returns
     those trial surfaces, or None.
@@ -176,7 +177,7 @@ def preflight(study: Study, outdir: Path | None = None,
                        f"the limit (limits: {{surfaces: {n_surf}}})"))
     if study.source is not None:
         try:
-            study.source.check(scene)
+            _call(study.source, "source", "check", scene, value_errors=False)
         except ValueError as exc:
             errors.append((("source",), str(exc)))
     radii = study.source.radius_range() if study.source is not None else None
@@ -199,12 +200,19 @@ def preflight(study: Study, outdir: Path | None = None,
             errors.append((("scene", "toe"), f"the soil below the toe ({foundation:g} m, toe y "
                            f"- base) must be at least {MIN_FOUNDATION_RMAX / 2:g} particle "
                            f"diameters ({MIN_FOUNDATION_RMAX * rmax:g} m) deep"))
+    for v in study.variants:  # each softening law, on the broken fractions the engine meets
+        section = v.sections.get("softening", "softening")
+        try:
+            _softening_law(v.softening, section, scene.material.tan_phi)
+        except ValueError as exc:
+            errors.append((tuple(int(p) if p.isdigit() else p for p in section.split(".")),
+                           str(exc)))
     if outdir is not None and (problem := output_dir_problem(outdir)):
         errors.append((outdir_key, f"cannot write the results: {problem}"))
     surfaces = None
     if not errors and not study.surfaces.needs_state:
         try:
-            surfaces = study.surfaces.generate(scene, None)
+            surfaces = _generate(study.surfaces, scene, None, value_errors=False)
         except ValueError as exc:
             errors.append((("surfaces",), str(exc).removeprefix("surfaces: ")))
     if errors:
@@ -219,43 +227,106 @@ def preflight(study: Study, outdir: Path | None = None,
     return surfaces
 
 
-def _plugin_error(plugin, call: str, exc: Exception) -> ValueError:
-    """A ValueError naming the plugin (role, name, module) whose `call` raised `exc`."""
-    return ValueError(f"{plugin.role} plugin {plugin.name!r} ({type(plugin).__module__}): "
-                      f"{call} raised {type(exc).__name__}: {exc}")
+def plugin_label(plugin, section: str | None = None) -> str:
+    """How errors name a plugin: role, name, package and version, module, study section."""
+    from geoslope.plugins import get_registry
+
+    module = type(plugin).__module__
+    info = get_registry().index.get(plugin.role, {}).get(plugin.name)
+    package = (f"{info.package} {info.version}".removesuffix(" ?")
+               if info is not None and info.cls is type(plugin) else module.split(".")[0])
+    where = f", study section {section}" if section else ""
+    return f"{plugin.role} plugin {plugin.name!r} (package {package}, module {module}{where})"
 
 
-def _weigh(model, state: ParticleState, sequence: EdgeSequence, surface: SlipSurface, scene,
-           k: int) -> EdgeWeights:
-    """``model.weights(...)`` for surface k, checked: an `EdgeWeights` of the sequence's length."""
+def _call(plugin, section: str | None, call: str, *args, value_errors: bool = True):
+    """``plugin.<call>(*args)``; an exception becomes a ValueError naming the plugin (one
+    that is a ValueError, the plugin's own message on bad input, only if `value_errors`)."""
     try:
-        w = model.weights(state, sequence, surface, scene)
+        return getattr(plugin, call)(*args)
+    except ValueError as exc:
+        if not value_errors:
+            raise
+        raise ValueError(f"{plugin_label(plugin, section)}: {call}(): {exc}") from exc
     except Exception as exc:
-        raise _plugin_error(model, f"weights() on surface {k}", exc) from exc
-    if not isinstance(w, EdgeWeights):
-        raise ValueError(f"weights plugin {model.name!r}: weights() on surface {k} returned "
-                         f"{type(w).__name__}, expected geoslope.EdgeWeights")
+        raise ValueError(f"{plugin_label(plugin, section)}: {call}() raised "
+                         f"{type(exc).__name__}: {exc}") from exc
+
+
+def _generate(plugin, scene, state, value_errors: bool = True) -> list[SlipSurface]:
+    """``plugin.generate(scene, state)``, checked: a list of `SlipSurface`."""
+    out = _call(plugin, "surfaces", "generate", scene, state, value_errors=value_errors)
+    bad = ([type(out).__name__] if not isinstance(out, list | tuple) else
+           [type(x).__name__ for x in out if not isinstance(x, SlipSurface)])
+    if bad:
+        raise ValueError(f"{plugin_label(plugin, 'surfaces')}: generate() returned "
+                         f"{bad[0]}, expected a list of geoslope.SlipSurface")
+    return list(out)
+
+
+def _evaluate(ref, section: str, scene, surfaces: list[SlipSurface], state, seed: int
+              ) -> ReferenceResult:
+    """``ref.evaluate(...)``, checked: a `ReferenceResult` with fs, flags (S,), fs finite or
+    NaN, fs_min not infinite."""
+    r = _returned(ref, section, "evaluate()", _call(ref, section, "evaluate", scene, surfaces,
+                                                  state, seed), ReferenceResult)
+    n = len(surfaces)
+    for name in ("fs", "flags"):
+        shape = np.shape(getattr(r, name))
+        if shape != (n,):
+            raise ValueError(f"{plugin_label(ref, section)}: evaluate() returned {name} of "
+                             f"shape {shape} for {n} surfaces, expected ({n},)")
+    if np.any(np.isinf(np.asarray(r.fs, float))) or np.isinf(float(r.fs_min)):
+        raise ValueError(f"{plugin_label(ref, section)}: evaluate() returned an infinite FS; "
+                         "a surface without an answer is NaN (with a flag)")
+    return r
+
+
+def _returned(plugin, section: str | None, call: str, value, expected: type):
+    """`value` if it is an `expected`, else a ValueError naming the plugin, the call (such as
+    ``load()``) and the type."""
+    if not isinstance(value, expected):
+        raise ValueError(f"{plugin_label(plugin, section)}: {call} returned "
+                         f"{type(value).__name__}, expected geoslope.{expected.__name__}")
+    return value
+
+
+def _weigh(model, section: str, state: ParticleState, sequence: EdgeSequence,
+           surface: SlipSurface, scene, k: int) -> EdgeWeights:
+    """``model.weights(...)`` for surface k, checked: an `EdgeWeights` of the sequence's
+    length (K,), its E1 and E2 finite."""
+    call = f"weights() on surface {k}"
+    w = _returned(model, section, call,
+                  _call(model, section, "weights", state, sequence, surface, scene), EdgeWeights)
     if len(w.e1) != len(sequence):
-        raise ValueError(f"weights plugin {model.name!r}: weights() on surface {k} returned "
-                         f"{len(w.e1)} edges for a sequence of {len(sequence)} (shape "
-                         f"({len(w.e1)},), expected ({len(sequence)},))")
+        raise ValueError(f"{plugin_label(model, section)}: {call} returned {len(w.e1)} edges "
+                         f"for a sequence of {len(sequence)} (shape ({len(w.e1)},), expected "
+                         f"({len(sequence)},))")
+    for name in ("e1", "e2_pre", "e2_post", "e2_fixed"):
+        bad = ~np.isfinite(getattr(w, name))
+        if np.any(bad):
+            raise ValueError(f"{plugin_label(model, section)}: {call} returned {name} with "
+                             f"{int(bad.sum())} non-finite value(s) (first at edge "
+                             f"{int(np.argmax(bad))})")
     return w
 
 
-def _softening_law(model, tan_phi: float) -> SofteningLaw:
-    """``model.law(tan_phi)``, checked: a `SofteningLaw` the engine evaluates as written."""
+_PROBE_DAMAGE = np.unique(np.concatenate([np.linspace(0.0, 1.0, 1001),
+                                          *(np.arange(n + 1) / n for n in range(1, 101))]))
+"""Broken fractions a law is tried on before a run (the engine then tabulates every one)."""
+
+
+def _softening_law(model, section: str, tan_phi: float) -> SofteningLaw:
+    """``model.law(tan_phi)``, checked: a `SofteningLaw` whose ``ratio(D)`` the engine can
+    tabulate (vectorised, finite, >= 0 on D in [0, 1])."""
+    from geoslope.strength_reduction import law_ratio
+
+    law = _returned(model, section, "law()", _call(model, section, "law", tan_phi), SofteningLaw)
     try:
-        law = model.law(tan_phi)
-    except Exception as exc:
-        raise _plugin_error(model, "law()", exc) from exc
-    if not isinstance(law, SofteningLaw):
-        raise ValueError(f"softening plugin {model.name!r}: law() returned "
-                         f"{type(law).__name__}, expected geoslope.SofteningLaw")
-    if type(law).ratio is not SofteningLaw.ratio:
-        raise ValueError(f"softening plugin {model.name!r}: law() returned a "
-                         f"{type(law).__name__} that overrides ratio(); the engine evaluates "
-                         "only residual + (peak - residual)·exp(-D/decay) (docs/softening.md): "
-                         "give the law as those three numbers")
+        law_ratio(law, _PROBE_DAMAGE)
+    except ValueError as exc:
+        raise ValueError(f"{plugin_label(model, section)}: law() returned a law the engine "
+                         f"cannot evaluate: {str(exc).removeprefix('laws: ')}") from exc
     return law
 
 
@@ -266,9 +337,11 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
     from geoslope.strength_reduction import reduce_strength
 
     valid = [k for k, s in enumerate(sequences) if s.valid]
-    weights = [_weigh(variant.weights, state, sequences[k], surfaces[k], scene, k)
-               for k in valid]
-    law = _softening_law(variant.softening, scene.material.tan_phi)
+    section = {role: variant.sections.get(role, role) for role in ("weights", "softening",
+                                                                     "criterion")}
+    weights = [_weigh(variant.weights, section["weights"], state, sequences[k], surfaces[k],
+                      scene, k) for k in valid]
+    law = _softening_law(variant.softening, section["softening"], scene.material.tan_phi)
     fs = np.full(len(surfaces), np.nan)
     status = np.full(len(surfaces), Status.INVALID, np.int64)
     broken = np.full(len(surfaces), np.nan)
@@ -277,7 +350,9 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
                               impact_factor=variant.weights.impact_factor,
                               start=reduction.start, step=reduction.step, stop=reduction.stop,
                               tolerance=reduction.tolerance, mode=reduction.mode,
-                              passing=variant.weights.load_passing)
+                              passing=variant.weights.load_passing,
+                              criterion_label=plugin_label(variant.criterion,
+                                                           section["criterion"]))
         idx = np.asarray(valid)
         fs[idx] = np.where(red.slid, red.fs, np.nan)
         status[idx] = np.where(red.below_start, Status.SLID_AT_START,
@@ -318,7 +393,9 @@ def run_study(study: Study, checkpoint: Path | None = None,
         surfaces = preflight(study)
     if study.source is not None:
         with _stage(timings, "source"):
-            state = study.source.load(study.scene, cfg.seed)
+            state = _returned(study.source, "source", "load()",
+                              _call(study.source, "source", "load", study.scene, cfg.seed),
+                              ParticleState)
         _done(timings, "source", f"{state.n_particles} particles, {state.n_contacts} contacts, "
               f"{int(state.bonded.sum())} bonded")
         if checkpoint is not None:
@@ -335,7 +412,7 @@ def run_study(study: Study, checkpoint: Path | None = None,
                                 ""))
     if surfaces is None:
         with _stage(timings, "surfaces"):
-            surfaces = study.surfaces.generate(study.scene, state)
+            surfaces = _generate(study.surfaces, study.scene, state)
         _done(timings, "surfaces", f"{len(surfaces)} trial surfaces")
     if not surfaces:
         raise ValueError("surfaces: the generator produced no valid trial surface; widen the "
@@ -364,10 +441,11 @@ def run_study(study: Study, checkpoint: Path | None = None,
             bar.close()
         _done(timings, "reduction", "; ".join(f"{v.name}: {v.fs_label()}" for v in variants))
     refs: dict[str, ReferenceResult] = {}
-    for ref in study.references:
+    for k, ref in enumerate(study.references):
         name = f"reference:{ref.name}"
         with _stage(timings, name):
-            refs[ref.name] = ref.evaluate(study.scene, surfaces, state, cfg.seed)
+            refs[ref.name] = _evaluate(ref, f"references.{k}", study.scene, surfaces, state,
+                                       cfg.seed)
         fs = refs[ref.name].fs_min
         _done(timings, name, f"FS {fs:.3f}" if np.isfinite(fs) else
               f"no FS ({refs[ref.name].notes or 'the method gave none'})")

@@ -74,6 +74,26 @@ def make_distribution(root: Path, dist: str, module: str, source: str, entry: st
     (info / "RECORD").write_text("")
 
 
+def install_package(project: Path, site: Path) -> None:
+    """Install a one-module project (pyproject.toml + its .py files) into `site` the way pip
+    lays it out: the modules, and a dist-info with the METADATA and entry points the
+    project's pyproject.toml declares."""
+    import shutil
+    import tomllib
+
+    meta = tomllib.loads((project / "pyproject.toml").read_text())["project"]
+    for module in project.glob("*.py"):
+        shutil.copy(module, site / module.name)
+    info = site / f"{meta['name'].replace('-', '_')}-{meta['version']}.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {meta['name']}\n"
+                                   f"Version: {meta['version']}\n")
+    lines = [f"[{group}]\n" + "".join(f"{k} = {v}\n" for k, v in eps.items())
+             for group, eps in meta.get("entry-points", {}).items()]
+    (info / "entry_points.txt").write_text("\n".join(lines))
+    (info / "RECORD").write_text("")
+
+
 @pytest.fixture
 def third_party(tmp_path: Path) -> Path:
     """A folder on which a toy plugin and a plugin that fails to import are 'installed'."""
