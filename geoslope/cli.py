@@ -82,6 +82,10 @@ def cmd_run(args) -> int:
                     surfaces=surfaces)
     written = write_outputs(res, outdir)
     print(summary_table(res))
+    if len(res.variants) > 1:
+        from geoslope.comparison import compare, format_table
+
+        print("\nvariants:\n" + format_table(compare(res.variants)))
     print("wrote: " + ", ".join(str(p) for p in written))
     return 0
 
@@ -279,10 +283,12 @@ def state_summary(path: Path) -> dict:
 
 def results_summary(path: Path) -> dict:
     """What `geoslope show` reports of a results file, as plain data (NaN FS -> None + why)."""
+    from geoslope.comparison import compare, from_results
     from geoslope.results import load_results
 
     r = load_results(path)
     a = r.attrs
+    rows = compare(from_results(r))  # the variants in study order, first = baseline
     crit = int(a.get("critical_surface", -1))
     surf = r.surface(crit) if crit >= 0 and r.surfaces else None
     return {
@@ -290,7 +296,13 @@ def results_summary(path: Path) -> dict:
         "fs": _number(float(a["fs_min"])), "fs_status": a.get("fs_min_status", "n/a"),
         "critical_surface": None if surf is None else
         {"kind": surf.kind, "params": [float(x) for x in surf.params]},
-        "variants": {n: _number(float(v["fs_min"])) for n, v in r.variants.items()},
+        "variants": {row["variant"]: _number(row["fs_min"]) for row in rows},
+        "variant_critical": {row["variant"]: {
+            "surfaces": [int(k) for k in row["critical_surfaces"].split()],
+            "first": r.surface(int(row["critical_surfaces"].split()[0])).describe()
+            if row["tied"] else None} for row in rows},
+        "comparison": [{k: _number(x) if isinstance(x, float) else x for k, x in row.items()}
+                       for row in rows] if len(rows) > 1 else [],
         "references": {n: {"fs": _number(float(ref["fs_min"])), "notes": ref.get("notes") or ""}
                        for n, ref in r.references.items()},
         "counts": json.loads(a.get("counts", "{}")), "timings": dict(r.timings),
@@ -316,7 +328,18 @@ def _print_summary(d: dict) -> None:
         c = d["critical_surface"]
         print(f"  critical surface: {c['kind']} {[round(x, 3) for x in c['params']]}")
     for name, value in d["variants"].items():
-        print(f"  variant {name}: FS {fs(value, 'no surface slid')}")
+        crit = d["variant_critical"][name]
+        tie = (f"; {len(crit['surfaces'])} surfaces tied at it: "
+               + " ".join(map(str, crit["surfaces"][:12]))
+               + (" ..." if len(crit["surfaces"]) > 12 else "") if len(crit["surfaces"]) > 1
+               else "")
+        print(f"  variant {name}: FS {fs(value, 'no surface slid')}"
+              + (f", critical surface {crit['surfaces'][0]}: {crit['first']}{tie}"
+                 if crit["surfaces"] else ""))
+    if d["comparison"]:
+        from geoslope.comparison import format_table
+
+        print("  " + format_table(d["comparison"]).replace("\n", "\n  "))
     for name, ref in d["references"].items():
         print(f"  reference {name}: FS {fs(ref['fs'], ref['notes'] or 'none')}")
     if d["counts"]:

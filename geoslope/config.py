@@ -202,7 +202,8 @@ class _CoreSections(_Strict):
     variants: list[dict[str, Any]] = Field(
         default_factory=list,
         description="comparison study: each variant names itself and overrides "
-                    "method / weights / softening / criterion / reduction; the packing and "
+                    "method / weights / softening / criterion / reduction; or {key.path: "
+                    "[values]} (the --set syntax), one variant per value; the packing and "
                     "graph are reused")
     outputs: OutputsConfig = OutputsConfig()
     limits: LimitsConfig = LimitsConfig()
@@ -486,6 +487,8 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
     method_errors: list[tuple[tuple, str]] = []
     if data.get("source") is not None:  # the graph method runs: fill in its preset
         data = _with_method(data, (), method_errors)
+    if isinstance(data.get("variants"), dict):
+        data = _variants_by_key_path(data, source, method_errors)
     lines, duplicates = _compose(text)
     where = _Locator(lines, _override_paths(list(overrides)))
     base_dir = path.parent if path else None
@@ -574,6 +577,46 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
     return Study(config=cfg, text=text, path=path, scene=scene, source=plugins["source"],
                  graph=plugins["graph"], surfaces=plugins["surfaces"], variants=variants,
                  references=[r for r in refs if r is not None], overrides=list(overrides))
+
+
+def _variants_by_key_path(data: dict, source: str, errors: list) -> dict:
+    """``variants: {key.path: [values]}`` as a list of variants, one per combination of the
+    values (in the order given, the first key slowest), each named ``key.path=value``.
+
+    A key path (the ``--set`` syntax) starts with a section a variant may set (`VARIANT_KEYS`);
+    it is applied to the study's own section (its method preset filled in).
+    """
+    import copy
+    import itertools
+    import json
+
+    axes = []
+    for key, values in data["variants"].items():
+        root = str(key).split(".")[0]
+        if root not in VARIANT_KEYS:
+            errors.append((("variants", key), f"a variant key path starts with one of "
+                                              f"{', '.join(VARIANT_KEYS)}"))
+        elif not isinstance(values, list) or not values:
+            errors.append((("variants", key), "expected a non-empty list of values"))
+        else:
+            axes.append([(str(key), root, v) for v in values])
+    variants = []
+    for combo in itertools.product(*axes) if axes else ():
+        name = ", ".join(f"{key}={v if isinstance(v, str) else json.dumps(v)}"
+                         for key, _, v in combo)
+        variant: dict[str, Any] = {"name": name}
+        for _key, root, _ in combo:
+            if root not in variant:
+                section = data.get(root)
+                variant[root] = copy.deepcopy(section) if isinstance(section, dict) else {}
+        try:
+            variant = apply_overrides(variant, [f"{key}={json.dumps(v)}" for key, _, v in combo],
+                                      source)
+        except StudyError as exc:
+            errors.extend((("variants", key), msg) for key, msg in exc.errors)
+            continue
+        variants.append(variant)
+    return {**data, "variants": variants}
 
 
 def _with_method(sections: dict, path: tuple, errors: list) -> dict:

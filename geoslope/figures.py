@@ -218,7 +218,7 @@ def study_figures(res, outdir: Path, dpi: int = 150) -> list[Path]:
         written += _grid_figure(res, outdir, dpi)
         written += _versus_reference(res, outdir, dpi)
         if n > 1:
-            written.append(_comparison_bars(res, outdir, dpi))
+            written += _comparison_figures(res, outdir, dpi)
     return written
 
 
@@ -251,32 +251,158 @@ def _grid_figure(res, outdir: Path, dpi: int) -> list[Path]:
     ax.legend(fontsize=8)
     ax.set_xlabel("centre x (m)")
     ax.set_ylabel("centre y (m)")
-    ax.set_title(f"graph FS over surface centres ({v.name})")
+    ax.set_title(f"graph FS over surface centres, {_which_variant(res)}", fontsize=10)
     ax.set_aspect("equal")
     return [save_figure(fig, outdir / "fs_centres.png", dpi)]
 
 
-def _comparison_bars(res, outdir: Path, dpi: int) -> Path:
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(14, 5), gridspec_kw={"width_ratios": [1, 2]})
-    names = [v.name for v in res.variants]
-    vals = [v.fs_min for v in res.variants]
-    colours = plt.cm.tab10(np.arange(len(names)))
-    a1.bar(names, vals, color=colours)
-    for x, y in enumerate(vals):
-        a1.text(x, y, f"{y:.3f}", ha="center", va="bottom")
-    for name, r in res.references.items():
-        a1.axhline(r.fs_min, ls="--", lw=1, color="k")
-        a1.text(len(names) - 0.5, r.fs_min, f" {name} {r.fs_min:.3f}", va="bottom", fontsize=8)
-    a1.set_ylabel("FS")
-    a1.set_title("FS by variant")
+def _which_variant(res) -> str:
+    """``variant 'main'``, or with several, that it is the first (the baseline) of N."""
+    name = res.variants[0].name
+    n = len(res.variants)
+    return f"variant {name!r}" + (f" (the first of {n} variants)" if n > 1 else "")
+
+
+def _variant_colours(n: int) -> np.ndarray:
+    return plt.cm.tab10(np.arange(n) % 10) if n <= 10 else plt.cm.tab20(np.arange(n) % 20)
+
+
+def _comparison_bars(res, rows: list[dict], outdir: Path, dpi: int) -> Path:
+    """Critical FS per variant (with its ties) and every variant's critical surfaces."""
+    from geoslope.comparison import tied_critical
+
+    n = len(res.variants)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(15, max(5.0, 2.0 + 0.45 * n)),
+                                 gridspec_kw={"width_ratios": [1, 1.6]})
+    colours = _variant_colours(n)
+    fs = np.array([r["fs_min"] for r in rows])
+    refs = {name: r.fs_min for name, r in res.references.items() if np.isfinite(r.fs_min)}
+    known = np.r_[fs[np.isfinite(fs)], list(refs.values())]
+    lo, hi = (known.min(), known.max()) if len(known) else (0.0, 1.0)
+    pad = max(0.05 * (hi - lo), 0.02 * max(hi, 1e-9))
+    x0 = lo - 2 * pad
+    y = np.arange(n)
+    a1.barh(y, np.where(np.isfinite(fs), fs - x0, 0.0), left=x0, color=colours, height=0.7)
+    for k, r in enumerate(rows):
+        label = ("> F_max" if not np.isfinite(r["fs_min"]) else f"{r['fs_min']:.3f}"
+                 + (f" ({r['tied']} tied)" if r["tied"] > 1 else ""))
+        a1.text(fs[k] if np.isfinite(fs[k]) else x0, k, " " + label, va="center", fontsize=8)
+    styles = ["--", ":", "-.", (0, (5, 1, 1, 1))]
+    for k, (name, value) in enumerate(refs.items()):
+        a1.axvline(value, ls=styles[k % len(styles)], lw=1.2, color="k",
+                   label=f"{name}: {value:.3f}")
+    a1.set_yticks(y, [r["variant"] for r in rows], fontsize=8)
+    a1.invert_yaxis()
+    a1.set_xlim(x0, hi + 6 * pad)
+    a1.set_xlabel("critical FS (the axis does not start at 0)")
+    a1.set_title("critical FS by variant, in study order")
+    if refs:
+        a1.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), fontsize=8,
+                  title="references", title_fontsize=8)
     plot_packing(a2, res.state)
-    for v, colour in zip(res.variants, colours, strict=True):
-        if v.critical is not None:
-            plot_surface(a2, res.surfaces[v.critical], res.study.scene, color=colour,
-                         label=f"{v.name}: {v.fs_min:.3f}")
-    a2.legend(loc="lower right", fontsize=8)
-    a2.set_title("critical surfaces")
+    groups: dict[tuple, list[int]] = {}  # variants with the same tied critical surfaces
+    for k, v in enumerate(res.variants):
+        groups.setdefault(tuple(tied_critical(v).tolist()), []).append(k)
+    for g, (surfs, members) in enumerate(groups.items()):
+        if not surfs:
+            continue
+        names = (", ".join(res.variants[k].name for k in members) if len(members) <= 3 else
+                 f"{res.variants[members[0]].name} … {res.variants[members[-1]].name} "
+                 f"({len(members)} variants)")
+        fs_g = sorted({rows[k]["fs_min"] for k in members})
+        fs_text = f"{fs_g[0]:.3f}" if len(fs_g) == 1 else f"{fs_g[0]:.3f} to {fs_g[-1]:.3f}"
+        label = (f"{names}: FS {fs_text}" + (f", {len(surfs)} tied surfaces" if len(surfs) > 1
+                                              else f", surface {surfs[0]}"))
+        for j, s in enumerate(surfs):
+            plot_surface(a2, res.surfaces[s], res.study.scene, color=colours[members[0]],
+                         lw=max(3.2 - 0.5 * g, 0.8), ls=styles[g % len(styles)] if g else "-",
+                         label=label if j == 0 else None)
+    a2.set_xlabel("x (m)")
+    a2.set_ylabel("y (m)")
+    a2.set_title("critical surfaces of every variant (all surfaces of a tie drawn)")
+    if a2.get_legend_handles_labels()[0]:
+        a2.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=8, ncol=1)
     return save_figure(fig, outdir / "comparison.png", dpi)
+
+
+def _difference_maps(res, rows: list[dict], outdir: Path, dpi: int) -> Path:
+    """ΔFS of every void vertex, each variant against the baseline (the first variant)."""
+    from matplotlib.colors import Normalize
+
+    base, others = res.variants[0], res.variants[1:]
+    diffs = []
+    for v in others:
+        both = np.isfinite(v.vertex_fs) & np.isfinite(base.vertex_fs)
+        diffs.append((both, np.subtract(v.vertex_fs, base.vertex_fs, where=both,
+                                        out=np.full(len(both), np.nan))))
+    top = max([float(np.nanmax(np.abs(d), initial=0.0)) for _, d in diffs] + [1e-3])
+    norm = Normalize(-top, top)
+    cols = min(len(others), 3)
+    nrows = -(-len(others) // cols)
+    xy = res.graph.vertex_xy
+    span = np.nanmax(xy, axis=0) - np.nanmin(xy, axis=0)
+    aspect = float(span[1] / span[0]) if span[0] > 0 else 1.0
+    fig, axes = plt.subplots(nrows, cols, figsize=(6.0 * cols, (6.0 * aspect + 1.0) * nrows),
+                             squeeze=False, layout="constrained")
+    for ax in axes.ravel()[len(others):]:
+        ax.set_visible(False)
+    sc = None
+    for ax, v, row, (both, d) in zip(axes.ravel(), others, rows[1:], diffs, strict=False):
+        one = np.isfinite(v.vertex_fs) != np.isfinite(base.vertex_fs)
+        ax.scatter(xy[~both & ~one, 0], xy[~both & ~one, 1], s=1.5, c="#dddddd", lw=0)
+        ax.scatter(xy[one, 0], xy[one, 1], s=4, c="k", lw=0)
+        sc = ax.scatter(xy[both, 0], xy[both, 1], s=5, c=d[both], cmap="RdBu", norm=norm, lw=0)
+        _ground(ax, res.study.scene)
+        mean = "-" if not np.isfinite(row["dfs_mean"]) else f"{row['dfs_mean']:+.3f}"
+        ax.set_title(f"{v.name} − {base.name}\nmean ΔFS {mean}, {row['fell']} fell, "
+                     f"{row['rose']} rose, {row['newly_slid']} newly slid", fontsize=8)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+    cb = fig.colorbar(sc, ax=axes.ravel()[:len(others)].tolist(), shrink=0.9)
+    cb.set_label(f"ΔFS of the vertex against {base.name!r} (red: lower); black: an FS in "
+                 "one only", fontsize=8)
+    fig.suptitle(f"FS map of each variant minus the baseline's ({base.name}); counts over the "
+                 "surfaces slid in both", fontsize=10)
+    return save_figure(fig, outdir / "fs_difference.png", dpi)
+
+
+def _fs_vs_parameter(res, rows: list[dict], outdir: Path, dpi: int) -> list[Path]:
+    """Critical and median surface FS against each parameter that a series of variants sweeps."""
+    from geoslope.comparison import swept_parameters
+
+    series = swept_parameters(res.variants)
+    if not series:
+        return []
+    fig, axes = plt.subplots(1, len(series), figsize=(5.5 * len(series), 4.2), squeeze=False)
+    for ax, (key, members, values) in zip(axes.ravel(), series, strict=True):
+        fs = np.array([rows[k]["fs_min"] for k in members])
+        slid = np.all([res.variants[k].slid for k in members], axis=0)
+        ax.plot(values, fs, "o-", color="C0", label="critical FS")
+        for x, k in zip(values, members, strict=True):
+            if rows[k]["tied"] > 1:
+                ax.annotate(f"{rows[k]['tied']} tied", (x, rows[k]["fs_min"]), fontsize=7,
+                            textcoords="offset points", xytext=(3, -10))
+        if np.any(slid):
+            med = [float(np.median(res.variants[k].fs[slid])) for k in members]
+            ax.plot(values, med, "s--", color="C1",
+                    label=f"median FS of the {int(slid.sum())} surfaces slid in all")
+        ax.set_xlabel(key)
+        ax.set_ylabel("FS")
+        ax.set_title(f"FS against {key}\n({len(members)} variants, all else the same)",
+                     fontsize=9)
+        ax.legend(fontsize=8)
+    return [save_figure(fig, outdir / "fs_vs_parameter.png", dpi)]
+
+
+def _comparison_figures(res, outdir: Path, dpi: int) -> list[Path]:
+    """The figures of a study with variants: comparison.png, fs_difference.png and, for a
+    series of variants that sweeps one parameter, fs_vs_parameter.png."""
+    from geoslope.comparison import compare
+
+    rows = compare(res.variants)
+    return [_comparison_bars(res, rows, outdir, dpi), _difference_maps(res, rows, outdir, dpi),
+            *_fs_vs_parameter(res, rows, outdir, dpi)]
 
 
 def _versus_reference(res, outdir: Path, dpi: int) -> list[Path]:
@@ -294,7 +420,7 @@ def _versus_reference(res, outdir: Path, dpi: int) -> list[Path]:
         top = max(top, np.nanmax(r.fs[ok], initial=0), np.nanmax(v.fs[ok], initial=0))
     ax.plot([0, top], [0, top], "k-", lw=0.8, label="equal")
     ax.set_xlabel("limit-equilibrium FS of the surface")
-    ax.set_ylabel("graph-method FS of the surface")
-    ax.set_title("surface by surface")
+    ax.set_ylabel(f"graph-method FS of the surface ({v.settings['weights']} weights)")
+    ax.set_title(f"surface by surface, {_which_variant(res)}", fontsize=10)
     ax.legend(fontsize=8)
     return [save_figure(fig, outdir / "fs_vs_reference.png", dpi)]

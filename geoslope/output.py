@@ -61,7 +61,7 @@ def _sequences(g: h5py.Group, res: StudyResult) -> None:
 
 
 def _variants(g: h5py.Group, res: StudyResult) -> None:
-    vg = g.create_group("variants")
+    vg = g.create_group("variants", track_order=True)  # read back in study order
     for v in res.variants:
         h = vg.create_group(v.name)
         write_dataset(h, "fs", v.fs)
@@ -176,6 +176,10 @@ def write_outputs(res: StudyResult, outdir: str | Path) -> list[Path]:
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     written = [write_results(res, outdir / "results.h5")]
+    if len(res.variants) > 1:
+        from geoslope.comparison import compare, write_csv
+
+        written.append(write_csv(compare(res.variants), outdir / "variants.csv"))
     if res.study.config.outputs.figures:
         from geoslope.figures import study_figures
 
