@@ -74,6 +74,10 @@ def cmd_run(args) -> int:
               file=sys.stderr)
         return 2
     outdir, outdir_key = _output(args, study)
+    if args.output:  # config_resolved records the folder the results went to
+        cfg = study.config
+        study.config = cfg.model_copy(update={"outputs": cfg.outputs.model_copy(
+            update={"dir": Path(args.output)})})
     surfaces = preflight(study, outdir, outdir_key)
     removed = prepare_output_dir(outdir, keep=study.input_files() | {Path(args.study)})
     note(f"outputs go to {outdir}" + ("; removed what an earlier run left there: "

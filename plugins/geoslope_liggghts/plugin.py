@@ -10,6 +10,7 @@ the per-atom force balance.
 
 from __future__ import annotations
 
+import logging
 import re
 from typing import Literal
 
@@ -27,6 +28,8 @@ from .convert import (
 )
 from .dump import DumpFrame, MissingTimestep, read_dump_frame
 from .script import ScriptInfo, find_script, read_script
+
+log = logging.getLogger("geoslope")
 
 __all__ = ["LiggghtsParams", "WallSpec", "Liggghts", "register_particle_sources"]
 
@@ -182,7 +185,11 @@ class Liggghts(geoslope.ParticleSource):
             "pair_keywords_from": keywords_from, "gravity_from": gravity_from,
             "duplicate_pair_entries": int(contacts.duplicates),
             "rattlers": int(np.sum(n_touch == 0)), "seed": int(seed), **bond_info, **wall_info,
+            "liggghts_warnings": info.warnings,
         }
+        for warning in info.warnings:
+            log.warning("%s: LIGGGHTS warned: %s", info.path,
+                        warning if len(warning) < 240 else warning[:240] + " ...")
         return state
 
     def _bonds(self, state: geoslope.ParticleState, scene: geoslope.Scene, seed: int) -> dict:

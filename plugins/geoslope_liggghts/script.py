@@ -11,6 +11,7 @@ order the keywords are given in (LIGGGHTS-PUBLIC 3.8, measured): see `PAIR_KEYWO
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -39,6 +40,8 @@ class ScriptInfo:
 
     gravity : (3,) float, the acceleration vector of ``fix gravity`` (m/s²).
     pair_computes : compute ID -> its pair/gran/local keywords.
+    warnings : LIGGGHTS's own ``WARNING`` lines of a log file (with their tab-indented
+        continuation lines), each as ``line N: message``.
     """
 
     path: Path | None = None
@@ -46,6 +49,7 @@ class ScriptInfo:
     dimension: int | None = None
     gravity: np.ndarray | None = None
     pair_computes: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
 
 
 def read_script(path: str | Path) -> ScriptInfo:
@@ -53,7 +57,14 @@ def read_script(path: str | Path) -> ScriptInfo:
     path = Path(path)
     info = ScriptInfo(path=path)
     text = read_bytes(path, "LIGGGHTS script").decode(errors="replace")
-    for line_no, line in enumerate(text.splitlines(), start=1):
+    lines = text.splitlines()
+    for line_no, line in enumerate(lines, start=1):
+        if line.startswith("WARNING"):  # LIGGGHTS's output, not an echoed command
+            more = [x.strip() for x in itertools.takewhile(lambda x: x.startswith("\t"),
+                                                           lines[line_no:])]
+            message = " ".join([line.partition(":")[2].strip(), *more]).strip()
+            info.warnings.append(f"line {line_no}: {message}")
+            continue
         words = line.split("#", 1)[0].split()
         if not words or any("${" in w or "$(" in w for w in words):
             continue

@@ -36,6 +36,17 @@ def test_particles_match_the_atom_dump(fixture_state):
     assert s.provenance["units"] == "si" and s.provenance["dimension"] == 2
 
 
+def test_liggghts_warnings_are_carried_and_printed(caplog):
+    """log.liggghts's own WARNING (the contact model is not whitelisted) reaches the provenance
+    and the log, with its line."""
+    with caplog.at_level("WARNING", logger="geoslope"):
+        s = load()
+    (warning,) = s.provenance["liggghts_warnings"]
+    assert warning.startswith("line 137: The contact model you specified is not located in "
+                              "any whitelist. Because of this")
+    assert "LIGGGHTS warned: line 137: The contact model" in caplog.text
+
+
 def test_normal_force_is_compression_positive_and_follows_the_contact_law(fixture_state):
     """Hooke/stiffness + sjkr at rest: fn = kn delta - ced * contactArea, > 0 in compression."""
     p = _pairs_last()

@@ -84,6 +84,8 @@ def test_rerun_from_the_checkpoint_keeps_it(study, tmp_path):
     study.write_text(re.sub(r"source: .*", rerun, STUDY))
     assert main(["-q", "run", str(study), "-o", str(out)]) == 0
     assert (out / "state.h5").is_file() and (out / "results.h5").is_file()
+    resolved = json.loads(geoslope.load_results(out / "results.h5").attrs["config_resolved"])
+    assert resolved["outputs"]["dir"] == str(out)  # -o, not the study's outputs.dir
 
 
 def test_show_reads_results_and_state_and_gives_nan_reasons(study, tmp_path, capsys):
