@@ -196,11 +196,21 @@ class ReductionParams(geoslope.PluginParams):
                        rolling_friction=pick("rolling_friction", 0.0))
 
 
+def _not_modelled(scene: geoslope.Scene) -> str | None:
+    """What of `scene` the DEM packing does not model (None: nothing)."""
+    missing = [what for what, present in (
+        ("a water table (the packing is dry)", scene.water_table is not None),
+        ("a tension crack (the packing is whole)", scene.tension_crack_depth > 0)) if present]
+    return " and ".join(missing) or None
+
+
 class _DemReference(geoslope.ReferenceMethod):
     """Common part of the DEM reference methods: one FS for the slope, none per surface.
 
     ``flags`` is 1 for every given surface (bit 0: "not evaluated per surface"); the
-    DEM's own FS is ``fs_min``, NaN if the slope does not slide up to ``max_factor``.
+    DEM's own FS is ``fs_min``, NaN if the slope does not slide up to ``max_factor``, or if
+    the scene has a water table or a tension crack, which the dry, whole packing does not
+    model (the notes say "not modelled").
     ``critical`` is the slip surface the packing forms at the slid trial of smallest F,
     rerun `surface_steps` longer (a polyline, `geoslope_dem.failure_surface`;
     docs/validation.md "Where the DEM itself fails"); None if nothing slid.
@@ -221,6 +231,12 @@ class _DemReference(geoslope.ReferenceMethod):
     def evaluate(self, scene, surfaces, state, seed) -> geoslope.ReferenceResult:
         if state is None:
             raise ValueError(f"{self.name}: needs a particle state (needs_state = True)")
+        dry = _not_modelled(scene)
+        if dry is not None:  # a dry, uncracked packing would answer another question
+            n = len(surfaces)
+            return geoslope.ReferenceResult(fs=np.full(n, np.nan), flags=np.ones(n, np.int64),
+                                            fs_min=float("nan"),
+                                            notes=f"{self.name}: not modelled: {dry}")
         from geoslope_dem.failure_surface import extract_failure_surface
         from geoslope_dem.reduction import Reduction, reduction_factor, trial
 

@@ -65,3 +65,12 @@ def test_strength_reduction_divides_every_strength(slope):
     np.testing.assert_allclose(model.prm[[MU, MU_WALL, BOND_MU, MU_ROLL]], before / 1.25)
     np.testing.assert_allclose(model.nbs, nbs / 1.25)
     np.testing.assert_allclose(model.sbs, sbs / 1.25)
+
+
+def test_dem_references_refuse_water_and_cracks_they_do_not_model(slope):
+    scene, state = slope
+    for cls in (DemStrengthReduction, DemGravityIncrease):
+        for wet in (dataclasses.replace(scene, water_table=np.array([[0.0, 1.5], [9.0, 2.5]])),
+                    dataclasses.replace(scene, tension_crack_depth=0.3)):
+            out = cls(ReductionParams()).evaluate(wet, [], state, 1)
+            assert np.isnan(out.fs_min) and "not modelled" in out.notes
