@@ -19,8 +19,10 @@ The Jacobian is fitted to all iterations so far by ridge regression towards `PRI
 parameters). The first step is capped at a factor 4 per unknown, later ones at 1.5. It
 stops once the peak c, φ and E are all within `tolerance` (relative) of the targets, φ
 within max(tolerance × φ, `phi_tolerance`) degrees, and fails with a clear error after
-`max_iterations`. The rolling friction μ_r, if any, follows μp at the run's ratio
-μ_r / μp (`with_micro`): disks need it above φ ≈ 22° (docs/calibration.md).
+`max_iterations` (``on_miss = "fail"``) or returns the iterate closest to the targets,
+marked ``met = False`` and logged as a warning (``"closest"``). The rolling friction μ_r,
+if any, follows μp at the run's ratio μ_r / μp (`with_micro`): disks need it above
+φ ≈ 22° (docs/calibration.md).
 
 Results are cached as JSON under `cache_dir` (default ``$XDG_CACHE_HOME/geoslope/
 calibration`` or ``~/.cache/geoslope/calibration``), named by the SHA-256 of the micro
@@ -33,6 +35,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import logging
 import os
 import tempfile
 import time
@@ -48,6 +51,8 @@ from geoslope_dem.slope import SlopeRun, build_slope
 
 if TYPE_CHECKING:
     from geoslope_dem.plugin import CalibrationParams
+
+log = logging.getLogger("geoslope")
 
 CACHE_VERSION = 3
 """Bump when the lab tests or the iteration change, so old cache files are not reused."""
@@ -70,6 +75,8 @@ class LabSettings:
         within max(tolerance φ, phi_tolerance) (degrees). max_iterations : cap.
     reconsolidate : once the targets are met, consolidate the specimen again with the
         found kn, μp if they differ by > 10 % from the consolidation's, and go on.
+    on_miss : after max_iterations without meeting the targets, "fail" (ValueError) or
+        "closest" (the iterate of smallest `_misfit`, ``met = False``).
     """
 
     pressures: tuple[float, ...]
@@ -82,6 +89,7 @@ class LabSettings:
     phi_tolerance: float = 0.5
     max_iterations: int = 12
     reconsolidate: bool = False
+    on_miss: str = "fail"
 
 
 @dataclass(frozen=True)
@@ -94,7 +102,8 @@ class Calibration:
     history: one dict per iteration (micro and macro). curves: per test k, arrays
     ``strain_k``, ``sigma1_k``, ``sigma3_k`` (Pa), ``volumetric_k``, compression > 0
     (at most `CURVE_POINTS` records each).
-    seconds: wall time of the DEM work. key: cache key.
+    seconds: wall time of the DEM work. key: cache key. met: the targets were met within
+    the tolerances (False: the closest iterate, ``on_miss = "closest"``).
     """
 
     kn: float
@@ -115,6 +124,7 @@ class Calibration:
     curves: dict
     seconds: float
     key: str
+    met: bool = True
 
     def to_json(self) -> dict:
         """JSON-able dict (curves as lists), as cached."""
@@ -143,8 +153,10 @@ def cache_key(run: SlopeRun, lab: LabSettings, targets: dict) -> str:
              if not k.startswith("wall_")}
     micro.update(rmin=run.rmin, rmax=run.rmax, porosity=run.porosity,
                  thickness=run.thickness, max_steps=run.max_steps)
+    # on_miss changes what a miss does, not the iterations: a cached miss is refused later
+    settings = {k: v for k, v in dataclasses.asdict(lab).items() if k != "on_miss"}
     blob = json.dumps({"version": CACHE_VERSION, "micro": micro,
-                       "lab": dataclasses.asdict(lab), "targets": targets}, sort_keys=True)
+                       "lab": settings, "targets": targets}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
@@ -202,7 +214,13 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
     key = cache_key(run, lab, targets)
     path = (default_cache_dir() if cache_dir is None else Path(cache_dir)) / f"{key}.json"
     if path.is_file():
-        return Calibration.from_json(json.loads(path.read_text()))
+        cached = Calibration.from_json(json.loads(path.read_text()))
+        if cached.met or lab.on_miss == "closest":
+            return cached
+        raise ValueError(f"calibration: the cached calibration {path} missed its targets "
+                         f"(c {cached.cohesion:.4g} Pa, φ {cached.friction_angle:.3g}°, E "
+                         f"{cached.young:.4g} Pa); set calibration.on_miss: closest to use "
+                         "it, or change the starting micro parameters")
     t0 = time.perf_counter()
     s_ref = 1.5 * float(np.mean(lab.pressures))
     goal = _macro(targets["young"], targets["cohesion"], targets["friction_angle"], s_ref)
@@ -214,6 +232,7 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
     history: list[dict] = []
     packed_with = x.copy()  # (ln kn, ·, ln μp) the specimens were consolidated with
     consolidated = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
+    best = None  # (misfit, kn, μp, S, biaxial result) of the closest iterate so far
     for _ in range(lab.max_iterations):
         kn, bond, mu = np.exp(x)
         res = biaxial(with_micro(run, kn, mu, bond), bond, bond, list(lab.pressures),
@@ -226,7 +245,10 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
                         "friction_angle": res.peak.friction_angle, "poisson": res.poisson,
                         "consolidated_kn": float(np.exp(packed_with[0])),
                         "consolidated_friction": float(np.exp(packed_with[2]))})
-        if _within(res, targets, lab):
+        score = _misfit(res, targets, lab)
+        if best is None or score < best[0]:
+            best = (score, kn, mu, bond, res)
+        if score <= 1.0:
             moved = np.abs((x - packed_with)[[0, 2]]) > np.log(1.1)
             if not (lab.reconsolidate and moved.any()):
                 result = _result(run, kn, mu, bond, res, targets, history,
@@ -246,6 +268,18 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
         cap = np.log(4.0 if len(history) == 1 else 1.5)
         x = x + np.clip(step, -cap, cap)
     last = history[-1]
+    if lab.on_miss == "closest":
+        score, kn, mu, bond, res = best
+        result = dataclasses.replace(
+            _result(run, kn, mu, bond, res, targets, history, time.perf_counter() - t0, key),
+            met=False)
+        _write_atomic(path, result.to_json())
+        log.warning("calibration missed its targets after %d iterations; the closest iterate "
+                    "(misfit %.2f tolerances): c %.4g Pa, φ %.3g°, E %.4g Pa for targets c %g "
+                    "Pa, φ %g°, E %g Pa", lab.max_iterations, score, result.cohesion,
+                    result.friction_angle, result.young, targets["cohesion"],
+                    targets["friction_angle"], targets["young"])
+        return result
     raise ValueError(
         f"calibration: c, φ, E not all within tolerance = {lab.tolerance:g} (φ: "
         f"phi_tolerance = {lab.phi_tolerance:g}°) of the targets "
@@ -256,12 +290,14 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
         f"{last['bond']:.4g} N")
 
 
-def _within(res: Biaxial, targets: dict, lab: LabSettings) -> bool:
-    """Whether the peak c, φ and E of `res` meet the targets (see `LabSettings`)."""
-    rel = np.array([res.young / targets["young"], res.peak.cohesion / targets["cohesion"]])
-    dphi = abs(res.peak.friction_angle - targets["friction_angle"])
-    return bool(np.all(np.abs(rel - 1.0) <= lab.tolerance)
-                and dphi <= max(lab.tolerance * targets["friction_angle"], lab.phi_tolerance))
+def _misfit(res: Biaxial, targets: dict, lab: LabSettings) -> float:
+    """Largest miss of the peak c, φ and E of `res`, in units of its tolerance (see
+    `LabSettings`): <= 1 when all three meet the targets."""
+    rel = np.abs(np.array([res.young / targets["young"],
+                           res.peak.cohesion / targets["cohesion"]]) - 1.0) / lab.tolerance
+    dphi = abs(res.peak.friction_angle - targets["friction_angle"]) / max(
+        lab.tolerance * targets["friction_angle"], lab.phi_tolerance)
+    return float(max(rel.max(), dphi))
 
 
 def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targets: dict,
@@ -292,7 +328,7 @@ def lab_settings(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams
                        height=params.height * width, seed=params.seed,
                        inertial_number=params.inertial_number, max_strain=params.max_strain,
                        tolerance=params.tolerance, phi_tolerance=params.phi_tolerance,
-                       max_iterations=params.max_iterations,
+                       max_iterations=params.max_iterations, on_miss=params.on_miss,
                        reconsolidate=params.reconsolidate)
 
 
@@ -303,6 +339,7 @@ def extra_group(cal: Calibration, lab: LabSettings) -> geoslope.ExtraGroup:
              "target_c": cal.targets["cohesion"], "target_phi": cal.targets["friction_angle"],
              "target_E": cal.targets["young"], "tolerance": lab.tolerance,
              "phi_tolerance": lab.phi_tolerance, "rolling_friction": cal.rolling_friction,
+             "met": cal.met,
              "kn": cal.kn, "ks": cal.ks, "friction": cal.friction, "nbs": cal.bond,
              "sbs": cal.bond, "n_particles": cal.n_particles, "iterations": len(cal.history),
              "history": cal.history, "seconds": cal.seconds, "key": cal.key,

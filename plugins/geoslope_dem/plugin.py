@@ -40,6 +40,9 @@ class CalibrationParams(geoslope.PluginParams):
         0.5, ge=0, description="φ also passes within this many degrees (small φ: 5 % of "
         "5° is finer than a specimen's scatter)")
     max_iterations: int = Field(12, gt=0, description="iteration cap")
+    on_miss: Literal["fail", "closest"] = Field(
+        "fail", description="targets not met after max_iterations: 'fail' stops the study; "
+        "'closest' builds the slope with the iterate closest to them, marked met = false")
     reconsolidate: bool = Field(
         False, description="once met, consolidate the specimen again with the found kn, μp "
         "if they moved > 10 % and iterate on (does not settle on the paper case)")

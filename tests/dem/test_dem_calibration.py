@@ -91,6 +91,27 @@ def test_unreachable_targets_fail_by_name(tmp_path):
                       tmp_path)
 
 
+def test_a_missed_calibration_gives_its_closest_iterate_only_when_asked(tmp_path, caplog):
+    import dataclasses
+
+    lab = cal.LabSettings(pressures=(20e3, 40e3), width=1.0, height=1.0, max_strain=0.01,
+                          inertial_number=1e-3, max_iterations=2, on_miss="closest")
+    targets = {"cohesion": 1e9, "friction_angle": 80.0, "young": 1e12}
+    run = DemParams().run()
+    res = cal.calibrate(run, targets, lab, tmp_path)
+    assert not res.met and len(res.history) == 2
+    scores = [max(abs(h["young"] / 1e12 - 1), abs(h["cohesion"] / 1e9 - 1)) / 0.05
+              for h in res.history]
+    # the closest iterate is the one returned
+    k = int(np.argmin([max(sc, abs(h["friction_angle"] - 80.0) / 4.0)
+                       for sc, h in zip(scores, res.history, strict=True)]))
+    assert (res.kn, res.bond) == pytest.approx((res.history[k]["kn"], res.history[k]["bond"]))
+    assert "missed its targets" in caplog.text
+    # the cached miss is refused where a miss must fail
+    with pytest.raises(ValueError, match="missed its targets"):
+        cal.calibrate(run, targets, dataclasses.replace(lab, on_miss="fail"), tmp_path)
+
+
 def test_params_refuse_a_bond_rule_with_calibrate():
     with pytest.raises(ValueError, match="bond_factor"):
         DemParams(calibrate=True, bond_factor=3.0)
