@@ -216,6 +216,12 @@ def summarise(slope: Slope, records: list[dict], variants: list[str]) -> list[di
         f"{r['dem'].get('bonds_broken', '?')} / {r['dem'].get('bonds_installed', '?')}, p95 "
         f"displacement {r['dem'].get('p95_displacement_after_wall_removal_m', np.nan):.3f} m"
         for r in ok if "dem" in r)
+    calibrations = [r["dem"]["calibration"] for r in ok if "calibration" in r.get("dem", {})]
+    calibration = "—"
+    if calibrations:  # one calibration per slope: every seed's packing has the same
+        cal = calibrations[0]
+        calibration = (f"{cal['c'] / 1e3:.1f} kPa, {cal['phi']:.1f}°, {cal['E'] / 1e6:.1f} MPa"
+                       + ("" if cal.get("met", True) else " (missed)"))
     rows = []
     for v in variants:
         fs = np.array([r["fs_min"].get(v, np.nan) for r in ok], float)
@@ -238,6 +244,7 @@ def summarise(slope: Slope, records: list[dict], variants: list[str]) -> list[di
             "errors": "; ".join(f"seed {r['seed']}: {r['error']}" for r in records
                                 if r["error"]),
             "no_sequence_seeds": " ".join(map(str, no_sequence)), "dem": dem,
+            "calibration": calibration,
             "graph_mean": mean, "graph_sd": sd, "graph_cv": sd / mean,
             "graph_per_seed": ";".join(f"{x:.4f}" for x in fs),
             "bishop": refs["bishop"], "bishop_grid": bishop_grid, "spencer": refs["spencer"],
@@ -270,7 +277,8 @@ def _graph(row: dict) -> str:
 
 COLUMNS = [  # header, cell of a row
     ("part", lambda r: r["part"]), ("slope", lambda r: r["slope"]),
-    ("variant", lambda r: r["variant"]), ("graph FS (mean ± sd)", _graph),
+    ("variant", lambda r: r["variant"]), ("calibrated c, φ, E", lambda r: r["calibration"]),
+    ("graph FS (mean ± sd)", _graph),
     ("CV %", lambda r: _num("{:.1f}", 100 * r["graph_cv"])),
     ("Bishop", lambda r: _num("{:.3f}", r["bishop"])),
     ("Bishop, grid", lambda r: _num("{:.3f}", r["bishop_grid"])),

@@ -28,6 +28,7 @@ source:
   ks: 0.4e7
   friction: 0.1
   calibrate: true        # kn, μp and NBS = SBS from virtual biaxial tests (docs/calibration.md)
+  calibration: {on_miss: closest}   # a miss is flagged (met: false), not fatal
 
 graph: {plugin: void-cells}
 

@@ -30,6 +30,7 @@ source:
   rolling_friction: 0.45   # φ = 30°: disks without rolling resistance top out at φ ≈ 22–27°;
                           # the calibration keeps μ_r / μp (docs/calibration.md)
   calibrate: true        # kn, μp and NBS = SBS from virtual biaxial tests (docs/calibration.md)
+  calibration: {on_miss: closest}   # a miss is flagged (met: false), not fatal
 
 graph: {plugin: void-cells}
 
