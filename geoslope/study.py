@@ -156,6 +156,80 @@ def output_dir_problem(path: Path) -> str | None:
     return None
 
 
+def _section_path(section: str) -> tuple:
+    return tuple(int(p) if p.isdigit() else p for p in section.split("."))
+
+
+def contract_errors(study: Study) -> list[tuple[tuple, str]]:
+    """What the study's plugins read that no earlier stage provides, and the plugins that
+    need the packing in a study without a particle source (docs/plugin-authoring.md).
+
+    Each stage may read the fields (`geoslope.FIELDS`) of the core's locations it comes
+    after and those the plugins of earlier stages write. Returns (section, message) pairs.
+    """
+    from geoslope.fields import FIELDS, provided
+
+    errors: list[tuple[tuple, str]] = []
+    has_state = study.source is not None
+    makers = {"state": study.source, "graph": study.graph if has_state else None,
+              "surfaces": study.surfaces}
+    have = {loc: provided(loc, maker) for loc, maker in makers.items()}
+    scene = provided("scene", None)
+
+    def why(name: str, reader, weights) -> str:
+        loc = FIELDS[name].location
+        maker = weights if loc == "weights" and reader.role == "criterion" else makers.get(loc)
+        if maker is not None:
+            return f"{name}: {maker.role} plugin {maker.name!r} does not write it"
+        if loc in makers:
+            return f"{name}: the study has no {loc} stage"
+        return f"{name} ({loc}) is not available to a {reader.role} plugin"
+
+    def need(plugin, section: str, available: set[str], weights=None) -> None:
+        missing = [n for n in plugin.reads if n not in available]
+        if missing:
+            errors.append((_section_path(section), f"{plugin_label(plugin, section)} reads "
+                           "fields no earlier stage provides: "
+                           + "; ".join(why(n, plugin, weights) for n in missing)))
+
+    for section, plugin in [("surfaces", study.surfaces),
+                            *((f"references.{k}", r) for k, r in enumerate(study.references))]:
+        if plugin.needs_state and not has_state:
+            errors.append((_section_path(section), f"{plugin_label(plugin, section)} needs "
+                           "the packing (needs_state = True), but the study has no particle "
+                           "source (section 'source')"))
+    if study.source is not None:
+        need(study.source, "source", scene)
+    need(study.surfaces, "surfaces",
+         scene | (have["state"] if study.surfaces.needs_state else set()))
+    if study.graph is not None and has_state:
+        need(study.graph, "graph", scene | have["state"])
+    for k, ref in enumerate(study.references):
+        need(ref, f"references.{k}", scene | have["surfaces"] | have["state"])
+    upstream = scene | have["state"] | have["graph"] | have["surfaces"] | provided(
+        "sequence", None)
+    for v in study.variants:
+        section = {role: v.sections.get(role, role) for role in ("weights", "softening",
+                                                                   "criterion")}
+        need(v.weights, section["weights"], upstream, v.weights)
+        need(v.softening, section["softening"], scene, v.weights)
+        need(v.criterion, section["criterion"],
+             provided("reduction", None) | provided("weights", v.weights), v.weights)
+    return errors
+
+
+def _check_writes(plugin, section: str, call: str, value) -> None:
+    """Refuse what `plugin`'s `call` returned if it carries optional fields the plugin does
+    not declare in ``writes`` (`geoslope.fields.undeclared_writes`: cheap, no copies)."""
+    from geoslope.fields import undeclared_writes
+
+    extra = undeclared_writes(plugin, value)
+    if extra:
+        raise ValueError(f"{plugin_label(plugin, section)}: {call}() returned field(s) "
+                         f"{', '.join(extra)} that it does not declare; add them to "
+                         f"{type(plugin).__name__}.writes (geoslope.FIELDS)")
+
+
 def preflight(study: Study, outdir: Path | None = None,
               outdir_key: tuple | str = ("outputs", "dir")) -> list[SlipSurface] | None:
     """Everything that can be checked from the study alone, before any work.
@@ -209,6 +283,7 @@ def preflight(study: Study, outdir: Path | None = None,
                            str(exc)))
     if outdir is not None and (problem := output_dir_problem(outdir)):
         errors.append((outdir_key, f"cannot write the results: {problem}"))
+    errors += contract_errors(study)
     surfaces = None
     if not errors and not study.surfaces.needs_state:
         try:
@@ -341,6 +416,8 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
                                                                      "criterion")}
     weights = [_weigh(variant.weights, section["weights"], state, sequences[k], surfaces[k],
                       scene, k) for k in valid]
+    for w in weights:
+        _check_writes(variant.weights, section["weights"], "weights", w)
     law = _softening_law(variant.softening, section["softening"], scene.material.tan_phi)
     fs = np.full(len(surfaces), np.nan)
     status = np.full(len(surfaces), Status.INVALID, np.int64)
@@ -396,6 +473,7 @@ def run_study(study: Study, checkpoint: Path | None = None,
             state = _returned(study.source, "source", "load()",
                               _call(study.source, "source", "load", study.scene, cfg.seed),
                               ParticleState)
+        _check_writes(study.source, "source", "load", state)
         _done(timings, "source", f"{state.n_particles} particles, {state.n_contacts} contacts, "
               f"{int(state.bonded.sum())} bonded")
         if checkpoint is not None:

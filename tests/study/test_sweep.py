@@ -89,6 +89,8 @@ class ToySource(geoslope.ParticleSource):
     name = "toy-packing"
     description = "test source"
     Params = ToySourceParams
+    writes = ("velocity", "fixed", "fn", "fs", "bonded", "nbs", "sbs", "walls.segments",
+              "walls.force")  # what the saved packing holds
 
     def load(self, scene, seed):
         with open(self.params.log, "a") as f:
