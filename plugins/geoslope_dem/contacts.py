@@ -1,16 +1,55 @@
-"""Contact detection: a cell list builds a Verlet neighbour list of particle pairs.
+"""Contact detection and the contact lists the kernels run on.
 
-A pair (a, b), a < b, enters the list when the gap between the two disks is below
-`skin` (m). The list is sorted by (a, b), and the per-pair history (shear force, rolling
-moment, bond state and strengths) is carried from the previous list to the new one.
-The list stays valid while no particle has moved more than ``skin / 2`` since the
-build, which the integrator checks every step.
+The kernels work on particles in *internal* order (Morton order of their cells, see
+`cell_order`); ``ext[a]`` is the external id (the order the model's user sees) of
+internal particle a. A pair (a, b) enters the Verlet list when the gap between the two
+disks is below `skin` (m); it is oriented ``ext[a] < ext[b]`` whatever the internal
+order, so that normal, shear and history are those of the external pair. The list is
+grouped by a (internal order), and the per-pair history (shear force, rolling moment,
+bond state and strengths) is carried from the previous list to the new one. The list
+stays valid while no particle has moved more than ``skin / 2`` since the build, which
+the integrator checks every step.
+
+For the gather of the pair forces by particle, `build_lists` also returns a CSR of each
+particle's contacts sorted by the other particle's external id (the order the serial
+loop over the external pair list added them in, so sums are bit-identical for any
+internal order and thread count) and the rank of every pair in the external list.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
+
+
+@njit(cache=True)
+def _grid(x: np.ndarray, h: float):
+    """Origin (x0, y0) and size (nx, ny) of a grid of square cells of side `h` (m)."""
+    x0 = x[:, 0].min()
+    y0 = x[:, 1].min()
+    return x0, y0, int((x[:, 0].max() - x0) / h) + 1, int((x[:, 1].max() - y0) / h) + 1
+
+
+@njit(cache=True)
+def _spread(v: np.uint64) -> np.uint64:
+    """Bits of v (< 2³²) moved to the even positions (Morton interleave)."""
+    v &= np.uint64(0xFFFFFFFF)
+    v = (v | (v << np.uint64(16))) & np.uint64(0x0000FFFF0000FFFF)
+    v = (v | (v << np.uint64(8))) & np.uint64(0x00FF00FF00FF00FF)
+    v = (v | (v << np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    v = (v | (v << np.uint64(2))) & np.uint64(0x3333333333333333)
+    return (v | (v << np.uint64(1))) & np.uint64(0x5555555555555555)
+
+
+@njit(cache=True)
+def cell_order(x: np.ndarray, h: float) -> np.ndarray:
+    """Permutation sorting the particles by the Morton code of their cell of side `h` (m)."""
+    x0, y0, _, _ = _grid(x, h)
+    code = np.empty(x.shape[0], np.uint64)
+    for a in range(x.shape[0]):
+        code[a] = (_spread(np.uint64(int((x[a, 0] - x0) / h)))
+                   | (_spread(np.uint64(int((x[a, 1] - y0) / h))) << np.uint64(1)))
+    return np.argsort(code, kind="mergesort")
 
 
 @njit(cache=True)
@@ -21,10 +60,7 @@ def _cells(x: np.ndarray, h: float):
     ``order[start[c]:start[c+1]]``; ix, iy are each particle's cell indices.
     """
     n = x.shape[0]
-    x0 = x[:, 0].min()
-    y0 = x[:, 1].min()
-    nx = int((x[:, 0].max() - x0) / h) + 1
-    ny = int((x[:, 1].max() - y0) / h) + 1
+    x0, y0, nx, ny = _grid(x, h)
     ix = np.empty(n, np.int64)
     iy = np.empty(n, np.int64)
     count = np.zeros(nx * ny + 1, np.int64)
@@ -43,30 +79,30 @@ def _cells(x: np.ndarray, h: float):
 
 
 @njit(cache=True)
-def _insertion_sort(arr, lo, hi):
-    """Sort ``arr[lo:hi]`` in place (short runs: a particle's few neighbours)."""
+def _sort_by(idx, key, lo, hi):
+    """Sort ``idx[lo:hi]`` in place by ``key[idx]`` (short runs: a particle's neighbours)."""
     for p in range(lo + 1, hi):
-        val = arr[p]
+        val = idx[p]
         q = p - 1
-        while q >= lo and arr[q] > val:
-            arr[q + 1] = arr[q]
+        while q >= lo and key[idx[q]] > key[val]:
+            idx[q + 1] = idx[q]
             q -= 1
-        arr[q + 1] = val
+        idx[q + 1] = val
 
 
-@njit(cache=True)
-def _scan(x, rad, skin, order, start, ix, iy, nx, ny, ptr, out_j):
-    """Count (out_j empty) or write (out_j sized) the neighbours b > a of each particle a."""
+@njit(parallel=True, cache=True)
+def _scan(x, rad, ext, skin, order, start, ix, iy, nx, ny, ptr, out_j):
+    """Count (out_j empty) or write (out_j sized) the neighbours b, ext[b] > ext[a], of each a."""
     n = x.shape[0]
     write = out_j.shape[0] > 0
-    for a in range(n):
+    for a in prange(n):
         k = ptr[a] if write else 0
         for cx in range(max(ix[a] - 1, 0), min(ix[a] + 2, nx)):
             for cy in range(max(iy[a] - 1, 0), min(iy[a] + 2, ny)):
                 c = cx * ny + cy
                 for q in range(start[c], start[c + 1]):
                     b = order[q]
-                    if b <= a:
+                    if ext[b] <= ext[a]:
                         continue
                     dx = x[b, 0] - x[a, 0]
                     dy = x[b, 1] - x[a, 1]
@@ -76,32 +112,32 @@ def _scan(x, rad, skin, order, start, ix, iy, nx, ny, ptr, out_j):
                             out_j[k] = b
                         k += 1
         if write:
-            _insertion_sort(out_j, ptr[a], k)
+            _sort_by(out_j, ext, ptr[a], k)
         else:
             ptr[a + 1] = k
-    return ptr
 
 
 @njit(cache=True)
-def neighbour_pairs(x: np.ndarray, rad: np.ndarray, skin: float):
+def neighbour_pairs(x: np.ndarray, rad: np.ndarray, ext: np.ndarray, skin: float):
     """Verlet list of pairs with gap < `skin`.
 
     Parameters
     ----------
-    x : (N, 2) centres (m). rad : (N,) radii (m). skin : gap tolerance (m), > 0.
+    x : (N, 2) centres (m). rad : (N,) radii (m). ext : (N,) external ids.
+    skin : gap tolerance (m), > 0.
 
     Returns
     -------
-    pi, pj : (P,) int64, pi < pj, sorted by (pi, pj).
+    pi, pj : (P,) int64, ext[pi] < ext[pj], grouped by pi (ascending), then by ext[pj].
     """
     n = x.shape[0]
     h = 2.0 * rad.max() + skin
     order, start, ix, iy, nx, ny = _cells(x, h)
     ptr = np.zeros(n + 1, np.int64)
-    _scan(x, rad, skin, order, start, ix, iy, nx, ny, ptr, np.empty(0, np.int64))
+    _scan(x, rad, ext, skin, order, start, ix, iy, nx, ny, ptr, np.empty(0, np.int64))
     ptr = np.cumsum(ptr)
     pj = np.empty(ptr[n], np.int64)
-    _scan(x, rad, skin, order, start, ix, iy, nx, ny, ptr, pj)
+    _scan(x, rad, ext, skin, order, start, ix, iy, nx, ny, ptr, pj)
     pi = np.empty(ptr[n], np.int64)
     for a in range(n):
         pi[ptr[a]:ptr[a + 1]] = a
@@ -109,39 +145,99 @@ def neighbour_pairs(x: np.ndarray, rad: np.ndarray, skin: float):
 
 
 @njit(cache=True)
-def carry_history(n: int, old_i, old_j, old_fs, old_mr, old_bonded, old_nbs, old_sbs, new_i,
-                  new_j):
-    """Copy shear force, rolling moment and bond data of pairs present in both lists (both
-    sorted by (i, j)).
+def _buckets(n: int, key: np.ndarray):
+    """Stable counting sort of 0..len(key)-1 by key (< n): (ptr (n+1,), idx)."""
+    ptr = np.zeros(n + 1, np.int64)
+    for k in range(key.shape[0]):
+        ptr[key[k] + 1] += 1
+    ptr = np.cumsum(ptr)
+    fill = ptr[:-1].copy()
+    idx = np.empty(key.shape[0], np.int64)
+    for k in range(key.shape[0]):
+        idx[fill[key[k]]] = k
+        fill[key[k]] += 1
+    return ptr, idx
 
-    Pairs missing from the new list lose their history (a bonded pair can only
-    drop out once its gap exceeds the skin, far beyond any bond's stretch at NBS).
+
+@njit(parallel=True, cache=True)
+def carry_history(n: int, old, new_i, new_j):
+    """Shear force, rolling moment and bond data of pairs present in both lists.
+
+    `old` is (i, j, fs, mr, bonded, nbs, sbs) in any order, same orientation as the new
+    pairs (new_i, new_j). Pairs missing from the new list lose their history (a bonded
+    pair can only drop out once its gap exceeds the skin, far beyond any bond's stretch
+    at NBS).
 
     Returns
     -------
     fs, mr, bonded, nbs, sbs : arrays over the new pairs.
     """
-    ptr = np.zeros(n + 1, np.int64)
-    for k in range(old_i.shape[0]):
-        ptr[old_i[k] + 1] += 1
-    ptr = np.cumsum(ptr)
+    old_i, old_j, old_fs, old_mr, old_bonded, old_nbs, old_sbs = (
+        old[0], old[1], old[2], old[3], old[4], old[5], old[6])  # see integrate.run_steps
+    ptr, idx = _buckets(n, old_i)
     p = new_i.shape[0]
     fs = np.zeros(p)
     mr = np.zeros(p)
     bonded = np.zeros(p, np.bool_)
     nbs = np.zeros(p)
     sbs = np.zeros(p)
-    for k in range(p):
+    for k in prange(p):
         a = new_i[k]
         for q in range(ptr[a], ptr[a + 1]):
-            if old_j[q] == new_j[k]:
-                fs[k] = old_fs[q]
-                mr[k] = old_mr[q]
-                bonded[k] = old_bonded[q]
-                nbs[k] = old_nbs[q]
-                sbs[k] = old_sbs[q]
+            o = idx[q]
+            if old_j[o] == new_j[k]:
+                fs[k] = old_fs[o]
+                mr[k] = old_mr[o]
+                bonded[k] = old_bonded[o]
+                nbs[k] = old_nbs[o]
+                sbs[k] = old_sbs[o]
                 break
     return fs, mr, bonded, nbs, sbs
+
+
+@njit(parallel=True, cache=True)
+def contact_csr(n: int, pi, pj, ext):
+    """Each particle's contacts, sorted by the other particle's external id.
+
+    Returns (ptr (N+1,), idx (2P,)): entry ``s`` of particle a is pair ``s`` with a = pj[s]
+    (a receives +force) or pair ``~s`` (s < 0) with a = pi[~s] (a receives -force).
+    """
+    ptr = np.zeros(n + 1, np.int64)
+    for k in range(pi.shape[0]):
+        ptr[pi[k] + 1] += 1
+        ptr[pj[k] + 1] += 1
+    ptr = np.cumsum(ptr)
+    fill = ptr[:-1].copy()
+    idx = np.empty(ptr[n], np.int64)
+    other = np.empty(ptr[n], np.int64)
+    for k in range(pi.shape[0]):
+        idx[fill[pj[k]]] = k
+        other[fill[pj[k]]] = ext[pi[k]]
+        fill[pj[k]] += 1
+        idx[fill[pi[k]]] = ~k
+        other[fill[pi[k]]] = ext[pj[k]]
+        fill[pi[k]] += 1
+    for a in prange(n):  # insertion sort of idx by `other`, both in step
+        for p in range(ptr[a] + 1, ptr[a + 1]):
+            val, key = idx[p], other[p]
+            q = p - 1
+            while q >= ptr[a] and other[q] > key:
+                idx[q + 1], other[q + 1] = idx[q], other[q]
+                q -= 1
+            idx[q + 1], other[q + 1] = val, key
+    return ptr, idx
+
+
+@njit(cache=True)
+def external_rank(n: int, pi, pj, ext) -> np.ndarray:
+    """(P,) position of each pair in the external list sorted by (ext[pi], ext[pj])."""
+    ptr, idx = _buckets(n, ext[pi])
+    erj = ext[pj]
+    for a in range(n):
+        _sort_by(idx, erj, ptr[a], ptr[a + 1])
+    rank = np.empty(pi.shape[0], np.int64)
+    rank[idx] = np.arange(pi.shape[0])
+    return rank
 
 
 @njit(cache=True)
@@ -154,14 +250,40 @@ def to_segment(px: float, py: float, seg: np.ndarray) -> tuple[float, float]:
     return seg[0, 0] + s * ex - px, seg[0, 1] + s * ey - py
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True)
 def wall_pairs(x: np.ndarray, rad: np.ndarray, seg: np.ndarray, skin: float):
-    """Particle–wall pairs with gap < `skin`: (wp, wq) particle and wall indices, (Q,) int64."""
+    """Particle–wall pairs with gap < `skin`, sorted by (particle, wall).
+
+    Returns (wp, wq, wptr): particle and wall indices (Q,) int64; the pairs of particle a
+    are ``wptr[a]:wptr[a+1]``.
+    """
     n = x.shape[0]
     hit = np.zeros((n, seg.shape[0]), np.bool_)
-    for a in range(n):
+    for a in prange(n):
         for q in range(seg.shape[0]):
             dx, dy = to_segment(x[a, 0], x[a, 1], seg[q])
             hit[a, q] = dx * dx + dy * dy < (rad[a] + skin) ** 2
     wp, wq = np.nonzero(hit)
-    return wp.astype(np.int64), wq.astype(np.int64)
+    wptr = np.zeros(n + 1, np.int64)
+    for c in range(wp.shape[0]):
+        wptr[wp[c] + 1] += 1
+    return wp.astype(np.int64), wq.astype(np.int64), np.cumsum(wptr)
+
+
+@njit(cache=True)
+def build_lists(x, rad, ext, seg, skin, old):
+    """All lists at the current positions, the pair history carried from `old`
+    ((i, j, fs, mr, bonded, nbs, sbs), internal ids, any order).
+
+    Returns
+    -------
+    pairs : (pi, pj, fn, fs, mr, bonded, nbs, sbs), fn zero.
+    gather : (ptr, idx, rank) from `contact_csr` and `external_rank`.
+    walls : (wp, wq, wptr) from `wall_pairs`.
+    """
+    n = x.shape[0]
+    pi, pj = neighbour_pairs(x, rad, ext, skin)
+    fs, mr, bonded, nbs, sbs = carry_history(n, old, pi, pj)
+    ptr, idx = contact_csr(n, pi, pj, ext)
+    pairs = (pi, pj, np.zeros(pi.shape[0]), fs, mr, bonded, nbs, sbs)
+    return pairs, (ptr, idx, external_rank(n, pi, pj, ext)), wall_pairs(x, rad, seg, skin)

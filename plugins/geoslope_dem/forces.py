@@ -25,12 +25,17 @@ at every touching or bonded particle pair: moments are counter-clockwise positiv
 rotation), capped at ``|mr| <= mu_r R̄ max(fn, 0)``: it opposes the relative rolling and
 vanishes in tension and once the disks part. It is damped like every moment, by the
 local damping of the integrator; particle–wall contacts have none. ``mu_r = 0`` skips it.
+
+Parallel and race-free: `pair_forces` and `wall_forces` update each contact alone
+(``prange`` over contacts) and store its force; `gather` then sums a particle's contacts
+in the order of the lists (`geoslope_dem.contacts.build_lists`), the order the serial
+loop used, so that results are bit-identical for any number of threads.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from geoslope_dem.contacts import to_segment
 
@@ -39,9 +44,25 @@ KN, KS, MU, KN_WALL, KS_WALL, MU_WALL, DAMP, DT, GX, GY, BOND_MU, MU_ROLL = rang
 N_PRM = 12
 
 
-@njit(cache=True)
-def pair_forces(x, v, w, rad, pi, pj, fn, fs, mr, bonded, nbs, sbs, prm, f, mom):
-    """Add the pair forces to `f` (N, 2) and moments to `mom` (N,); update fn, fs, mr, bonded.
+@njit(cache=True, inline="always")
+def _frame(dx, dy, d):
+    """Unit normal n = (dx, dy) / d and tangent t = (-n_y, n_x)."""
+    nx = dx / d
+    ny = dy / d
+    return nx, ny, -ny, nx
+
+
+@njit(cache=True, inline="always")
+def _clamp(value, cap):
+    """`value` limited to [-cap, cap] (cap >= 0)."""
+    if abs(value) > cap:
+        return cap if value > 0.0 else -cap
+    return value
+
+
+@njit(parallel=True, cache=True)
+def pair_forces(x, v, w, rad, pi, pj, fn, fs, mr, bonded, nbs, sbs, prm, cf):
+    """Update the pair forces and store each pair's force on pj in `cf` (P, 2) (N).
 
     Parameters
     ----------
@@ -62,7 +83,7 @@ def pair_forces(x, v, w, rad, pi, pj, fn, fs, mr, bonded, nbs, sbs, prm, f, mom)
     mu_r = prm[MU_ROLL]
     dt = prm[DT]
     broken = 0
-    for k in range(pi.shape[0]):
+    for k in prange(pi.shape[0]):
         a = pi[k]
         b = pj[k]
         dx = x[b, 0] - x[a, 0]
@@ -73,11 +94,10 @@ def pair_forces(x, v, w, rad, pi, pj, fn, fs, mr, bonded, nbs, sbs, prm, f, mom)
             fn[k] = 0.0
             fs[k] = 0.0
             mr[k] = 0.0
+            cf[k, 0] = 0.0
+            cf[k, 1] = 0.0
             continue
-        nx = dx / d
-        ny = dy / d
-        tx = -ny
-        ty = nx
+        nx, ny, tx, ty = _frame(dx, dy, d)
         fnk = kn * ov
         vt = ((v[b, 0] - v[a, 0]) * tx + (v[b, 1] - v[a, 1]) * ty
               - w[b] * rad[b] - w[a] * rad[a])
@@ -89,33 +109,22 @@ def pair_forces(x, v, w, rad, pi, pj, fn, fs, mr, bonded, nbs, sbs, prm, f, mom)
             if ov <= 0.0:
                 fnk = 0.0
                 fsk = 0.0
-            elif abs(fsk) > mu * fnk:
-                fsk = mu * fnk if fsk > 0.0 else -mu * fnk
+            else:
+                fsk = _clamp(fsk, mu * fnk)
         fn[k] = fnk
         fs[k] = fsk
-        fx = fnk * nx + fsk * tx
-        fy = fnk * ny + fsk * ty
-        f[b, 0] += fx
-        f[b, 1] += fy
-        f[a, 0] -= fx
-        f[a, 1] -= fy
-        mom[b] -= rad[b] * fsk
-        mom[a] -= rad[a] * fsk
+        cf[k, 0] = fnk * nx + fsk * tx
+        cf[k, 1] = fnk * ny + fsk * ty
         if mu_r > 0.0:
             rbar = rad[a] * rad[b] / (rad[a] + rad[b])
             mrk = mr[k] - ks * rbar * rbar * (w[b] - w[a]) * dt
-            cap = mu_r * rbar * max(fnk, 0.0)
-            if abs(mrk) > cap:
-                mrk = cap if mrk > 0.0 else -cap
-            mr[k] = mrk
-            mom[b] += mrk
-            mom[a] -= mrk
+            mr[k] = _clamp(mrk, mu_r * rbar * max(fnk, 0.0))
     return broken
 
 
-@njit(cache=True)
-def wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm, f, mom):
-    """Add particle–wall forces for the listed pairs; walls are rigid line segments.
+@njit(parallel=True, cache=True)
+def wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm):
+    """Update the particle–wall forces of the listed pairs; walls are rigid line segments.
 
     Parameters
     ----------
@@ -123,14 +132,14 @@ def wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm, f, mom):
         sliding velocity. wp, wq : (Q,) candidate particle–wall pairs
         (`geoslope_dem.contacts.wall_pairs`). fsw : (N, W) shear force on each particle
         from each wall along t = (-n_y, n_x), n from the particle to the wall (N), updated.
-    fwall : (N, W, 2) force each wall exerts on each particle (N), overwritten.
-    Other arrays as in `pair_forces`.
+    fwall : (N, W, 2) force each wall exerts on each particle (N), overwritten for the
+        listed pairs. Other arrays as in `pair_forces`.
     """
     kn = prm[KN] * prm[KN_WALL] / (prm[KN] + prm[KN_WALL])
     ks = prm[KS] * prm[KS_WALL] / (prm[KS] + prm[KS_WALL])
     mu = prm[MU_WALL]
     dt = prm[DT]
-    for c in range(wp.shape[0]):
+    for c in prange(wp.shape[0]):
         a = wp[c]
         q = wq[c]
         dx, dy = to_segment(x[a, 0], x[a, 1], seg[q])
@@ -141,20 +150,44 @@ def wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm, f, mom):
             fwall[a, q, 0] = 0.0
             fwall[a, q, 1] = 0.0
             continue
-        nx = dx / d
-        ny = dy / d
-        tx = -ny
-        ty = nx
+        nx, ny, tx, ty = _frame(dx, dy, d)
         fnk = kn * ov
         vt = (v[a, 0] - wvel[q, 0]) * tx + (v[a, 1] - wvel[q, 1]) * ty + w[a] * rad[a]
-        fsk = fsw[a, q] - ks * vt * dt
-        if abs(fsk) > mu * fnk:
-            fsk = mu * fnk if fsk > 0.0 else -mu * fnk
+        fsk = _clamp(fsw[a, q] - ks * vt * dt, mu * fnk)
         fsw[a, q] = fsk
-        fx = -fnk * nx + fsk * tx
-        fy = -fnk * ny + fsk * ty
-        fwall[a, q, 0] = fx
-        fwall[a, q, 1] = fy
-        f[a, 0] += fx
-        f[a, 1] += fy
-        mom[a] += rad[a] * fsk
+        fwall[a, q, 0] = -fnk * nx + fsk * tx
+        fwall[a, q, 1] = -fnk * ny + fsk * ty
+
+
+@njit(cache=True, inline="always")
+def gather(a, rad, fs, mr, cf, ptr, idx, wq, wptr, fsw, fwall, rolling):
+    """Force (fx, fy) (N) and moment (N m) on particle a from its pairs and walls.
+
+    ptr, idx : its contacts (`geoslope_dem.contacts.contact_csr`). rolling : add the
+    rolling moments ``mr``. Other arrays as in `pair_forces` and `wall_forces`.
+    """
+    fx = 0.0
+    fy = 0.0
+    m = 0.0
+    r = rad[a]
+    for p in range(ptr[a], ptr[a + 1]):
+        k = idx[p]
+        if k >= 0:
+            fx += cf[k, 0]
+            fy += cf[k, 1]
+            m -= r * fs[k]
+            if rolling:
+                m += mr[k]
+        else:
+            k = ~k
+            fx -= cf[k, 0]
+            fy -= cf[k, 1]
+            m -= r * fs[k]
+            if rolling:
+                m -= mr[k]
+    for c in range(wptr[a], wptr[a + 1]):
+        q = wq[c]
+        fx += fwall[a, q, 0]
+        fy += fwall[a, q, 1]
+        m += r * fsw[a, q]
+    return fx, fy, m

@@ -5,15 +5,32 @@ the Verlet list if a particle's displacement plus the largest wall displacement 
 the last build exceeds skin/2; forces at the new positions; velocities
 ``v += (F - damp |F| sign(v)) / m dt`` with F including gravity (same for spins).
 Forces are therefore always those of the current positions.
+
+Each step is two parallel sweeps: one over the contacts (`geoslope_dem.forces`), one
+over the particles that gathers their forces, accelerates them and drifts them for the
+next step. The arrays are those of `geoslope_dem.contacts` (internal order).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from geoslope_dem.contacts import carry_history, neighbour_pairs, wall_pairs
-from geoslope_dem.forces import DAMP, DT, GX, GY, KN, KN_WALL, KS, KS_WALL, pair_forces, wall_forces
+from geoslope_dem.contacts import build_lists
+from geoslope_dem.forces import (
+    DAMP,
+    DT,
+    GX,
+    GY,
+    KN,
+    KN_WALL,
+    KS,
+    KS_WALL,
+    MU_ROLL,
+    gather,
+    pair_forces,
+    wall_forces,
+)
 
 
 def critical_dt(mass: np.ndarray, prm: np.ndarray) -> float:
@@ -22,21 +39,27 @@ def critical_dt(mass: np.ndarray, prm: np.ndarray) -> float:
     return float(np.sqrt(mass.min() / k))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _drift(a, x, v, free, dt, x_build):
+    """Drift particle a; returns its squared displacement since the list build (m²)."""
+    if free[a]:
+        x[a, 0] += v[a, 0] * dt
+        x[a, 1] += v[a, 1] * dt
+    dx = x[a, 0] - x_build[a, 0]
+    dy = x[a, 1] - x_build[a, 1]
+    return dx * dx + dy * dy
+
+
+@njit(parallel=True, cache=True)
 def _move(x, v, free, dt, x_build):
-    """Drift positions; returns the largest squared displacement since the list build (m²)."""
+    """Drift all positions; returns the largest squared displacement since the build (m²)."""
     dmax = 0.0
-    for a in range(x.shape[0]):
-        if free[a]:
-            x[a, 0] += v[a, 0] * dt
-            x[a, 1] += v[a, 1] * dt
-        dx = x[a, 0] - x_build[a, 0]
-        dy = x[a, 1] - x_build[a, 1]
-        dmax = max(dmax, dx * dx + dy * dy)
+    for a in prange(x.shape[0]):
+        dmax = max(dmax, _drift(a, x, v, free, dt, x_build))
     return dmax
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _damped(force, vel, damp):
     """Local damping: ``F - damp |F| sign(v)``."""
     if vel > 0.0:
@@ -46,45 +69,63 @@ def _damped(force, vel, damp):
     return force
 
 
-@njit(cache=True)
-def _accelerate(v, w, mass, inertia, free, f, mom, prm):
+@njit(parallel=True, cache=True)
+def _advance(x, v, w, rad, mass, inertia, free, x_build, pairs, csr, walls, cf, fsw, fwall,
+             prm, f, mom, drift):
+    """Gather each particle's force into f, mom, accelerate it and, if `drift`, drift it.
+
+    Returns the largest squared displacement since the list build (m², 0 without drift).
+    """
+    fs, mr = pairs[3], pairs[4]
+    ptr, idx = csr[0], csr[1]
+    wq, wptr = walls[1], walls[2]
     dt = prm[DT]
     damp = prm[DAMP]
-    for a in range(v.shape[0]):
-        if not free[a]:
+    rolling = prm[MU_ROLL] > 0.0
+    dmax = 0.0
+    for a in prange(x.shape[0]):
+        fx, fy, m = gather(a, rad, fs, mr, cf, ptr, idx, wq, wptr, fsw, fwall, rolling)
+        f[a, 0] = fx
+        f[a, 1] = fy
+        mom[a] = m
+        if free[a]:
+            fx = fx + mass[a] * prm[GX]
+            fy = fy + mass[a] * prm[GY]
+            v[a, 0] += _damped(fx, v[a, 0], damp) / mass[a] * dt
+            v[a, 1] += _damped(fy, v[a, 1], damp) / mass[a] * dt
+            w[a] += _damped(m, w[a], damp) / inertia[a] * dt
+        else:
             v[a, 0] = 0.0
             v[a, 1] = 0.0
             w[a] = 0.0
-            continue
-        fx = f[a, 0] + mass[a] * prm[GX]
-        fy = f[a, 1] + mass[a] * prm[GY]
-        v[a, 0] += _damped(fx, v[a, 0], damp) / mass[a] * dt
-        v[a, 1] += _damped(fy, v[a, 1], damp) / mass[a] * dt
-        w[a] += _damped(mom[a], w[a], damp) / inertia[a] * dt
+        if drift:
+            dmax = max(dmax, _drift(a, x, v, free, dt, x_build))
+    return dmax
 
 
 @njit(cache=True)
-def run_steps(nsteps, x, v, w, rad, mass, inertia, free, x_build, seg_build, skin,
-              pi, pj, fn, fs, mr, bonded, nbs, sbs, seg, wvel, wp, wq, fsw, fwall, prm, f, mom):
-    """Advance `nsteps` steps in place.
+def run_steps(nsteps, x, v, w, rad, mass, inertia, free, ext, x_build, seg_build, skin,
+              pairs, csr, walls, cf, seg, wvel, fsw, fwall, prm, f, mom):
+    """Advance `nsteps` steps in place (internal order, `geoslope_dem.contacts`).
 
     Parameters
     ----------
     nsteps : int. x, v (N, 2), w (N,): state, updated. rad, mass, inertia (N,).
-    free : (N,) bool, particles that move. x_build : (N, 2) positions and seg_build :
-        (W, 2, 2) wall end points at the last list build, updated. skin : Verlet skin (m).
-    pi ... sbs : the pair list and its history (mr: rolling moments; see
-        `geoslope_dem.forces`).
-    seg, wvel, wp, wq, fsw, fwall : walls, their velocities and candidate pairs (see
+    free : (N,) bool, particles that move. ext : (N,) external ids. x_build : (N, 2)
+        positions and seg_build : (W, 2, 2) wall end points at the last list build,
+        updated. skin : Verlet skin (m).
+    pairs, csr, walls : the lists and the pair history of `build_lists`. cf : (P, 2) work
+        array, the pair forces.
+    seg, wvel, fsw, fwall : walls, their velocities, shear history and forces (see
         `wall_forces`); seg is moved by wvel.
     prm : physics parameters.
-    f, mom : (N, 2), (N,) work arrays; on return the contact + wall forces (N)
-        and moments (N m) of the last step.
+    f, mom : (N, 2), (N,): on return the contact + wall forces (N) and moments (N m) of
+        the last step.
 
     Returns
     -------
-    pi, pj, fn, fs, mr, bonded, nbs, sbs, wp, wq : the (possibly rebuilt) pair lists.
-    broken : int, bonds broken. rebuilds : int, list rebuilds.
+    pairs, csr, walls, cf : the (possibly rebuilt) lists. broken : int, bonds broken.
+    rebuilds : int, list rebuilds.
     """
     broken = 0
     rebuilds = 0
@@ -96,30 +137,29 @@ def run_steps(nsteps, x, v, w, rad, mass, inertia, free, x_build, seg_build, ski
     for q in range(seg.shape[0]):
         wshift = max(wshift, np.sqrt((seg[q, 0, 0] - seg_build[q, 0, 0]) ** 2
                                      + (seg[q, 0, 1] - seg_build[q, 0, 1]) ** 2))
-    for _ in range(nsteps):
+    dmax = _move(x, v, free, dt, x_build) if nsteps > 0 else 0.0
+    for step in range(nsteps):
         if wspeed > 0.0:
             for q in range(seg.shape[0]):
                 for e in range(2):
                     seg[q, e, 0] += wvel[q, 0] * dt
                     seg[q, e, 1] += wvel[q, 1] * dt
             wshift += wspeed * dt
-        if 4.0 * (np.sqrt(_move(x, v, free, dt, x_build)) + wshift) ** 2 > skin * skin:
-            npi, npj = neighbour_pairs(x, rad, skin)
-            fs, mr, bonded, nbs, sbs = carry_history(x.shape[0], pi, pj, fs, mr, bonded, nbs,
-                                                     sbs, npi, npj)
-            pi, pj = npi, npj
-            fn = np.zeros(pi.shape[0])
-            wp, wq = wall_pairs(x, rad, seg, skin)
+        if 4.0 * (np.sqrt(dmax) + wshift) ** 2 > skin * skin:
+            pairs, csr, walls = build_lists(x, rad, ext, seg, skin, (
+                pairs[0], pairs[1], pairs[3], pairs[4], pairs[5], pairs[6], pairs[7]))
+            cf = np.empty((pairs[0].shape[0], 2))
             x_build[:] = x
             seg_build[:] = seg
             wshift = 0.0
             rebuilds += 1
-        f[:] = 0.0
-        mom[:] = 0.0
-        broken += pair_forces(x, v, w, rad, pi, pj, fn, fs, mr, bonded, nbs, sbs, prm, f, mom)
-        wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm, f, mom)
-        _accelerate(v, w, mass, inertia, free, f, mom, prm)
-    return pi, pj, fn, fs, mr, bonded, nbs, sbs, wp, wq, broken, rebuilds
+        # arrays passed one by one: numba 0.68 can lose prange writes to tuple members
+        broken += pair_forces(x, v, w, rad, pairs[0], pairs[1], pairs[2], pairs[3],
+                              pairs[4], pairs[5], pairs[6], pairs[7], prm, cf)
+        wall_forces(x, v, w, rad, seg, wvel, walls[0], walls[1], fsw, fwall, prm)
+        dmax = _advance(x, v, w, rad, mass, inertia, free, x_build, pairs, csr, walls, cf,
+                        fsw, fwall, prm, f, mom, step + 1 < nsteps)
+    return pairs, csr, walls, cf, broken, rebuilds
 
 
 @njit(cache=True)

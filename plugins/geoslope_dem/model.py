@@ -1,16 +1,23 @@
 """`DemModel`: the arrays of a running DEM and the Python driver around the kernels.
 
-Python only loops over chunks of steps; every step runs inside `run_steps`.
+Python only loops over chunks of steps; every step runs inside `run_steps`. The model's
+arrays (``x``, ``v``, ``pi`` ...) are in the order the particles were given (external
+ids) and may be read and changed between chunks. The kernels run on copies in Morton
+order of the particles' cells (`geoslope_dem.contacts`), taken at the start of each
+chunk and written back at its end; the order is renewed when the list is rebuilt from
+Python and when particles have moved more than a cell since it was set.
 """
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 import geoslope
-from geoslope_dem.contacts import carry_history, neighbour_pairs, wall_pairs
+from geoslope_dem.contacts import build_lists, carry_history, cell_order
 from geoslope_dem.forces import (
     BOND_MU,
     DAMP,
@@ -27,6 +34,24 @@ from geoslope_dem.forces import (
     N_PRM,
 )
 from geoslope_dem.integrate import critical_dt, diagnostics, run_steps
+
+# per-particle arrays the kernels read (and those of them they write back)
+_IN = ("x", "v", "w", "rad", "mass", "inertia", "free", "fsw", "fwall", "f", "mom")
+_OUT = ("x", "v", "w", "fsw", "fwall", "f", "mom")
+# fewest particles per kernel thread: below it a parallel sweep costs more than it saves
+GRAIN = 2000
+
+
+@contextmanager
+def dem_threads(threads: int | None):
+    """Run the DEM kernels inside on `threads` threads (None: all cores)."""
+    old = numba.get_num_threads()
+    numba.set_num_threads(min(threads or numba.config.NUMBA_NUM_THREADS,
+                              numba.config.NUMBA_NUM_THREADS))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(old)
 
 
 @dataclass(frozen=True)
@@ -69,12 +94,16 @@ class DemModel:
     xy : (N, 2) centres (m). radius : (N,) radii (m). physics : micro parameters.
     walls : (W, 2, 2) wall segments (m). wall_names : W labels.
     gravity : (2,) m/s². thickness : out-of-plane thickness (m); mass = ρ π r² thickness.
-    skin : Verlet skin (m), default 0.2 × the smallest radius.
+    skin : Verlet skin (m), default 0.2 × the smallest radius. threads : kernel threads
+    (None: as set around the run by `dem_threads`, else all cores), at most one per
+    `GRAIN` particles; results do not depend on it.
     """
 
     def __init__(self, xy: np.ndarray, radius: np.ndarray, physics: Physics,
                  walls: np.ndarray, wall_names: list[str], gravity=(0.0, -9.81),
-                 thickness: float = 1.0, skin: float | None = None) -> None:
+                 thickness: float = 1.0, skin: float | None = None,
+                 threads: int | None = None) -> None:
+        self.threads = threads
         self.x = np.ascontiguousarray(xy, np.float64).copy()
         n = len(self.x)
         self.rad = np.ascontiguousarray(radius, np.float64).copy()
@@ -118,7 +147,7 @@ class DemModel:
         self.fsw = fsw
         self.wvel = wvel
         self.fwall = np.zeros((len(self.x), len(seg), 2))
-        if hasattr(self, "x_build"):
+        if hasattr(self, "_ext"):
             self.rebuild()
 
     def set_physics(self, physics: Physics) -> None:
@@ -163,25 +192,51 @@ class DemModel:
         return float(self.prm[MU])
 
     def rebuild(self) -> None:
-        """Rebuild the Verlet list now (after radii or positions were changed from outside)."""
-        pi, pj = neighbour_pairs(self.x, self.rad, self.skin)
-        self.fs, self.mr, self.bonded, self.nbs, self.sbs = carry_history(
-            len(self.x), self.pi, self.pj, self.fs, self.mr, self.bonded, self.nbs, self.sbs,
-            pi, pj)
-        self.pi, self.pj = pi, pj
-        self.fn = np.zeros(len(pi))
-        self.wp, self.wq = wall_pairs(self.x, self.rad, self.seg, self.skin)
-        self.x_build = self.x.copy()
-        self.seg_build = self.seg.copy()
+        """Rebuild the Verlet list now (after radii or positions were changed from outside)
+        and renew the internal order."""
+        n = len(self.x)
+        self._ext = cell_order(self.x, 2.0 * float(self.rad.max()) + self.skin)
+        self._x_sort = self.x.copy()
+        self._k = {name: np.ascontiguousarray(getattr(self, name)[self._ext]) for name in _IN}
+        inv = np.empty(n, np.int64)
+        inv[self._ext] = np.arange(n)
+        self._pairs, self._csr, self._walls = build_lists(
+            self._k["x"], self._k["rad"], self._ext, self.seg, self.skin,
+            (inv[self.pi], inv[self.pj], self.fs, self.mr, self.bonded, self.nbs, self.sbs))
+        self._cf = np.zeros((len(self._pairs[0]), 2))
+        self._x_build = self._k["x"].copy()
+        self._seg_build = self.seg.copy()
+        self._store_pairs()
+
+    def _load(self) -> None:
+        """Copy the model's arrays into the kernels' (internal order)."""
+        for name in _IN:
+            np.take(getattr(self, name), self._ext, axis=0, out=self._k[name])
+        rank = self._csr[2]
+        for name, k in (("fs", 3), ("mr", 4), ("bonded", 5), ("nbs", 6), ("sbs", 7)):
+            np.take(getattr(self, name), rank, out=self._pairs[k])
+
+    def _store(self) -> None:
+        """Copy the kernels' arrays back into the model's (external order)."""
+        for name in _OUT:
+            getattr(self, name)[self._ext] = self._k[name]
+        self._store_pairs()
+
+    def _store_pairs(self) -> None:
+        rank = self._csr[2]
+        for k, name in enumerate(("pi", "pj", "fn", "fs", "mr", "bonded", "nbs", "sbs")):
+            arr = self._pairs[k]
+            out = np.empty_like(arr)
+            out[rank] = self._ext[arr] if k < 2 else arr
+            setattr(self, name, out)
 
     def set_pairs(self, i, j, fs, mr, bonded, nbs, sbs) -> None:
-        """Impose pair history (e.g. from a saved state's contacts, sorted or not)."""
-        order = np.lexsort((j, i))
+        """Impose pair history (e.g. from a saved state's contacts, in any order)."""
         self.fs, self.mr, self.bonded, self.nbs, self.sbs = carry_history(
-            len(self.x), np.asarray(i, np.int64)[order], np.asarray(j, np.int64)[order],
-            np.asarray(fs, float)[order], np.asarray(mr, float)[order],
-            np.asarray(bonded, bool)[order], np.asarray(nbs, float)[order],
-            np.asarray(sbs, float)[order], self.pi, self.pj)
+            len(self.x), (np.asarray(i, np.int64), np.asarray(j, np.int64),
+                          np.asarray(fs, float), np.asarray(mr, float),
+                          np.asarray(bonded, bool), np.asarray(nbs, float),
+                          np.asarray(sbs, float)), self.pi, self.pj)
 
     def bond_touching(self, nbs: float, sbs: float) -> int:
         """Bond every touching pair (overlap >= 0) with strengths (N); returns the count."""
@@ -196,8 +251,7 @@ class DemModel:
         keep = np.asarray(keep, bool)
         new_index = np.cumsum(keep) - 1
         both = keep[self.pi] & keep[self.pj]
-        for name in ("x", "v", "w", "rad", "mass", "inertia", "free", "fsw", "fwall", "f", "mom",
-                     "x_build"):
+        for name in _IN:
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[keep]))
         pi, pj = new_index[self.pi[both]], new_index[self.pj[both]]
         history = (self.fs[both], self.mr[both], self.bonded[both], self.nbs[both],
@@ -225,12 +279,18 @@ class DemModel:
         quarter of the smallest radius in one step or an overlap above half a radius
         (neither happens in a stable quasi-static run).
         """
-        (self.pi, self.pj, self.fn, self.fs, self.mr, self.bonded, self.nbs, self.sbs, self.wp,
-         self.wq, broken, _) = run_steps(
-            int(nsteps), self.x, self.v, self.w, self.rad, self.mass, self.inertia, self.free,
-            self.x_build, self.seg_build, self.skin, self.pi, self.pj, self.fn, self.fs, self.mr,
-            self.bonded, self.nbs, self.sbs, self.seg, self.wvel, self.wp, self.wq, self.fsw,
-            self.fwall, self.prm, self.f, self.mom)
+        if np.max(np.abs(self.x - self._x_sort), initial=0.0) > 2.0 * self.rad.max():
+            self.rebuild()  # the particles left the cells of their order
+        self._load()
+        k = self._k
+        threads = max(1, min(self.threads or numba.get_num_threads(), len(self.x) // GRAIN))
+        with dem_threads(threads):
+            self._pairs, self._csr, self._walls, self._cf, broken, _ = run_steps(
+                int(nsteps), k["x"], k["v"], k["w"], k["rad"], k["mass"], k["inertia"],
+                k["free"], self._ext, self._x_build, self._seg_build, self.skin, self._pairs,
+                self._csr, self._walls, self._cf, self.seg, self.wvel, k["fsw"], k["fwall"],
+                self.prm, k["f"], k["mom"])
+        self._store()
         self.steps += int(nsteps)
         self.broken += int(broken)
         ratio, ke, ovmax, vmax = self.diagnostics()
