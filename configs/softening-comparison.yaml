@@ -1,6 +1,10 @@
 # The paper's §4.3.3 comparison: the same packing and graph analysed with the peak friction
 # after a bond breaks (the paper's main case) and with φ → φ/2 (its "dilatation softening").
 # The paper's critical band drops from 1.5–1.75 to 1.25–1.5; its Janbu FS is 1.3.
+# Besides the figures it writes variants.csv (each variant against the first, `none`: critical
+# FS and its tied surfaces, surfaces that fell / rose / newly slid, ΔFS, vertices per FS band),
+# fs_difference.png and fs_vs_parameter.png (the residual-ratio series); a sweep of one law
+# parameter alone reads  variants: {softening.ratio: [0.25, 0.5, 0.75, 1.0]}.
 #   geoslope run configs/softening-comparison.yaml -o results/softening-comparison
 title: "Softening comparison on the paper case"
 seed: 1
@@ -25,7 +29,9 @@ surfaces:
 variants:
   - {name: none, softening: {plugin: none}}
   - {name: half-angle, softening: {plugin: half-angle}}
+  - {name: residual-0.25, softening: {plugin: residual-ratio, ratio: 0.25}}
   - {name: residual-0.5, softening: {plugin: residual-ratio, ratio: 0.5}}
+  - {name: residual-0.75, softening: {plugin: residual-ratio, ratio: 0.75}}
   - {name: exponential, softening: {plugin: exponential, residual: 0.5, decay: 0.3}}
 
 references:

@@ -19,7 +19,8 @@ def test_packing_survives_a_failing_later_stage(tmp_path, monkeypatch):
 
     monkeypatch.setattr(get_registry().get("graph", "void-cells"), "build", broken_build)
     checkpoint = tmp_path / "out" / "state.h5"
-    with pytest.raises(RuntimeError, match="graph stage crashed"):
+    with pytest.raises(ValueError, match=r"graph plugin 'void-cells' .*: build\(\) raised "
+                                         "RuntimeError: graph stage crashed"):
         run_study(parse_study(STUDY), checkpoint=checkpoint)
     saved = geoslope.ParticleState.load(checkpoint)
     original = geoslope.ParticleState.load(FIXTURE)
