@@ -134,7 +134,9 @@ class SlipSurface:
         return ends[order]
 
     def cuts(self, scene) -> bool:
-        """The surface enters and leaves the ground strictly inside the domain, above the base.
+        """The surface enters and leaves the ground strictly inside the domain, above the
+        base, and, where the scene has a tension crack, reaches the crack's depth below the
+        ground (a shallower surface lies in the crack: no mass to slide).
 
         `ground_crossings` also returns a "crossing" where the surface is still under
         ground at the domain's side edge; such an end lies within one sampling step
@@ -143,8 +145,15 @@ class SlipSurface:
         ends = self.ground_crossings(scene)
         if ends is None:
             return False
-        tol = float(np.max(np.abs(np.diff(self.sample(2000)[:, 0])))) + 1e-9
-        return bool(np.all((ends[:, 0] > scene.xmin + tol) & (ends[:, 0] < scene.xmax - tol)))
+        pts = self.sample(2000)
+        tol = float(np.max(np.abs(np.diff(pts[:, 0])))) + 1e-9
+        inside = bool(np.all((ends[:, 0] > scene.xmin + tol) & (ends[:, 0] < scene.xmax - tol)))
+        if not inside or scene.tension_crack_depth <= 0:
+            return inside
+        x = pts[:, 0]
+        between = (x > ends[:, 0].min()) & (x < ends[:, 0].max())
+        depth = scene.ground_y(x[between]) - pts[between, 1]
+        return bool(depth.size and depth.max() >= scene.tension_crack_depth)
 
 
 @dataclass

@@ -24,10 +24,12 @@ contact stands for:
 - pore water: below the scene's water table the normal force is effective, Fn′ =
   −Fc · N′ − u ℓ_k thickness with u = γ_w × depth below the table
   (`geoslope.Scene.pore_pressure`), as the limit-equilibrium slices take N′ = N − U;
-- tension crack (``scene.tension_crack_depth`` z_c > 0): the crossings on the crest side
-  of the surface's deepest crossing that lie less than z_c below the ground stand for an
-  open crack and carry no strength (E2 = 0, E3 = 1), like the limit-equilibrium surface
-  that ends at the crack's foot; their E1 is the DEM's;
+- tension crack (``scene.tension_crack_depth`` z_c > 0): the crossings between the
+  surface's crest-side end and the point nearest it that lies z_c below the ground stand
+  for an open crack: no strength and no load (E1 = E2 = 0, E3 = 1), like the
+  limit-equilibrium surface that ends at the crack's foot. The soil beyond the crack
+  still hangs on the mass in the DEM, so its weight stays in the other crossings' E1
+  (the slices drop it): a crack lowers the graph FS more (docs/validation.md);
 - ℓ_k: the contacts' projections on the surface (``surface.arc_position``) are
   sorted, and each contact takes the stretch of surface between the midpoints to
   its neighbours; the two end contacts reach to the surface's ground crossings.
@@ -121,20 +123,24 @@ def in_crack(points: np.ndarray, positions: np.ndarray, crest_end: float | None,
              scene: geoslope.Scene) -> np.ndarray:
     """(K,) bool: the crossings (K, 2) that stand in the scene's tension crack.
 
-    Those less than ``scene.tension_crack_depth`` (m) below the ground and, along the
-    surface (arc positions (K,), m), on the crest side of the deepest crossing: the side
-    of `crest_end` (arc position of the crest-side ground crossing, m) or, if None, of
-    the higher of the two extreme crossings. All False without a crack.
+    Along the surface (arc positions (K,), m) the crack runs from its crest-side end down
+    to where the surface first lies ``scene.tension_crack_depth`` (m) below the ground, as
+    the limit-equilibrium surface ends at the crack's foot: the crossings between that
+    point and `crest_end` (arc position of the crest-side ground crossing, m; None: the
+    higher of the two extreme crossings). All False without a crack.
     """
     if scene.tension_crack_depth <= 0.0 or len(points) == 0:
         return np.zeros(len(points), bool)
     depth = scene.ground_y(points[:, 0]) - points[:, 1]
-    deepest = positions[np.argmax(depth)]
     if crest_end is None:
         lo, hi = np.argmin(positions), np.argmax(positions)
         crest_end = positions[hi] if points[hi, 1] >= points[lo, 1] else positions[lo]
-    crest_side = (positions - deepest) * (crest_end - deepest) > 0.0
-    return crest_side & (depth < scene.tension_crack_depth)
+    toward_crest = np.sign(crest_end - positions[np.argmax(depth)])
+    along = positions * toward_crest  # grows toward the crest-side end
+    deep = depth >= scene.tension_crack_depth
+    if not deep.any():
+        return np.ones(len(points), bool)
+    return along > along[deep].max()
 
 
 class MohrCoulombWeights(geoslope.WeightModel):
@@ -171,6 +177,7 @@ class MohrCoulombWeights(geoslope.WeightModel):
         friction = tan_phi * normal * arm
         crack = in_crack(points, position, None if ends is None else ends[0], scene)
         cohesive[crack], friction[crack] = 0.0, 0.0
+        e1 = np.where(crack, 0.0, e1)
         residual = self.params.residual_cohesion * cohesive
         # after yield the softening law scales the friction, not the residual cohesion:
         # their sum max(residual + friction, 0) split into a compressive friction part

@@ -186,9 +186,15 @@ def test_tension_crack_takes_the_strength_of_its_crest_side_crossings(weighed):
         w = model.weights(state, seq, surface, cracked)
         points = state.point[seq.contacts]
         below = SCENE.ground_y(points[:, 0]) - points[:, 1]
-        crest_side = points[:, 0] > points[np.argmax(below), 0]   # the slope faces -x
-        crack = crest_side & (below < depth)
-        assert crack.any() and (~crest_side & (below < depth)).any()
+        # the slope faces -x: along the circle the crest-side end has the largest arc
+        # position; the crack runs from it down to the last crossing that lies `depth`
+        # below the ground
+        along = surface.arc_position(points)
+        foot = along[below >= depth].max()
+        crack = along > foot
+        assert crack.any() and np.all(below[crack] < depth)
+        assert ((along < foot) & (below < depth)).any()  # shallow, not the crack
         assert np.all(w.e2_pre[crack] == 0) and np.all(w.e3[crack])
         np.testing.assert_array_equal(w.e2_pre[~crack], dry.e2_pre[~crack])
-        np.testing.assert_array_equal(w.e1, dry.e1)
+        np.testing.assert_array_equal(w.e1[~crack], dry.e1[~crack])
+        assert np.all(w.e1[crack] == 0)   # an open crack carries no force

@@ -134,3 +134,15 @@ def test_radii_of_no_known_form_get_one_clear_error():
         Circular.Params(centers={"x": [3, 5, 1], "y": [10, 11, 0.5]},
                         radii={"through_toe": True, "extra": -1})
     assert err.value.error_count() == 1
+
+
+def test_a_surface_shallower_than_the_tension_crack_does_not_cut_the_slope():
+    import dataclasses
+
+    scene = geoslope.slope_scene()   # the paper's slope: toe (4, 3), 6 m high at 60°
+    deep = geoslope.CircularSurface((4.0, 9.4), 6.4)
+    below = scene.ground_y(deep.sample(2000)[:, 0]) - deep.sample(2000)[:, 1]
+    reach = float(below[np.isfinite(below)].max())
+    assert deep.cuts(scene)
+    assert deep.cuts(dataclasses.replace(scene, tension_crack_depth=0.9 * reach))
+    assert not deep.cuts(dataclasses.replace(scene, tension_crack_depth=1.1 * reach))
