@@ -371,6 +371,7 @@ class SequenceTracer:
         self.terminal_radius = terminal * r_max
         wall_gap = 1e-3 * self.r_mean if wall_gap is None else wall_gap
         self.touch_wall = particles_touching_walls(state, wall_gap)
+        self.detached = detached_particles(state, self.touch_wall)
         ev = graph.edge_vertices
         c = graph.edge_contact
         self.ci, self.cj = state.i[c], state.j[c]
@@ -418,6 +419,9 @@ class SequenceTracer:
             self.pptr, self.pnbr, self.pedge, self.touch_wall)
         if status:
             return EdgeSequence.invalid(SEARCH_FAILED[status], n)
+        if np.any(in_mass & self.detached):
+            return EdgeSequence.invalid("sliding mass holds particles detached from the bed "
+                                        "(a cluster no contact path joins to a wall)", n)
         limit = self.half_width + self.r_max
         if (_beyond_circle(self.state.xy, in_mass, *surface.center, surface.radius, limit)
                 if circle else np.any(surface.signed_distance(self.state.xy[in_mass]) > limit)):
@@ -425,6 +429,22 @@ class SequenceTracer:
                                         "surface", n)
         return EdgeSequence(vertices=vertices, edges=edges, contacts=g.edge_contact[edges],
                             mass_particle=mass, in_mass=in_mass, crossings=ends)
+
+
+def detached_particles(state: ParticleState, anchored: np.ndarray) -> np.ndarray:
+    """(N,) bool: particles in contact with others but in a cluster that no chain of
+    contacts joins to an `anchored` (N,) particle (one touching a wall): a region the
+    packing's forces cannot hold. Rattlers (no contact) are not counted."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    n = state.n_particles
+    adj = coo_matrix((np.ones(state.n_contacts), (state.i, state.j)), shape=(n, n))
+    _, label = connected_components(adj, directed=False)
+    held = np.zeros(label.max() + 1, bool)
+    held[label[anchored]] = True
+    degree = np.bincount(np.r_[state.i, state.j], minlength=n)
+    return ~held[label] & (degree > 0)
 
 
 def trace_sequences(graph: VoidGraph, state: ParticleState, scene: Scene,

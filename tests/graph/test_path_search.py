@@ -228,3 +228,25 @@ def test_circle_fast_path_gives_the_generic_sequences():
         assert (a.valid, a.reason) == (b.valid, b.reason)
         for name in ("vertices", "edges", "contacts", "mass_particle", "in_mass"):
             assert np.array_equal(getattr(a, name), getattr(b, name)), name
+
+
+@pytest.mark.skipif(not FIXTURE.exists(), reason="tests/data/slope_small.h5 not there yet")
+def test_a_detached_cluster_in_the_sliding_mass_is_not_scored():
+    """Cut every contact across one circle: the block inside it hangs on nothing. A surface
+    whose mass holds it is invalid with that reason, never scored; intact, it is valid."""
+    from geoslope.path_search import detached_particles, particles_touching_walls
+
+    state = geoslope.ParticleState.load(FIXTURE)
+    scene = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0)
+    centre, radius = np.array([1.5, 3.75]), 3.0
+    inside = np.hypot(*(state.xy - centre).T) < radius
+    cut = state.subset_contacts(np.flatnonzero(inside[state.i] == inside[state.j]))
+    anchored = particles_touching_walls(cut, 1e-3 * float(cut.radius.mean()))
+    detached = detached_particles(cut, anchored)
+    block = inside & (np.bincount(np.r_[cut.i, cut.j], minlength=cut.n_particles) > 0)
+    np.testing.assert_array_equal(detached, block)
+    assert not detached_particles(state, anchored).any()
+    surface = geoslope.CircularSurface((1.5, 3.75), 2.7)
+    assert trace_sequence(VoidCells().build(state), state, scene, surface).valid
+    seq = trace_sequence(VoidCells().build(cut), cut, scene, surface)
+    assert not seq.valid and "detached" in seq.reason
