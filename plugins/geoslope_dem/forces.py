@@ -26,10 +26,10 @@ rotation), capped at ``|mr| <= mu_r R̄ max(fn, 0)``: it opposes the relative ro
 vanishes in tension and once the disks part. It is damped like every moment, by the
 local damping of the integrator; particle–wall contacts have none. ``mu_r = 0`` skips it.
 
-Parallel and race-free: `pair_forces` and `wall_forces` update each contact alone
-(``prange`` over contacts) and store its force; `gather` then sums a particle's contacts
-in the order of the lists (`geoslope_dem.contacts.build_lists`), the order the serial
-loop used, so that results are bit-identical for any number of threads.
+Parallel and race-free: `pair_forces` updates each contact alone (``prange`` over
+contacts) and stores its force, as `wall_forces` (serial: few pairs) does; `gather` then
+sums a particle's contacts in the order of the lists (`geoslope_dem.contacts`), the
+order the serial loop used, so that results are bit-identical for any number of threads.
 """
 
 from __future__ import annotations
@@ -122,7 +122,7 @@ def pair_forces(x, v, w, rad, pi, pj, fn, fs, mr, bonded, nbs, sbs, prm, cf):
     return broken
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm):
     """Update the particle–wall forces of the listed pairs; walls are rigid line segments.
 
@@ -139,7 +139,7 @@ def wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm):
     ks = prm[KS] * prm[KS_WALL] / (prm[KS] + prm[KS_WALL])
     mu = prm[MU_WALL]
     dt = prm[DT]
-    for c in prange(wp.shape[0]):
+    for c in range(wp.shape[0]):  # few pairs: serial, one barrier less per step
         a = wp[c]
         q = wq[c]
         dx, dy = to_segment(x[a, 0], x[a, 1], seg[q])

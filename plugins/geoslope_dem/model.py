@@ -10,6 +10,7 @@ Python and when particles have moved more than a cell since it was set.
 
 from __future__ import annotations
 
+import os
 from contextlib import contextmanager
 from dataclasses import dataclass
 
@@ -42,16 +43,26 @@ _OUT = ("x", "v", "w", "fsw", "fwall", "f", "mom")
 GRAIN = 2000
 
 
+_chosen: int | None = None  # threads set by `dem_threads`
+
+
 @contextmanager
 def dem_threads(threads: int | None):
-    """Run the DEM kernels inside on `threads` threads (None: all cores)."""
-    old = numba.get_num_threads()
-    numba.set_num_threads(min(threads or numba.config.NUMBA_NUM_THREADS,
-                              numba.config.NUMBA_NUM_THREADS))
+    """Run the DEM kernels inside on `threads` threads (None: `auto_threads`)."""
+    global _chosen
+    old, _chosen = _chosen, threads
     try:
         yield
     finally:
-        numba.set_num_threads(old)
+        _chosen = old
+
+
+def auto_threads() -> int:
+    """All cores, or one while the machine is oversubscribed (1-minute load average above
+    twice the cores): each step's two sweeps end at a barrier, which then waits for
+    descheduled threads and runs slower than one thread."""
+    cores = numba.config.NUMBA_NUM_THREADS
+    return 1 if os.getloadavg()[0] > 2 * cores else cores
 
 
 @dataclass(frozen=True)
@@ -95,7 +106,7 @@ class DemModel:
     walls : (W, 2, 2) wall segments (m). wall_names : W labels.
     gravity : (2,) m/s². thickness : out-of-plane thickness (m); mass = ρ π r² thickness.
     skin : Verlet skin (m), default 0.2 × the smallest radius. threads : kernel threads
-    (None: as set around the run by `dem_threads`, else all cores), at most one per
+    (None: as set around the run by `dem_threads`, else `auto_threads`), at most one per
     `GRAIN` particles; results do not depend on it.
     """
 
@@ -283,13 +294,18 @@ class DemModel:
             self.rebuild()  # the particles left the cells of their order
         self._load()
         k = self._k
-        threads = max(1, min(self.threads or numba.get_num_threads(), len(self.x) // GRAIN))
-        with dem_threads(threads):
+        threads = self.threads or _chosen or auto_threads()
+        old = numba.get_num_threads()
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS,
+                                         len(self.x) // GRAIN)))
+        try:
             self._pairs, self._csr, self._walls, self._cf, broken, _ = run_steps(
                 int(nsteps), k["x"], k["v"], k["w"], k["rad"], k["mass"], k["inertia"],
                 k["free"], self._ext, self._x_build, self._seg_build, self.skin, self._pairs,
                 self._csr, self._walls, self._cf, self.seg, self.wvel, k["fsw"], k["fwall"],
                 self.prm, k["f"], k["mom"])
+        finally:
+            numba.set_num_threads(old)
         self._store()
         self.steps += int(nsteps)
         self.broken += int(broken)

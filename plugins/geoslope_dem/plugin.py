@@ -99,6 +99,10 @@ class DemParams(geoslope.PluginParams):
         "are the starting point")
     calibration: CalibrationParams = Field(default_factory=CalibrationParams,
                                            description="settings of `calibrate`")
+    threads: int | None = Field(
+        None, gt=0, exclude=True, description="threads of the DEM kernels (packing and "
+        "calibration); None: all cores. Results do not depend on it, so it is left out of "
+        "the resolved config (docs/method.md §1)")
 
     @model_validator(mode="after")
     def _check(self) -> DemParams:
@@ -140,13 +144,15 @@ class NumbaDem(geoslope.ParticleSource):
               "fixed", "fn", "fs", "bonded", "nbs", "sbs", "walls.segments", "walls.force")
 
     def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
+        from geoslope_dem.model import dem_threads
         from geoslope_dem.slope import build_slope
 
-        if not self.params.calibrate:
-            return build_slope(scene, seed, self.params.run())
-        from geoslope_dem.calibration import calibrated_slope
+        with dem_threads(self.params.threads):
+            if not self.params.calibrate:
+                return build_slope(scene, seed, self.params.run())
+            from geoslope_dem.calibration import calibrated_slope
 
-        return calibrated_slope(scene, seed, self.params.run(), self.params.calibration)
+            return calibrated_slope(scene, seed, self.params.run(), self.params.calibration)
 
     def figures(self, state: geoslope.ParticleState, outdir: Path, dpi: int) -> list[Path]:
         """``calibration.png`` if the state carries a calibration (docs/calibration.md)."""
