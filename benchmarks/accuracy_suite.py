@@ -46,6 +46,7 @@ from geoslope.methods import METHODS
 from geoslope.progress import note
 from geoslope.status import Status
 from geoslope.study import run_study
+from geoslope.tables import text_table
 
 ROOT = Path(__file__).resolve().parents[1]
 SUITE = ROOT / "configs" / "accuracy"
@@ -321,16 +322,6 @@ def _max(values) -> float:
     return float(np.nanmax(x)) if np.isfinite(x).any() else float("nan")
 
 
-def format_table(cells: list[list[str]], markdown: bool) -> str:
-    """Rows of cells (the first the header) as markdown or as aligned plain text."""
-    if markdown:
-        lines = ["| " + " | ".join(c) + " |" for c in cells]
-        lines.insert(1, "|" + "---|" * len(cells[0]))
-        return "\n".join(lines)
-    widths = [max(len(c[i]) for c in cells) for i in range(len(cells[0]))]
-    return "\n".join("  ".join(c[i].ljust(widths[i]) for i in range(len(c))) for c in cells)
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--slopes", nargs="+", help="names in configs/accuracy/ or study paths "
@@ -381,10 +372,10 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     print()
     cells = [[h for h, _ in COLUMNS]] + [[cell(r) for _, cell in COLUMNS] for r in rows]
-    print(format_table(cells, args.markdown))
+    print(text_table(cells, args.markdown))
     summary = part_summary(rows, args.variants)
     print("\nBy part (graph / Bishop: Bishop's own search):")
-    print(format_table([list(summary[0])] + [list(r.values()) for r in summary], args.markdown))
+    print(text_table([list(summary[0])] + [list(r.values()) for r in summary], args.markdown))
     print("\nDEM packings (p95 displacement after wall removal), and why a seed has no result:")
     for r in rows:
         if r["variant"] == args.variants[0]:

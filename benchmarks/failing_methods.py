@@ -33,6 +33,7 @@ import numpy as np
 from geoslope.config import StudyError, load_study
 from geoslope.progress import note
 from geoslope.study import invalid_reasons, run_study
+from geoslope.tables import text_table
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ROOT / "configs" / "cases"
@@ -176,16 +177,6 @@ def run_case(path: Path, quick: bool) -> dict:
     return row
 
 
-def format_table(cells: list[list[str]], markdown: bool) -> str:
-    """Rows of cells (the first the header) as markdown or as aligned plain text."""
-    if markdown:
-        lines = ["| " + " | ".join(c) + " |" for c in cells]
-        lines.insert(1, "|" + "---|" * len(cells[0]))
-        return "\n".join(lines)
-    widths = [max(len(c[i]) for c in cells) for i in range(len(cells[0]))]
-    return "\n".join("  ".join(c[i].ljust(widths[i]) for i in range(len(c))) for c in cells)
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", nargs="+", help="names in configs/cases/ or study paths")
@@ -206,7 +197,7 @@ def main(argv: list[str] | None = None) -> int:
     header = ["case", "reference", *METHODS]
     cells = [header] + [[r["case"], f"{r['reference']:.3f} ({r['source']})",
                          *(r["cells"].get(m, "not run") for m in METHODS)] for r in rows]
-    print(format_table(cells, args.markdown))
+    print(text_table(cells, args.markdown))
     print("\n✗: outside the method's documented accuracy of the reference ("
           + ", ".join(f"{m} {100 * a:.0f} %" for m, a in ACCURACY.items()) + ")")
     if args.csv:

@@ -37,6 +37,7 @@ from geoslope.config import Study, StudyError, load_study
 from geoslope.plugins import get_registry
 from geoslope.progress import note
 from geoslope.study import analyse, preflight, run_study
+from geoslope.tables import text_table
 
 __all__ = ["ChartOptions", "QUICK", "ChartRow", "Chart", "pareto_front", "speed_accuracy",
            "write_chart", "format_table"]
@@ -471,9 +472,7 @@ def format_table(chart: Chart) -> str:
                       _fmt("{:.2f}", r.times.get("source", float("nan"))),
                       _fmt("{:.3f}", r.fs), _fmt("{:.3f}", r.fs_sd),
                       _fmt("{:.2f}", 100 * r.error), "*" if r.pareto else ""])
-    widths = [max(len(c[i]) for c in cells) for i in range(len(head))]
-    lines = ["  ".join(c[i].ljust(widths[i]) for i in range(len(head))) for c in cells]
-    lines.insert(1, "  ".join("-" * w for w in widths))
+    lines = text_table(cells, rule=True).splitlines()
     lines.append(f"reference: {chart.reference}, FS {chart.reference_fs:.4f}; error = "
                  f"|FS - reference| / reference; * on the Pareto front; "
                  f"{chart.wall_time:.0f} s in all")
