@@ -31,6 +31,8 @@ source:
                           # the calibration keeps μ_r / μp (docs/calibration.md)
   calibrate: true        # kn, μp and NBS = SBS from virtual biaxial tests (docs/calibration.md)
   calibration: {on_miss: closest}   # a miss is flagged (met: false), not fatal
+  bond_friction: 1.0     # bond shear strength SBS + 1.0·Fn: plain contact bonds break in
+                         # shear under this slope's confinement (83 % did, φ 35°)
 
 graph: {plugin: void-cells}
 
