@@ -94,6 +94,14 @@ def test_log_spiral_reference_is_the_bound_and_says_where_it_does_not_apply():
     assert res.fs_min == pytest.approx(log_spiral_fs(6.0, 60.0, m.cohesion, m.friction_angle,
                                                      m.unit_weight), rel=1e-9)
     assert res.fs.shape == (1,) and np.isnan(res.fs[0]) and res.flags[0] == 1
+    # φ = 0 is Chen's circle, c = 0 the infinite slope; no strength at all has no bound
     frictionless = geoslope.slope_scene(material=Material(friction_angle=0.0))
     res = ref(ref.Params()).evaluate(frictionless, [], None, 0)
-    assert np.isnan(res.fs_min) and "φ > 0" in res.notes
+    assert res.fs_min == pytest.approx(log_spiral_fs(6.0, 60.0, m.cohesion, 0.0,
+                                                     m.unit_weight), rel=1e-9)
+    strengthless = geoslope.slope_scene(material=Material(cohesion=0.0, friction_angle=0.0))
+    res = ref(ref.Params()).evaluate(strengthless, [], None, 0)
+    assert np.isnan(res.fs_min) and "c > 0 or φ > 0" in res.notes
+    wet = geoslope.slope_scene(water_table=np.array([[0.0, 5.0], [16.0, 8.0]]))
+    res = ref(ref.Params()).evaluate(wet, [], None, 0)
+    assert np.isnan(res.fs_min) and "water table" in res.notes
