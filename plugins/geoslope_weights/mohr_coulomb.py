@@ -127,7 +127,8 @@ def in_crack(points: np.ndarray, positions: np.ndarray, crest_end: float | None,
     to where the surface first lies ``scene.tension_crack_depth`` (m) below the ground, as
     the limit-equilibrium surface ends at the crack's foot: the crossings between that
     point and `crest_end` (arc position of the crest-side ground crossing, m; None: the
-    higher of the two extreme crossings). All False without a crack.
+    higher of the two extreme crossings). All False without a crack; all True where no
+    crossing lies that deep (`geoslope.SlipSurface.cuts` refuses such a surface).
     """
     if scene.tension_crack_depth <= 0.0 or len(points) == 0:
         return np.zeros(len(points), bool)
