@@ -127,8 +127,10 @@ class SlipSurface:
             return None  # reaches the domain edge under ground
         if np.min(pts[a:b + 1, 1]) < scene.base:
             return None
-        ends = np.array([pts[a], pts[b]])
-        ends[:, 1] = scene.ground_y(ends[:, 0])
+        # where the surface meets the ground between the last sample outside and the first
+        # inside: a vertical projection of the inside sample would jump up a steep face
+        ends = np.array([_meet_ground(pts[a - 1], pts[a], scene),
+                         _meet_ground(pts[b + 1], pts[b], scene)])
         # crest side first: the crest lies opposite to the facing direction
         order = np.argsort(ends[:, 0] * scene.facing)
         return ends[order]
@@ -154,6 +156,22 @@ class SlipSurface:
         between = (x > ends[:, 0].min()) & (x < ends[:, 0].max())
         depth = scene.ground_y(x[between]) - pts[between, 1]
         return bool(depth.size and depth.max() >= scene.tension_crack_depth)
+
+
+def _meet_ground(outside: np.ndarray, inside: np.ndarray, scene) -> np.ndarray:
+    """(2,) point (m) where the segment from `outside` (above the ground) to `inside`
+    (below it) meets the ground polyline, by bisection to 1e-12 of the segment."""
+    lo, hi = 0.0, 1.0
+    step = inside - outside
+    for _ in range(40):
+        t = 0.5 * (lo + hi)
+        q = outside + t * step
+        if q[1] < scene.ground_y(q[0]):
+            hi = t
+        else:
+            lo = t
+    q = outside + hi * step
+    return np.array([q[0], float(scene.ground_y(q[0]))])
 
 
 @dataclass

@@ -146,3 +146,18 @@ def test_a_surface_shallower_than_the_tension_crack_does_not_cut_the_slope():
     assert deep.cuts(scene)
     assert deep.cuts(dataclasses.replace(scene, tension_crack_depth=0.9 * reach))
     assert not deep.cuts(dataclasses.replace(scene, tension_crack_depth=1.1 * reach))
+
+
+def test_a_circle_leaves_a_vertical_face_where_it_meets_it():
+    """Ground crossings are found on the surface, not by projecting a sample up the face
+    (which put a mid-face exit at the crest corner)."""
+    scene = geoslope.slope_scene(height=5.0, angle=90.0, toe=(8.0, 3.0), width=19.0)
+    surface = geoslope.CircularSurface((3.8, 9.868), 6.54)
+    crest_side, toe_side = surface.ground_crossings(scene)
+    x_face = scene.crest[0]
+    assert toe_side[0] == pytest.approx(x_face, abs=1e-3)
+    y = 9.868 - np.sqrt(6.54 ** 2 - (toe_side[0] - 3.8) ** 2)
+    assert toe_side[1] == pytest.approx(y, abs=1e-3) and 3.0 < toe_side[1] < 8.0
+    # on flat ground the crossing is the circle's own intersection with it
+    assert crest_side[1] == pytest.approx(8.0)
+    assert crest_side[0] == pytest.approx(3.8 + np.sqrt(6.54 ** 2 - 1.868 ** 2), abs=1e-5)
