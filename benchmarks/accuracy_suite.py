@@ -44,8 +44,9 @@ from geoslope.agreement import spearman, subsample_min_drift
 from geoslope.config import StudyError, load_study
 from geoslope.methods import METHODS
 from geoslope.progress import note
+from geoslope.reduced_size import reduced_overrides
 from geoslope.status import Status
-from geoslope.study import run_study
+from geoslope.study import run_study, scene_references
 from geoslope.tables import text_table
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -78,34 +79,6 @@ def load_slope(spec: str) -> Slope:
     return Slope(path.stem, path, part, raw)
 
 
-def _scaled_range(rng: list[float], k: float) -> list[float]:
-    return [rng[0], rng[1], rng[2] * k]
-
-
-def quick_overrides(raw: dict) -> list[str]:
-    """``--set`` items of --quick: radii and grid steps × QUICK, a coarser DEM bisection."""
-    out = []
-    src = raw.get("source") or {}
-    for key in ("rmin", "rmax"):
-        if key in src:
-            out.append(f"source.{key}={src[key] * QUICK!r}")
-    surf = raw.get("surfaces") or {}
-    for axis in ("x", "y"):
-        if axis in surf.get("centers", {}):
-            out.append(f"surfaces.centers.{axis}="
-                       f"{json.dumps(_scaled_range(surf['centers'][axis], QUICK))}")
-    radii = surf.get("radii")
-    if isinstance(radii, dict) and "range" in radii:
-        out.append(f"surfaces.radii.range={json.dumps(_scaled_range(radii['range'], QUICK))}")
-    elif isinstance(radii, dict):
-        out.append(f"surfaces.radii.step={radii.get('step', 0.25) * QUICK!r}")
-        out.append(f"surfaces.radii.extra={max(1, int(radii.get('extra', 10) // QUICK))}")
-    for k, ref in enumerate(raw.get("references", [])):
-        if ref.get("plugin") == "dem-strength-reduction":
-            out.append(f"references.{k}.precision=0.05")
-    return out
-
-
 def study_overrides(slope: Slope, seed: int, variants: list[str], quick: bool,
                     extra: list[str] = ()) -> list[str]:
     """The suite's ``--set`` items for one (slope, seed): seed, variants, no DEM surface rerun,
@@ -115,7 +88,7 @@ def study_overrides(slope: Slope, seed: int, variants: list[str], quick: bool,
     for k, ref in enumerate(slope.raw.get("references", [])):
         if ref.get("plugin") == "dem-strength-reduction":
             out.append(f"references.{k}.surface_steps=0")  # the suite needs FS only
-    return out + (quick_overrides(slope.raw) if quick else []) + list(extra)
+    return out + (reduced_overrides(slope.raw, QUICK) if quick else []) + list(extra)
 
 
 def digest(obj) -> str:
@@ -162,14 +135,10 @@ def run_one(slope: Slope, seed: int, variants: list[str], quick: bool, cache: Pa
     except ValueError as exc:  # the DEM slope does not stand, or no surface to score
         record["error"] = str(exc).splitlines()[0]
         note(f"{slope.name} seed {seed}: no result: {record['error']}")
-        surfaces = [] if study.surfaces.needs_state else study.surfaces.generate(study.scene,
-                                                                                 None)
-        for ref in study.references:  # the scene-only references still have an answer
-            if not ref.needs_state:
-                out = ref.evaluate(study.scene, surfaces, None, seed)
-                record["refs"][ref.name] = out.fs_min
-                if ref.name == "bishop":
-                    arrays["bishop"] = out.fs
+        for name, out in scene_references(study).items():  # they still have an answer
+            record["refs"][name] = out.fs_min
+            if name == "bishop":
+                arrays["bishop"] = out.fs
     else:
         for v in res.variants:
             record["fs_min"][v.name] = v.fs_min

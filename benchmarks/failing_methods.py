@@ -32,7 +32,8 @@ import numpy as np
 
 from geoslope.config import StudyError, load_study
 from geoslope.progress import note
-from geoslope.study import invalid_reasons, run_study
+from geoslope.reduced_size import reduced_overrides
+from geoslope.study import invalid_reasons, run_study, scene_references
 from geoslope.tables import text_table
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -80,27 +81,14 @@ def reference(scene, bishop: float) -> Reference:
     return Reference(bishop, "Bishop, own search (no closed form)")
 
 
-def quick_overrides(study_path: Path) -> list[str]:
-    """``--set`` overrides of `study_path` for the reduced sizes (module docstring)."""
+def quick_overrides(path: Path) -> list[str]:
+    """``--set`` overrides of the study at `path` for the reduced sizes (module docstring)."""
     import yaml
 
-    cfg = yaml.safe_load(study_path.read_text())
-    out = []
-    src = cfg.get("source") or {}
-    for key in ("rmin", "rmax"):
-        if key in src:
-            out.append(f"source.{key}={src[key] * QUICK}")
-    surf = cfg.get("surfaces") or {}
-    for axis in ("x", "y"):
-        lo, hi, step = surf["centers"][axis]
-        out.append(f"surfaces.centers.{axis}=[{lo}, {hi}, {step * QUICK}]")
-    if "range" in surf.get("radii", {}):
-        lo, hi, step = surf["radii"]["range"]
-        out.append(f"surfaces.radii.range=[{lo}, {hi}, {step * QUICK}]")
-    for k, ref in enumerate(cfg.get("references") or []):
-        if ref.get("plugin") == "dem-strength-reduction":
-            out += [f"references.{k}.precision=0.05", f"references.{k}.surface_steps=0"]
-    return out
+    raw = yaml.safe_load(path.read_text())
+    return reduced_overrides(raw, QUICK) + [
+        f"references.{k}.surface_steps=0" for k, ref in enumerate(raw.get("references") or [])
+        if ref.get("plugin") == "dem-strength-reduction"]
 
 
 def _counted(counts: dict[str, int], total: int) -> str:
@@ -139,15 +127,11 @@ def run_case(path: Path, quick: bool) -> dict:
         note(f"{path.stem}: no graph result: {why}")
         row["cells"]["graph"] = f"no result: {why}"
         row["fs"]["graph"] = float("nan")
-        refs = {}
+        refs = scene_references(study)
         for ref in study.references:
             if ref.needs_state:
                 row["cells"][ref.name] = "no packing to run on"
                 row["fs"][ref.name] = float("nan")
-            else:
-                surfaces = study.surfaces.generate(study.scene, None) \
-                    if not study.surfaces.needs_state else []
-                refs[ref.name] = ref.evaluate(study.scene, surfaces, None, study.config.seed)
     else:
         v = res.variants[0]
         label = v.fs_label()

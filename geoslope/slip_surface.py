@@ -160,18 +160,20 @@ class SlipSurface:
 
 def _meet_ground(outside: np.ndarray, inside: np.ndarray, scene) -> np.ndarray:
     """(2,) point (m) where the segment from `outside` (above the ground) to `inside`
-    (below it) meets the ground polyline, by bisection to 1e-12 of the segment."""
-    lo, hi = 0.0, 1.0
+    (below it) meets the ground polyline. Height above the ground is linear along the
+    segment between the ground's vertices, so the root is exact on its interval."""
     step = inside - outside
-    for _ in range(40):
-        t = 0.5 * (lo + hi)
-        q = outside + t * step
-        if q[1] < scene.ground_y(q[0]):
-            hi = t
-        else:
-            lo = t
-    q = outside + hi * step
-    return np.array([q[0], float(scene.ground_y(q[0]))])
+    gx = scene.ground[:, 0]
+    lo, hi = sorted((outside[0], inside[0]))
+    between = gx[(gx > lo) & (gx < hi)]  # almost always none: then one linear root
+    t = np.array([0.0, 1.0]) if not len(between) else np.unique(
+        np.r_[0.0, (between - outside[0]) / step[0], 1.0])
+    q = outside + t[:, None] * step
+    above = q[:, 1] - scene.ground_y(q[:, 0])
+    k = max(int(np.argmax(above < 0)), 1)
+    root = t[k - 1] + (t[k] - t[k - 1]) * above[k - 1] / (above[k - 1] - above[k])
+    x = outside[0] + root * step[0]
+    return np.array([x, float(scene.ground_y(x))])
 
 
 @dataclass

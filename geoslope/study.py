@@ -25,7 +25,7 @@ from geoslope.status import Status, fs_label, fs_status, slid
 from geoslope.void_graph import VoidGraph
 
 __all__ = ["VariantResult", "StudyResult", "run_study", "analyse", "preflight",
-           "invalid_reasons", "NO_VALID_SURFACE",
+           "invalid_reasons", "NO_VALID_SURFACE", "scene_references",
            "output_dir_problem", "estimate_particles"]
 
 log = logging.getLogger("geoslope")
@@ -448,6 +448,17 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
         "load_passing": variant.weights.load_passing,
     }
     return VariantResult(variant.name, fs, status, vfs, broken, settings)
+
+
+def scene_references(study: Study) -> dict[str, ReferenceResult]:
+    """What a study still answers when its packing failed: the references that need no
+    packing, on the trial surfaces made from the scene alone (none if the generator needs
+    the packing)."""
+    surfaces = [] if study.surfaces.needs_state else _generate(study.surfaces, study.scene,
+                                                               None)
+    return {ref.name: _evaluate(ref, f"references.{k}", study.scene, surfaces, None,
+                                study.config.seed)
+            for k, ref in enumerate(study.references) if not ref.needs_state}
 
 
 def run_study(study: Study, checkpoint: Path | None = None,
