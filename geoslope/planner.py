@@ -225,7 +225,7 @@ class Plan:
         measured full run."""
         if any(t is None for t in self.times.values()):
             return None
-        return wall_seconds(self.times, self.study)
+        return wall_seconds(self.times, self.study, overlapped=self.search is None)
 
     def record(self) -> dict:
         """The plan as plain data, for the results file's ``/plan`` (docs/results-format.md)."""
@@ -512,7 +512,8 @@ def _expected_times(study: Study, planned: Study, full: dict | None, dem: dict,
     if full:
         measured = full["timings"]
         times |= {stage: measured.get(stage, 0.0) * ratio for stage, ratio in ratios.items()}
-        basis = (f"measured full run: {wall_seconds(measured, study):.1f} s "
+        overlapped = not study.surfaces.needs_analysis  # a full run: no search
+        basis = (f"measured full run: {wall_seconds(measured, study, overlapped):.1f} s "
                  f"({', '.join(f'{k} {v:.1f}' for k, v in measured.items())})")
     else:
         times |= dict.fromkeys(ratios)
@@ -747,14 +748,20 @@ def make_plan(study: Study, outdir: Path | None = None,
                 search)
 
 
-def wall_seconds(times: dict[str, float], study: Study) -> float:
+def wall_seconds(times: dict[str, float], study: Study, overlapped: bool = False) -> float:
     """Wall time (s) of stage times {stage: s}: their sum, the references that run side by
-    side (`geoslope.study.side_by_side`) counted by the longest."""
+    side (`geoslope.study.side_by_side`) counted by the longest; `overlapped`: those
+    started right after the source (a run without a search, its surfaces made before the
+    packing), so the stages after the source count only if longer."""
     from geoslope.study import side_by_side
 
     together = {f"reference:{name}" for name in side_by_side(study)}
-    return float(sum(t for k, t in times.items() if k not in together)
-                 + max((t for k, t in times.items() if k in together), default=0.0))
+    longest = max((t for k, t in times.items() if k in together), default=0.0)
+    rest = {k: t for k, t in times.items() if k not in together}
+    before = sum(t for k, t in rest.items() if k in ("plan", "source"))
+    after = sum(rest.values()) - before
+    return float(before + (max(after, longest) if overlapped and together else
+                           after + longest))
 
 
 def _area(d: tuple[float, float, float], scene) -> float:

@@ -525,42 +525,78 @@ def side_by_side(study: Study) -> list[str]:
     return [] if alone or multiprocessing.current_process().daemon else names
 
 
-def _references(study: Study, surfaces: list[SlipSurface], state: ParticleState | None,
-                timings: dict) -> dict[str, ReferenceResult]:
-    """Every reference's result, in the study's order; those of `side_by_side` run in
-    worker processes, after the others."""
-    import numba
+class _SideBySide:
+    """The `side_by_side` references of a study running in spawned worker processes, one
+    each on an equal share of the Numba threads. They start as soon as the packing and the
+    surfaces are known; meanwhile this process goes on with the analysis on the threads
+    left over (at least one), so that a core the shorter reference frees is not idle.
+    `close` ends them, finished or not: a failure elsewhere does not wait for them."""
 
-    from geoslope.progress import mode
-
-    seed = study.config.seed
-    jobs = {k: (ref, f"references.{k}", study.scene, surfaces, state, seed)
-            for k, ref in enumerate(study.references)}
-    together = side_by_side(study) if state is not None else []
-    apart = [k for k, ref in enumerate(study.references) if ref.name in together]
-    threads = numba.get_num_threads()
-    out: dict[int, ReferenceResult] = {}
-    for k, job in jobs.items():
-        if k not in apart:
-            with _stage(timings, f"reference:{job[0].name}"):
-                out[k] = _evaluate(*job)
-            _reference_done(timings, job[0].name, out[k])
-    if apart:
+    def __init__(self, study: Study, surfaces: list[SlipSurface], state: ParticleState):
         import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor, as_completed
 
-        workers = min(len(apart), threads)
-        names = ", ".join(study.references[k].name for k in apart)
-        note(f"references {names}: side by side in {workers} processes ...")
+        import numba
+
+        from geoslope.progress import mode
+
+        self.indices = [k for k, ref in enumerate(study.references)
+                        if ref.name in side_by_side(study)]
+        self.names = [study.references[k].name for k in self.indices]
+        self.threads = numba.get_num_threads()
+        workers = min(len(self.indices), self.threads)
+        each = max(1, self.threads // workers)
+        note(f"references {', '.join(self.names)}: side by side in {workers} processes ...")
         # spawned, not forked: a threading layer (GNU OpenMP) may not survive a fork
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")
-                                 ) as pool:
-            running = {pool.submit(_evaluate_alone, max(1, threads // workers), mode(),
-                                   *jobs[k]): k for k in apart}
-            for done in as_completed(running):
-                k = running[done]
-                out[k], timings[f"reference:{study.references[k].name}"] = done.result()
-                _reference_done(timings, study.references[k].name, out[k])
+        self.pool = multiprocessing.get_context("spawn").Pool(workers)
+        self.running = {k: self.pool.apply_async(
+            _evaluate_alone, (each, mode(), study.references[k],
+                              f"references.{k}", study.scene, surfaces, state,
+                              study.config.seed)) for k in self.indices}
+        numba.set_num_threads(max(1, self.threads - workers * each))
+
+    def results(self, names: list[str], timings: dict) -> dict[int, ReferenceResult]:
+        """Wait for every worker; each result as it comes (its line printed, its time in
+        `timings`, keyed ``reference:<name>``), by reference index."""
+        out: dict[int, ReferenceResult] = {}
+        while len(out) < len(self.running):
+            for k, job in self.running.items():
+                if k not in out and job.ready():
+                    out[k], timings[f"reference:{names[k]}"] = job.get()
+                    _reference_done(timings, names[k], out[k])
+            if len(out) < len(self.running):
+                time.sleep(0.05)
+        return out
+
+    def close(self) -> None:
+        import numba
+
+        self.pool.terminate()
+        self.pool.join()
+        numba.set_num_threads(self.threads)
+
+
+def _references(study: Study, surfaces: list[SlipSurface], state: ParticleState | None,
+                timings: dict, apart: _SideBySide | None = None
+                ) -> dict[str, ReferenceResult]:
+    """Every reference's result, in the study's order; those of `side_by_side` in worker
+    processes (`apart`, else started and ended here), the others in this one meanwhile."""
+    seed = study.config.seed
+    mine = apart is None and state is not None and bool(side_by_side(study))
+    if mine:
+        apart = _SideBySide(study, surfaces, state)
+    out: dict[int, ReferenceResult] = {}
+    try:
+        for k, ref in enumerate(study.references):
+            if apart is None or k not in apart.indices:
+                with _stage(timings, f"reference:{ref.name}"):
+                    out[k] = _evaluate(ref, f"references.{k}", study.scene, surfaces, state,
+                                       seed)
+                _reference_done(timings, ref.name, out[k])
+        if apart is not None:
+            out.update(apart.results([ref.name for ref in study.references], timings))
+    finally:
+        if mine:
+            apart.close()
     return {study.references[k].name: out[k] for k in sorted(out)}
 
 
@@ -604,58 +640,66 @@ def run_study(study: Study, checkpoint: Path | None = None,
                              f"{state.provenance['collapsed']}; nothing to analyse"
                              + (f" (the packing is saved in {checkpoint})" if checkpoint else
                                 ""))
-    if state is not None and study.graph is not None:
-        with _stage(timings, "graph"):
-            graph = _returned(study.graph, "graph", "build()",
-                              _call(study.graph, "graph", "build", state), VoidGraph)
-        _check_writes(study.graph, "graph", "build", graph)
-        _done(timings, "graph", f"{graph.n_vertices} vertices, {graph.n_edges} edges")
-    if surfaces is None:
-        context = None
-        if study.surfaces.needs_analysis:
-            from geoslope.path_search import SequenceTracer
+    # the references on the packing start now if the surfaces are final (not generated
+    # from the graph, not picked by a search), and run while the analysis does
+    apart = (_SideBySide(study, surfaces, state) if state is not None and surfaces is not None
+             and search is None and side_by_side(study) else None)
+    try:
+        if state is not None and study.graph is not None:
+            with _stage(timings, "graph"):
+                graph = _returned(study.graph, "graph", "build()",
+                                  _call(study.graph, "graph", "build", state), VoidGraph)
+            _check_writes(study.graph, "graph", "build", graph)
+            _done(timings, "graph", f"{graph.n_vertices} vertices, {graph.n_edges} edges")
+        if surfaces is None:
+            context = None
+            if study.surfaces.needs_analysis:
+                from geoslope.path_search import SequenceTracer
 
-            context = SearchContext(state, graph, study.variants[0].weights, SequenceTracer(
-                graph, state, study.scene, band=cfg.sequences.band,
-                rattler_weight=cfg.sequences.rattler_weight).trace)
-        with _stage(timings, "surfaces"):
-            surfaces = _generate(study.surfaces, study.scene, state, context=context)
-        _done(timings, "surfaces", f"{len(surfaces)} trial surfaces")
-    if not surfaces:
-        raise ValueError("surfaces: the generator produced no valid trial surface; widen the "
-                         "centre grid or radii so that circles enter and leave the ground")
-    if search is not None and graph is not None:
-        note(f"surface search over {len(surfaces)} candidates ...")
-        picked, sequences, variants = search.run(_scorer(study, graph, state, surfaces,
-                                                         timings))
-        surfaces = [surfaces[k] for k in picked]
-        note(f"surface search done in {timings['sequences'] + timings['reduction']:.1f} s: "
-             f"{len(surfaces)} surfaces scored in {search.rounds} rounds; "
-             + "; ".join(f"{v.name}: {v.fs_label()}" for v in variants))
-    elif graph is not None:
-        from geoslope.path_search import rattlers, trace_sequences
+                context = SearchContext(state, graph, study.variants[0].weights, SequenceTracer(
+                    graph, state, study.scene, band=cfg.sequences.band,
+                    rattler_weight=cfg.sequences.rattler_weight).trace)
+            with _stage(timings, "surfaces"):
+                surfaces = _generate(study.surfaces, study.scene, state, context=context)
+            _done(timings, "surfaces", f"{len(surfaces)} trial surfaces")
+        if not surfaces:
+            raise ValueError("surfaces: the generator produced no valid trial surface; widen the "
+                             "centre grid or radii so that circles enter and leave the ground")
+        if search is not None and graph is not None:
+            note(f"surface search over {len(surfaces)} candidates ...")
+            picked, sequences, variants = search.run(_scorer(study, graph, state, surfaces,
+                                                             timings))
+            surfaces = [surfaces[k] for k in picked]
+            note(f"surface search done in {timings['sequences'] + timings['reduction']:.1f} s: "
+                 f"{len(surfaces)} surfaces scored in {search.rounds} rounds; "
+                 + "; ".join(f"{v.name}: {v.fs_label()}" for v in variants))
+        elif graph is not None:
+            from geoslope.path_search import rattlers, trace_sequences
 
-        with _stage(timings, "sequences"):
-            sequences = trace_sequences(graph, state, study.scene, surfaces,
-                                        band=cfg.sequences.band,
-                                        rattler_weight=cfg.sequences.rattler_weight)
-        why = invalid_reasons(sequences)
-        loose = rattlers(state)
-        _done(timings, "sequences", f"{sum(q.valid for q in sequences)} of {len(surfaces)} "
-              "trial surfaces have a valid edge sequence" + "".join(
-                  f"; {n} invalid: {reason}" for reason, n in list(why.items())[:3])
-              + (f"; the packing has {loose.sum()} rattlers (touching no particle or wall; "
-                 f"{100 * state.mass[loose].sum() / state.mass.sum():.2f} % of its weight)"
-                 if loose.any() else ""))
-        with _stage(timings, "reduction"):
-            bar = progress_bar(len(study.variants), "variants", "variant")
-            for variant in study.variants:
-                variants.append(analyse(variant, state, study.scene, surfaces, sequences,
-                                        graph.n_vertices, variant.reduction))
-                bar.update()
-            bar.close()
-        _done(timings, "reduction", "; ".join(f"{v.name}: {v.fs_label()}" for v in variants))
-    refs = _references(study, surfaces, state, timings)
+            with _stage(timings, "sequences"):
+                sequences = trace_sequences(graph, state, study.scene, surfaces,
+                                            band=cfg.sequences.band,
+                                            rattler_weight=cfg.sequences.rattler_weight)
+            why = invalid_reasons(sequences)
+            loose = rattlers(state)
+            _done(timings, "sequences", f"{sum(q.valid for q in sequences)} of {len(surfaces)} "
+                  "trial surfaces have a valid edge sequence" + "".join(
+                      f"; {n} invalid: {reason}" for reason, n in list(why.items())[:3])
+                  + (f"; the packing has {loose.sum()} rattlers (touching no particle or wall; "
+                     f"{100 * state.mass[loose].sum() / state.mass.sum():.2f} % of its weight)"
+                     if loose.any() else ""))
+            with _stage(timings, "reduction"):
+                bar = progress_bar(len(study.variants), "variants", "variant")
+                for variant in study.variants:
+                    variants.append(analyse(variant, state, study.scene, surfaces, sequences,
+                                            graph.n_vertices, variant.reduction))
+                    bar.update()
+                bar.close()
+            _done(timings, "reduction", "; ".join(f"{v.name}: {v.fs_label()}" for v in variants))
+        refs = _references(study, surfaces, state, timings, apart)
+    finally:
+        if apart is not None:
+            apart.close()
     counts = {"surfaces": len(surfaces),
               "valid_sequences": sum(s.valid for s in sequences)}
     if state is not None:

@@ -55,3 +55,39 @@ def test_not_side_by_side_in_a_daemon_or_alone(monkeypatch):
     one = parse_study(STUDY.replace("  - {plugin: dem-gravity-increase, steps: 3000, "
                                     "precision: 0.05}\n", ""))
     assert side_by_side(one) == []
+
+
+def test_side_by_side_starts_before_the_analysis_and_ends_with_a_failure(capfd, monkeypatch):
+    import multiprocessing
+
+    import geoslope.path_search
+
+    def fail(*args, **kwargs):
+        raise RuntimeError("the analysis failed")
+
+    threads = numba.get_num_threads()
+    long_refs = STUDY.replace("steps: 3000", "steps: 200000")
+    monkeypatch.setattr(geoslope.path_search, "trace_sequences", fail)
+    try:
+        run_study(parse_study(long_refs))
+    except RuntimeError as err:
+        assert "the analysis failed" in str(err)
+    else:
+        raise AssertionError("the failing analysis did not raise")
+    err = capfd.readouterr().err
+    assert err.index("side by side in 2 processes") < err.index("graph ...")
+    assert multiprocessing.active_children() == []  # the workers are ended, not waited for
+    assert numba.get_num_threads() == threads
+
+
+def test_wall_time_counts_the_side_by_side_references_by_the_longest():
+    from geoslope.planner import wall_seconds
+
+    study = parse_study(STUDY)
+    times = {"source": 10.0, "graph": 1.0, "sequences": 2.0, "reduction": 2.0,
+             "reference:bishop": 1.0, "reference:dem-strength-reduction": 30.0,
+             "reference:dem-gravity-increase": 25.0}
+    assert wall_seconds(times, study) == 10.0 + 6.0 + 30.0
+    assert wall_seconds(times, study, overlapped=True) == 10.0 + 30.0
+    times["reference:dem-strength-reduction"] = times["reference:dem-gravity-increase"] = 4.0
+    assert wall_seconds(times, study, overlapped=True) == 10.0 + 6.0  # the analysis longer
