@@ -17,6 +17,7 @@ import numpy as np
 
 from geoslope.config import Study, Variant
 from geoslope.edge_sequence import EdgeSequence, EdgeWeights
+from geoslope.polygon import polygon_area
 from geoslope.progress import note, progress_bar
 from geoslope.roles import ReferenceResult, SearchContext, SofteningLaw
 from geoslope.slip_surface import SlipSurface
@@ -137,8 +138,7 @@ MIN_FOUNDATION_RMAX = 4.0
 
 def estimate_particles(scene, rmin: float, rmax: float, porosity: float = 0.18) -> int:
     """Disks of radii uniform in [rmin, rmax] that fill the soil polygon at `porosity`."""
-    x, y = scene.polygon().T
-    area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    area = polygon_area(scene.polygon())
     mean_r2 = (rmin * rmin + rmin * rmax + rmax * rmax) / 3.0
     return int(round(area * (1.0 - porosity) / (np.pi * mean_r2)))
 
