@@ -116,7 +116,20 @@ class SlipSurface:
         sliver beyond is not part of it, as in limit equilibrium. The ground's vertices are
         tested exactly, so a gap narrower than the sampling (at the toe corner) still
         counts. None when that run reaches the domain's edge or dips below the base.
+        Kept with the surface for the same `params` and ground (the generators' `cuts`
+        check finds them first; the sequences and weights ask again).
         """
+        try:
+            key = (self.params.tobytes(), self.facing, scene.ground.tobytes(), scene.base,
+                   scene.facing)
+        except NotImplementedError:  # an unregistered kind without params: not kept
+            return self._ground_crossings(scene)
+        kept = self.__dict__.get("_kept_crossings")
+        if kept is None or kept[0] != key:
+            kept = self.__dict__["_kept_crossings"] = (key, self._ground_crossings(scene))
+        return None if kept[1] is None else kept[1].copy()
+
+    def _ground_crossings(self, scene) -> np.ndarray | None:
         pts, under = _with_ground_vertices(self, self.sample(2000), scene)
         inside = (pts[:, 0] >= scene.xmin) & (pts[:, 0] <= scene.xmax)
         below = inside & under

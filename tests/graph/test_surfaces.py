@@ -187,3 +187,21 @@ def test_a_circle_grazing_the_toe_slides_on_its_crest_side_run_as_the_slices_do(
     assert slices["x"][0] == pytest.approx(toe_side[0], abs=1e-3)
     assert slices["x"][-1] == pytest.approx(crest_side[0], abs=1e-3)
     assert surface.cuts(scene)
+
+
+def test_kept_ground_crossings_follow_the_surface_and_the_ground():
+    c = geoslope.CircularSurface((4.0, 10.4), 7.4)
+    first = c.ground_crossings(SCENE)
+    first[:] = 0.0  # the caller's copy: the kept crossings are not changed
+    np.testing.assert_array_equal(c.ground_crossings(SCENE),
+                                  geoslope.CircularSurface((4.0, 10.4), 7.4).ground_crossings(
+                                      SCENE))
+    c.radius = 6.0  # the same object, another circle
+    np.testing.assert_array_equal(c.ground_crossings(SCENE),
+                                  geoslope.CircularSurface((4.0, 10.4), 6.0).ground_crossings(
+                                      SCENE))
+    lower = geoslope.slope_scene(height=5.0)  # another ground
+    np.testing.assert_array_equal(c.ground_crossings(lower),
+                                  geoslope.CircularSurface((4.0, 10.4), 6.0).ground_crossings(
+                                      lower))
+    assert not np.array_equal(c.ground_crossings(lower), c.ground_crossings(SCENE))
