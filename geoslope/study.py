@@ -498,8 +498,11 @@ def _reference_done(timings: dict, name: str, result: ReferenceResult) -> None:
           f"no FS ({result.notes or 'the method gave none'})")
 
 
-def _evaluate_alone(threads: int, progress: str, *args) -> tuple[ReferenceResult, float]:
-    """`_evaluate` in a worker process on `threads` Numba threads; (result, seconds)."""
+def _evaluate_alone(answer, threads: int, progress: str, *args) -> None:
+    """`_evaluate` in a worker process on `threads` Numba threads; sends ("ok", result,
+    seconds) or ("error", exception, traceback) through the connection `answer`."""
+    import traceback
+
     import numba
 
     from geoslope.progress import configure
@@ -507,7 +510,14 @@ def _evaluate_alone(threads: int, progress: str, *args) -> tuple[ReferenceResult
     numba.set_num_threads(threads)
     configure("lines" if progress == "bars" else progress)  # bars of two processes collide
     t0 = time.perf_counter()
-    return _evaluate(*args), time.perf_counter() - t0
+    try:
+        answer.send(("ok", _evaluate(*args), time.perf_counter() - t0))
+    except BaseException as exc:  # the parent raises it
+        text = traceback.format_exc()
+        try:
+            answer.send(("error", exc, text))
+        except Exception:  # an exception that does not pickle
+            answer.send(("error", RuntimeError(f"{type(exc).__name__}: {exc}"), text))
 
 
 def side_by_side(study: Study) -> list[str]:
@@ -526,11 +536,12 @@ def side_by_side(study: Study) -> list[str]:
 
 
 class _SideBySide:
-    """The `side_by_side` references of a study running in spawned worker processes, one
-    each on an equal share of the Numba threads. They start as soon as the packing and the
-    surfaces are known; meanwhile this process goes on with the analysis on the threads
-    left over (at least one), so that a core the shorter reference frees is not idle.
-    `close` ends them, finished or not: a failure elsewhere does not wait for them."""
+    """The `side_by_side` references of a study, each in a spawned worker process on an
+    equal share of the Numba threads (at most as many at once as threads). They start as
+    soon as the packing and the surfaces are known; meanwhile this process goes on with
+    the analysis on the threads left over (at least one). `close` ends the workers,
+    finished or not: a failure elsewhere does not wait for them, and a worker that dies
+    (killed, out of memory) is reported, not waited for."""
 
     def __init__(self, study: Study, surfaces: list[SlipSurface], state: ParticleState):
         import multiprocessing
@@ -539,39 +550,69 @@ class _SideBySide:
 
         from geoslope.progress import mode
 
-        self.indices = [k for k, ref in enumerate(study.references)
-                        if ref.name in side_by_side(study)]
-        self.names = [study.references[k].name for k in self.indices]
+        together = side_by_side(study)
+        self.indices = [k for k, ref in enumerate(study.references) if ref.name in together]
         self.threads = numba.get_num_threads()
-        workers = min(len(self.indices), self.threads)
-        each = max(1, self.threads // workers)
-        note(f"references {', '.join(self.names)}: side by side in {workers} processes ...")
+        self.workers = min(len(self.indices), self.threads)
+        each = max(1, self.threads // self.workers)
+        note(f"references {', '.join(together)}: side by side in {self.workers} processes ...")
         # spawned, not forked: a threading layer (GNU OpenMP) may not survive a fork
-        self.pool = multiprocessing.get_context("spawn").Pool(workers)
-        self.running = {k: self.pool.apply_async(
-            _evaluate_alone, (each, mode(), study.references[k],
-                              f"references.{k}", study.scene, surfaces, state,
-                              study.config.seed)) for k in self.indices}
-        numba.set_num_threads(max(1, self.threads - workers * each))
+        self.context = multiprocessing.get_context("spawn")
+        self.jobs = {k: (each, mode(), study.references[k], f"references.{k}", study.scene,
+                         surfaces, state, study.config.seed) for k in self.indices}
+        self.labels = {k: plugin_label(study.references[k], f"references.{k}")
+                       for k in self.indices}
+        self.waiting = list(self.indices)
+        self.running: dict[int, tuple] = {}
+        self._start()
+        numba.set_num_threads(max(1, self.threads - self.workers * each))
+
+    def _start(self) -> None:
+        while self.waiting and len(self.running) < self.workers:
+            k = self.waiting.pop(0)
+            receive, send = self.context.Pipe(duplex=False)
+            worker = self.context.Process(target=_evaluate_alone, args=(send, *self.jobs[k]),
+                                          daemon=True, name=f"geoslope {self.labels[k]}")
+            worker.start()
+            send.close()  # the worker's end: its exit then reads as EOF here
+            self.running[k] = (worker, receive)
 
     def results(self, names: list[str], timings: dict) -> dict[int, ReferenceResult]:
         """Wait for every worker; each result as it comes (its line printed, its time in
         `timings`, keyed ``reference:<name>``), by reference index."""
+        from multiprocessing.connection import wait
+
         out: dict[int, ReferenceResult] = {}
-        while len(out) < len(self.running):
-            for k, job in self.running.items():
-                if k not in out and job.ready():
-                    out[k], timings[f"reference:{names[k]}"] = job.get()
-                    _reference_done(timings, names[k], out[k])
-            if len(out) < len(self.running):
-                time.sleep(0.05)
+        while self.running:
+            wait([conn for _, conn in self.running.values()], timeout=1.0)
+            for k, (worker, conn) in list(self.running.items()):
+                if not conn.poll():
+                    continue
+                try:
+                    kind, value, extra = conn.recv()
+                except EOFError:
+                    worker.join()
+                    raise RuntimeError(f"{self.labels[k]}: its worker process ended without "
+                                       f"an answer (exit code {worker.exitcode})") from None
+                del self.running[k]
+                worker.join()
+                if kind == "error":
+                    value.add_note(f"in the worker process of {self.labels[k]}:\n{extra}")
+                    raise value
+                out[k], timings[f"reference:{names[k]}"] = value, extra
+                _reference_done(timings, names[k], out[k])
+            self._start()
         return out
 
     def close(self) -> None:
         import numba
 
-        self.pool.terminate()
-        self.pool.join()
+        for worker, conn in self.running.values():
+            worker.terminate()
+            worker.join()
+            conn.close()
+        self.running.clear()
+        self.waiting.clear()
         numba.set_num_threads(self.threads)
 
 

@@ -3,9 +3,13 @@ give one after the other."""
 
 from __future__ import annotations
 
+import os
+
 import numba
 import numpy as np
+import pytest
 
+import geoslope
 from geoslope.config import parse_study
 from geoslope.study import run_study
 
@@ -91,3 +95,40 @@ def test_wall_time_counts_the_side_by_side_references_by_the_longest():
     assert wall_seconds(times, study, overlapped=True) == 10.0 + 30.0
     times["reference:dem-strength-reduction"] = times["reference:dem-gravity-increase"] = 4.0
     assert wall_seconds(times, study, overlapped=True) == 10.0 + 6.0  # the analysis longer
+
+
+class _DiesTest(geoslope.ReferenceMethod):
+    """A reference on the packing whose worker process dies (as one killed for memory)."""
+
+    name = "dies-test"
+    needs_state = True
+
+    def evaluate(self, scene, surfaces, state, seed):
+        os._exit(3)
+
+
+def test_a_worker_that_dies_is_reported_not_waited_for(capfd):
+    import multiprocessing
+
+    study = parse_study(STUDY)
+    study.references[0] = _DiesTest()
+    with pytest.raises(RuntimeError, match=r"dies-test.*ended without an answer \(exit code 3"):
+        run_study(study)
+    assert multiprocessing.active_children() == []
+
+
+class _FailsTest(_DiesTest):
+    """A reference on the packing that raises in its worker."""
+
+    name = "fails-test"
+
+    def evaluate(self, scene, surfaces, state, seed):
+        raise ValueError("no answer on this packing")
+
+
+def test_an_error_in_a_worker_is_raised_here():
+    study = parse_study(STUDY)
+    study.references[2] = _FailsTest()
+    with pytest.raises(ValueError, match="no answer on this packing") as err:
+        run_study(study)
+    assert any("in the worker process of" in n for n in err.value.__notes__)
