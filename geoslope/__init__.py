@@ -46,6 +46,7 @@ from geoslope.state import (
 )
 from geoslope.status import Status
 from geoslope.surface_distance import SurfaceDistance, surface_distance
+from geoslope.threads import thread_budget
 from geoslope.void_graph import OUTSIDE, VoidGraph
 
 __version__ = "0.1.0"
@@ -64,7 +65,7 @@ __all__ = [
     "VoidGraph", "Walls", "WeightModel", "agreement", "cohesion_bond_strength",
     "contact_force_vectors", "hookimpl", "inside_polygon", "load_results",
     "particles_touching_walls", "polygon_area",
-    "progress_bar", "slope_scene", "surface_distance", "__version__",
+    "progress_bar", "slope_scene", "surface_distance", "thread_budget", "__version__",
 ]
 
 

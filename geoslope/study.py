@@ -498,16 +498,20 @@ def _reference_done(timings: dict, name: str, result: ReferenceResult) -> None:
           f"no FS ({result.notes or 'the method gave none'})")
 
 
-def _evaluate_alone(answer, threads: int, progress: str, *args) -> None:
-    """`_evaluate` in a worker process on `threads` Numba threads; sends ("ok", result,
-    seconds) or ("error", exception, traceback) through the connection `answer`."""
+def _evaluate_alone(answer, running, total: int, threads: int, progress: str, *args
+                    ) -> None:
+    """`_evaluate` in a worker process on `threads` Numba threads, its kernels' budget a
+    share of `total` among the `running` workers (`geoslope.threads`); sends ("ok",
+    result, seconds) or ("error", exception, traceback) through the connection `answer`."""
     import traceback
 
     import numba
 
+    from geoslope import threads as budget
     from geoslope.progress import configure
 
     numba.set_num_threads(threads)
+    budget.share(running, total)
     configure("lines" if progress == "bars" else progress)  # bars of two processes collide
     t0 = time.perf_counter()
     try:
@@ -539,7 +543,8 @@ class _SideBySide:
     """The `side_by_side` references of a study, each in a spawned worker process on an
     equal share of the Numba threads (at most as many at once as threads). They start as
     soon as the packing and the surfaces are known; meanwhile this process goes on with
-    the analysis on the threads left over (at least one). `close` ends the workers,
+    the analysis on the threads left over (at least one); the last workers take up the
+    threads the first free (`geoslope.threads`). `close` ends the workers,
     finished or not: a failure elsewhere does not wait for them, and a worker that dies
     (killed, out of memory) is reported, not waited for."""
 
@@ -564,6 +569,7 @@ class _SideBySide:
                        for k in self.indices}
         self.waiting = list(self.indices)
         self.running: dict[int, tuple] = {}
+        self.count = self.context.Value("i", 0)  # workers running: their thread budget
         self._start()
         numba.set_num_threads(max(1, self.threads - self.workers * each))
 
@@ -571,8 +577,11 @@ class _SideBySide:
         while self.waiting and len(self.running) < self.workers:
             k = self.waiting.pop(0)
             receive, send = self.context.Pipe(duplex=False)
-            worker = self.context.Process(target=_evaluate_alone, args=(send, *self.jobs[k]),
-                                          daemon=True, name=f"geoslope {self.labels[k]}")
+            worker = self.context.Process(
+                target=_evaluate_alone, args=(send, self.count, self.threads, *self.jobs[k]),
+                daemon=True, name=f"geoslope {self.labels[k]}")
+            with self.count.get_lock():
+                self.count.value += 1
             worker.start()
             send.close()  # the worker's end: its exit then reads as EOF here
             self.running[k] = (worker, receive)
@@ -595,6 +604,8 @@ class _SideBySide:
                     raise RuntimeError(f"{self.labels[k]}: its worker process ended without "
                                        f"an answer (exit code {worker.exitcode})") from None
                 del self.running[k]
+                with self.count.get_lock():
+                    self.count.value -= 1
                 worker.join()
                 if kind == "error":
                     value.add_note(f"in the worker process of {self.labels[k]}:\n{extra}")

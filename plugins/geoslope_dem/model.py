@@ -69,12 +69,13 @@ def dem_threads(threads: int | None):
 
 
 def auto_threads() -> int:
-    """The threads Numba is set to (``numba.set_num_threads``; all cores unless the caller,
-    e.g. a worker process, set fewer), or one while the machine is oversubscribed (1-minute
+    """The threads the kernels may use now (`geoslope.threads.thread_budget`: Numba's
+    setting, or a side-by-side worker's share, which grows as the other workers finish;
+    the results do not depend on it), or one while the machine is oversubscribed (1-minute
     load average above twice the cores): each step's two sweeps end at a barrier, which
     then waits for descheduled threads and runs slower than one thread."""
     cores = numba.config.NUMBA_NUM_THREADS
-    return 1 if os.getloadavg()[0] > 2 * cores else numba.get_num_threads()
+    return 1 if os.getloadavg()[0] > 2 * cores else geoslope.thread_budget()
 
 
 @dataclass(frozen=True)

@@ -132,3 +132,20 @@ def test_an_error_in_a_worker_is_raised_here():
     with pytest.raises(ValueError, match="no answer on this packing") as err:
         run_study(study)
     assert any("in the worker process of" in n for n in err.value.__notes__)
+
+
+def test_a_workers_thread_budget_grows_as_the_others_finish(monkeypatch):
+    import multiprocessing
+
+    from geoslope_dem.model import auto_threads
+
+    from geoslope import threads
+
+    assert geoslope.thread_budget() == numba.get_num_threads()  # a plain process
+    running = multiprocessing.get_context("spawn").Value("i", 2)
+    monkeypatch.setattr(threads, "_shared", None)
+    threads.share(running, 2)
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.5, 0.5, 0.5))
+    assert geoslope.thread_budget() == auto_threads() == 1  # two workers on two threads
+    running.value = 1  # the other worker finished
+    assert geoslope.thread_budget() == auto_threads() == min(2, numba.config.NUMBA_NUM_THREADS)
