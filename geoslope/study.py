@@ -528,15 +528,19 @@ def side_by_side(study: Study) -> list[str]:
     """The references `run_study` runs side by side, one worker process each on an equal
     share of the Numba threads: those that run on the packing (``needs_state``: the DEM
     references, which take most of a study's time), when there are two or more of them and
-    as many threads, and this process may start others (not a daemon, such as a Dask
-    worker of a sweep, whose cases already share the cores); [] otherwise."""
+    as many threads, and this is the main thread of a process that may start others (not
+    a daemon, such as a Dask worker process of a sweep, nor one of its worker threads: the
+    sweep's cases share the cores already); [] otherwise."""
     import multiprocessing
+    import threading
 
     import numba
 
     names = [ref.name for ref in study.references if ref.needs_state]
     alone = len(names) < 2 or numba.get_num_threads() < 2
-    return [] if alone or multiprocessing.current_process().daemon else names
+    shared = (multiprocessing.current_process().daemon
+              or threading.current_thread() is not threading.main_thread())
+    return [] if alone or shared else names
 
 
 class _SideBySide:

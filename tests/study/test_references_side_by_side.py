@@ -56,6 +56,13 @@ def test_not_side_by_side_in_a_daemon_or_alone(monkeypatch):
     monkeypatch.setattr(multiprocessing.current_process(), "daemon", True)  # a Dask worker
     assert side_by_side(study) == []
     monkeypatch.undo()
+    import threading
+
+    seen = []
+    thread = threading.Thread(target=lambda: seen.append(side_by_side(study)))
+    thread.start()
+    thread.join()
+    assert seen == [[]]
     one = parse_study(STUDY.replace("  - {plugin: dem-gravity-increase, steps: 3000, "
                                     "precision: 0.05}\n", ""))
     assert side_by_side(one) == []
