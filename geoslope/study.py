@@ -295,6 +295,16 @@ def preflight(study: Study, outdir: Path | None = None,
             errors.append((("surfaces",), str(exc).removeprefix("surfaces: ")))
     if errors:
         raise study.error(errors)
+    for v in study.variants:
+        unread = [name for name, present in (
+            ("layers", len(scene.layers) > 1), ("water_table", scene.water_table is not None),
+            ("tension_crack_depth", scene.tension_crack_depth > 0),
+            ("tension_crack_water", scene.tension_crack_water > 0))
+            if present and name not in v.weights.reads]
+        if unread:
+            log.warning("%s does not read the scene's %s: its graph FS leaves %s out",
+                        plugin_label(v.weights, v.sections.get("weights", "weights")),
+                        ", ".join(unread), "them" if len(unread) > 1 else "it")
     facts = []
     if surfaces is not None:
         facts.append(f"{len(surfaces)} trial surfaces cut the slope"

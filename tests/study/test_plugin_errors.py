@@ -239,3 +239,20 @@ def test_good_plugins_still_score():
     variant = study.variants[0]
     v = analyse(variant, state, study.scene, surfaces, seqs, graph.n_vertices, variant.reduction)
     assert math.isfinite(v.fs_min) and v.fs_min > 1.0
+
+
+@pytest.mark.parametrize("method, warned", [("paper", True), ("mohr-coulomb", False)])
+def test_weights_that_leave_the_scenes_water_out_are_warned_about(method, warned, caplog):
+    from geoslope.study import preflight
+
+    text = small_study(f"method: {method}\n").replace(
+        "width: 9.0}", "width: 9.0, tension_crack_depth: 0.3, tension_crack_water: 1.0, "
+        "water_table: [[0.0, 1.2], [9.0, 1.5]]}")
+    with caplog.at_level("WARNING", logger="geoslope"):
+        preflight(parse_study(text))
+    said = [r.getMessage() for r in caplog.records if "does not read the scene's" in r.message]
+    if warned:
+        assert len(said) == 1 and "'paper'" in said[0]
+        assert "water_table, tension_crack_depth, tension_crack_water" in said[0]
+    else:
+        assert said == []
