@@ -22,20 +22,23 @@ From the study, before any DEM work (docs/planner.md has the why of each step):
    cheapest whose replay on the pre-search FS finds its minimum within the search's share,
    and no sparser than one coarse surface per neighbourhood (n / 3^d).
 5. **DEM run length.** Each reference whose params have ``precision`` (the absolute bracket
-   at which its FS bisection stops) stops at 2 · share · FS_0 (the midpoint is then within
-   the share), if that is coarser than the study's; one with ``surface_steps`` reads its
-   failure surface off the slid trial as it ran (0: the FS does not depend on it).
+   at which its FS bisection stops) stops at 2 · e · FS_0 (the midpoint is then within e),
+   if that is coarser than the study's, e being what the particle size and the domain
+   leave of target_error (all of it where both are the study's); one with
+   ``surface_steps`` reads its failure surface off the slid trial as it ran (0: the FS
+   does not depend on it).
 
 Error budget: target_error is split evenly over the parts a method's FS depends on (graph:
 particle size, search, domain; DEM: particle size, run length, domain), each against the
-same method's converged result. A part is *measured* (particle size from the chart, search by
+same method's converged result; the DEM run length, decided last, takes what the others
+leave. A part is *measured* (particle size from the chart, search by
 replay, the pre-search method's own FS on the planned domain), *bounded* (the DEM bracket), or
 an *allowance* (a cut domain for the graph method: not measurable before the DEM runs).
 
 Expected time: a ``results.h5`` of a full run in ``planner.measurements`` gives each stage's
 measured time, scaled: the DEM's by particles × steps (steps ∝ H / r̄), the analysis by the
 surfaces scored, a DEM reference also by its trials; references that run side by side
-count by the longest. Without one the plan gives those ratios.
+count by the longest (`wall_seconds`). Without one the plan gives those ratios.
 
 Graded packing: for a source with ``grading`` in its params, the plan proposes a packing
 fine within the domain margin of the candidates (`band_polygon`) and ``planner.coarse_factor``
@@ -612,13 +615,29 @@ def make_plan(study: Study, outdir: Path | None = None,
             overrides += [f"references.{k}.{key}={n}" for key in ("grid_nx", "grid_ny",
                                                                   "n_radii")]
 
+    # graded packing: proposed from the candidates, chosen on a measured graded run
+    graph_name = f"graph method ({cfg.method})"
+    grading, graded_chosen, graded_ratio, grading_note, graded_errors = _grading(
+        study, cand, margin, domain, graph_name, size, full, graded, share)
+    if graded_chosen:
+        overrides.append(f"source.grading={json.dumps(grading)}")
+
+    cut = (share, "allowance") if domain != study_domain else (0.0, "the study's")
+
+    def size_part(name: str) -> tuple[float, str]:
+        if graded_chosen:
+            return graded_errors.get(name, share), ("measured (graded run)"
+                                                    if name in graded_errors else "allowance")
+        return (size_errors.get(name, 0.0), "measured") if size else (0.0, "the study's")
+
     # DEM run length
     dem: dict[str, dict] = {}
     for k, r in enumerate(study.references):
         p = r.params
         if not r.needs_state or "precision" not in type(p).model_fields:
             continue
-        want = 2.0 * share * fs_min
+        # the run length takes what the particle size and the domain leave of the target
+        want = 2.0 * (target - size_part(r.name)[0] - cut[0]) * fs_min
         plan_p = max(float(p.precision), want)
         step = float(getattr(p, "step", plan_p))  # bracket width before the bisection
         saved = (_halvings(step, float(p.precision)) - _halvings(step, plan_p)) if step > 0 \
@@ -630,13 +649,6 @@ def make_plan(study: Study, outdir: Path | None = None,
             overrides.append(f"references.{k}.precision={plan_p!r}")
         if getattr(p, "surface_steps", 0):  # the FS does not depend on it
             overrides.append(f"references.{k}.surface_steps=0")
-
-    # graded packing: proposed from the candidates, chosen on a measured graded run
-    graph_name = f"graph method ({cfg.method})"
-    grading, graded_chosen, graded_ratio, grading_note, graded_errors = _grading(
-        study, cand, margin, domain, graph_name, size, full, graded, share)
-    if graded_chosen:
-        overrides.append(f"source.grading={json.dumps(grading)}")
 
     text_overrides = list(study.overrides) + overrides
     try:
@@ -696,12 +708,6 @@ def make_plan(study: Study, outdir: Path | None = None,
             if domain != study_domain or ref.name in grids else fs_ref["study"])
     dom_err = (abs(fs_ref["planned"] - fs_ref["study"]) / fs_ref["study"]
                if fs_ref and all(map(math.isfinite, fs_ref.values())) else share)
-    cut = (share, "allowance") if domain != study_domain else (0.0, "the study's")
-    def size_part(name: str) -> tuple[float, str]:
-        if graded_chosen:
-            return graded_errors.get(name, share), ("measured (graded run)"
-                                                    if name in graded_errors else "allowance")
-        return (size_errors.get(name, 0.0), "measured") if size else (0.0, "the study's")
 
     errors = {graph_name: {
         "particle size": size_part(graph_name),
