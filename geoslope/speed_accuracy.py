@@ -305,7 +305,8 @@ def _plans(path: Path, overrides: list[str], base: Study,
     plans = {}
     for size in dict.fromkeys([*options.sizes, *options.dem_sizes]):
         for seed in options.seeds:
-            extra = radius_overrides(base, size) + [f"seed={seed}", "references=[]"]
+            extra = radius_overrides(base, size) + [f"seed={seed}", "references=[]",
+                                                    "outputs.overlay=null"]  # no references
             try:
                 study = load_study(path, overrides + extra)
                 surfaces, seconds = _timed(preflight, study)

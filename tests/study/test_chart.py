@@ -25,7 +25,7 @@ surfaces:
 references:
   - {plugin: bishop}
   - {plugin: dem-strength-reduction, steps: 3000, precision: 0.2}
-outputs: {dir: out, dpi: 40}
+outputs: {dir: out, dpi: 40, overlay: bishop}   # as the paper case: its graph runs drop it
 """
 
 FAST = ["--quick", "--seeds", "1", "--sizes", "15", "study", "--dem-sizes", "15",
