@@ -10,7 +10,10 @@ Bishop, Spencer and M–P with their noncircular search); then, on the same pack
 graph method scores a grid of circles (the graph's best circle), the published ACADS 3(b)
 polyline and the Spencer and M–P critical polylines; Spencer and M–P score the graph-path
 surface; and the graph-path surface is weighed once more with every contact of a cohesive
-layer counted as bonded (how much cohesion the packing's unbonded contacts take away).
+layer counted as bonded (how much cohesion the packing's unbonded contacts take away; those
+contacts split into bonds broken when the face walls went, pairs with a seam particle and
+contacts never bonded, `all_bonded_ratio`). A calibrated packing (``calibrate: true``,
+configs/acads-3a-dem-calibrated.yaml) also prints the macro values its calibration reached.
 Prints a markdown table per seed (the slice methods' FS with their flags where they have
 any, `geoslope_lem.flags`) and the 1-minute load average; ``--figures DIR`` writes each
 seed's study figures (`geoslope.figures.study_figures`) into DIR/seed-N.
@@ -70,22 +73,38 @@ def in_seam(surface: geoslope.SlipSurface, scene: geoslope.Scene) -> float:
     return float(lengths[names.index("seam")] / lengths.sum())
 
 
-def all_bonded_ratio(res, k: int) -> tuple[float, float]:
+def all_bonded_ratio(res, k: int) -> tuple[float, np.ndarray]:
     """(Σ capacity / Σ load of surface `k` with every contact between particles of cohesive
-    layers counted as bonded, fraction of those contacts among its crossings that are not)."""
+    layers counted as bonded, its cohesive crossings' shares (3,) unbonded by kind).
+
+    The kinds, from the state: a broken bond keeps its strength (``nbs > 0``, not bonded;
+    `geoslope_dem.forces`), so (0) *broke*: a bond that broke after bonding (when the face
+    walls went); (1) *seam pair*: a pair with a particle of a c = 0 layer (strength 0,
+    never bonded); (2) *never bonded*: a contact of two cohesive particles with no bond
+    record (not touching at bonding time; or a broken bond whose disks parted and touched
+    again, which loses its record).
+    """
     state, scene, q = res.state, res.study.scene, res.sequences[k]
     model, surface = res.study.variants[0].weights, res.surfaces[k]
     cohesive = np.array([lay.material.cohesion > 0 for lay in scene.layers])[
         scene.layer_index(state.point[q.contacts])]
     crossed = np.asarray(q.contacts)[cohesive]
-    unbonded = float(np.mean(~state.bonded[crossed])) if len(crossed) else 0.0
+    kinds = np.zeros(3)
+    if len(crossed):
+        layers = state.extras["layers"].arrays
+        strength = layers["nbs"][layers["index"]]  # each particle's layer's NBS (N)
+        free = ~state.bonded[crossed]
+        broke = free & (state.nbs[crossed] > 0)
+        seam = free & ~broke & (np.minimum(strength[state.i[crossed]],
+                                           strength[state.j[crossed]]) <= 0)
+        kinds = np.array([broke.mean(), seam.mean(), (free & ~broke & ~seam).mean()])
     saved = state.bonded.copy()
     try:
         state.bonded[crossed] = True
         w = model.weights(state, q, surface, scene)
     finally:
         state.bonded[:] = saved
-    return float(capacity(w).sum() / w.e1.sum()), unbonded
+    return float(capacity(w).sum() / w.e1.sum()), kinds
 
 
 def main() -> None:
@@ -126,12 +145,22 @@ def main() -> None:
 
             (args.figures / f"seed-{seed}").mkdir(parents=True, exist_ok=True)
             study_figures(res, args.figures / f"seed-{seed}")
+        kept = int(np.sum(~state.bonded & (state.nbs > 0)))
         print(f"\nseed {seed}: {state.n_particles} disks, {p['bonds_broken']} of "
-              f"{p['bonds_installed']} bonds broke at wall removal, p95 / max displacement "
+              f"{p['bonds_installed']} bonds broke at wall removal ({kept} of them still "
+              f"touching, with their record), p95 / max displacement "
               f"{1e3 * p['p95_displacement_after_wall_removal_m']:.0f} / "
               f"{1e3 * p['max_displacement_after_wall_removal_m']:.0f} mm; study "
               f"{total:.0f} s (source {res.timings['source']:.0f} s); load "
               f"{os.getloadavg()[0]:.1f}\n")
+        if "calibration" in p:  # calibrate: true (docs/calibration.md)
+            g = p["calibration"]
+            print(f"calibrated soil (met: {g['met']}): c {g['c'] / 1e3:.1f} kPa, φ "
+                  f"{g['phi']:.1f}°, E {g['E'] / 1e6:.1f} MPa for targets "
+                  f"{g['target_c'] / 1e3:.1f} kPa, {g['target_phi']:.1f}°, "
+                  f"{g['target_E'] / 1e6:.1f} MPa; kn {g['kn']:.3g} N/m, μp "
+                  f"{g['friction']:.3f}, μ_r {g['rolling_friction']:.3f}, NBS = SBS "
+                  f"{g['nbs']:.0f} N; layer μp {g.get('layer_friction')}\n")
         print("| method | FS | vs published 1.24–1.27 | surface | time (s) |")
         print("|---|---|---|---|---|")
         print(f"| graph, `graph-path` (best of {len(res.surfaces)}) | **{v.fs_min:.3f}** | "
@@ -146,10 +175,11 @@ def main() -> None:
         for fs, name in zip(on[1:], lem_critical, strict=True):
             print(f"| graph, on {name}'s critical polyline | {fs:.3f} | {versus(fs)} | "
                   f"{name}'s | - |")
-        intact, unbonded = all_bonded_ratio(res, v.critical)
+        intact, kinds = all_bonded_ratio(res, v.critical)
         print(f"| graph, `graph-path` surface, every cohesive contact bonded | {intact:.3f} | "
-              f"{versus(intact)} | {100 * unbonded:.0f} % of its cohesive crossings unbonded "
-              "| - |")
+              f"{versus(intact)} | {100 * kinds.sum():.1f} % of its cohesive crossings "
+              f"unbonded: {100 * kinds[0]:.1f} % bonds broken, {100 * kinds[1]:.1f} % pairs "
+              f"with a seam particle, {100 * kinds[2]:.1f} % never bonded | - |")
         for name, r in res.references.items():
             print(f"| {name} | {r.fs_min:.3f} | {versus(r.fs_min)} | {r.critical.kind} | "
                   f"{res.timings[f'reference:{name}']:.1f} |")

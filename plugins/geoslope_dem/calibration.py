@@ -358,23 +358,32 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
 
     Layers: each distinct material (c, φ, E) with c > 0 is calibrated on its own, from the
     same starting point and specimen (so each pays once, cached); its layer's bonds get its
-    NBS = SBS and its particles its μp, μ_r. A layer with c = 0 gets no bonds and the
-    source's μp, μ_r, uncalibrated (a warning says so). The whole packing takes the kn, ks
-    of the first calibrated layer: stiffness is one for all (docs/calibration.md, "Layers").
+    NBS = SBS and its particles its μp, μ_r. A layer with c = 0 gets no bonds and, not
+    calibrated (a warning says so), the μp, μ_r of its `run.layers` entry where given, else
+    the source's. The whole packing takes the kn, ks of the first calibrated layer:
+    stiffness is one for all (docs/calibration.md, "Layers").
     """
     from geoslope_dem.slope import LayerMicro
 
     lab = lab_settings(scene, run, params)
     cache = None if params.cache_dir is None else Path(params.cache_dir)
+    given = run.layers or (LayerMicro(),) * len(scene.layers)
+    run = dataclasses.replace(run, layers=())  # the specimen has no layers
     found: dict[tuple, Calibration] = {}
     per_layer: list[Calibration | None] = []
-    for layer in scene.layers:
+    uncalibrated: list[LayerMicro] = []  # each layer's micro parameters if c = 0
+    for layer, own in zip(scene.layers, given, strict=True):
         m = layer.material
         key = (m.cohesion, m.friction_angle, m.young)
+        mu = run.physics.friction if own.friction is None else own.friction
+        mur = run.physics.rolling_friction if own.rolling_friction is None \
+            else own.rolling_friction
+        uncalibrated.append(LayerMicro(bond=0.0, friction=mu, rolling_friction=mur))
         if m.cohesion <= 0.0 and len(scene.layers) > 1:
-            log.warning("calibration: layer %r has c = 0: no bonds, and the source's particle "
-                        "friction %g and rolling friction %g, not calibrated", layer.name,
-                        run.physics.friction, run.physics.rolling_friction)
+            log.warning("calibration: layer %r has c = 0: no bonds, and particle friction %g "
+                        "and rolling friction %g (%s), not calibrated", layer.name, mu, mur,
+                        "its layers entry" if own.friction is not None
+                        or own.rolling_friction is not None else "the source's")
             per_layer.append(None)
             continue
         if key not in found:
@@ -395,14 +404,13 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
     slope = with_micro(run, cal.kn, cal.friction, cal.bond)
     if len(scene.layers) > 1:
         slope = dataclasses.replace(slope, layers=tuple(
-            LayerMicro(bond=0.0, friction=run.physics.friction,
-                       rolling_friction=run.physics.rolling_friction) if c is None else
+            u if c is None else
             LayerMicro(bond=c.bond, friction=c.friction, rolling_friction=c.rolling_friction)
-            for c in per_layer))
+            for c, u in zip(per_layer, uncalibrated, strict=True)))
     state = build_slope(scene, seed, slope)
     group = extra_group(cal, lab)
     if len(scene.layers) > 1:
-        group.attrs.update(layer_attrs(scene, per_layer, run))
+        group.attrs.update(layer_attrs(scene, per_layer, slope))
     state.provenance.update(
         bond_rule="calibrated", calibration={k: v for k, v in group.attrs.items()
                                              if k not in ("history",)})
@@ -413,8 +421,9 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
 def layer_attrs(scene: geoslope.Scene, per_layer: list[Calibration | None],
                 run: SlopeRun) -> dict:
     """Per-layer attrs of ``/calibration`` (lists over the layers, top to bottom): names,
-    calibrated (False: c = 0, no bonds, the source's friction), met, cache keys, the micro
-    parameters found and the macro values reached (docs/results-format.md)."""
+    calibrated (False: c = 0, no bonds, not calibrated), met, cache keys, the micro
+    parameters found (`run`: the slope's run, whose `layers` hold each layer's friction)
+    and the macro values reached (docs/results-format.md)."""
 
     def each(get, default):
         return [default if c is None else get(c) for c in per_layer]
@@ -425,8 +434,8 @@ def layer_attrs(scene: geoslope.Scene, per_layer: list[Calibration | None],
             "layer_met": each(lambda c: c.met, True),
             "layer_key": each(lambda c: c.key, ""),
             "layer_kn": each(lambda c: c.kn, p.kn), "layer_ks": each(lambda c: c.ks, p.ks),
-            "layer_friction": each(lambda c: c.friction, p.friction),
-            "layer_rolling_friction": each(lambda c: c.rolling_friction, p.rolling_friction),
+            "layer_friction": [m.friction for m in run.layers],
+            "layer_rolling_friction": [m.rolling_friction for m in run.layers],
             "layer_nbs": each(lambda c: c.bond, 0.0), "layer_sbs": each(lambda c: c.bond, 0.0),
             "layer_c": each(lambda c: c.cohesion, 0.0),
             "layer_phi": each(lambda c: c.friction_angle, None),

@@ -136,7 +136,9 @@ class DemParams(geoslope.PluginParams):
     layers: dict[str, LayerParams] = Field(
         default_factory=dict, description="scene layer name -> its own friction, "
         "rolling_friction, bond_factor (bonds and friction per layer, docs/method.md §1); "
-        "every layer's bonds follow its own c by the bond rule")
+        "every layer's bonds follow its own c by the bond rule. With calibrate: true only "
+        "the friction and rolling_friction of layers with c = 0, which it does not "
+        "calibrate (docs/calibration.md, \"Layers\")")
     grading: GradingParams | None = Field(
         None, description="graded packing: fine radii (rmin–rmax) in grading.band, "
         "coarse_factor × them in the far field; bonds scale with the size (docs/method.md "
@@ -154,9 +156,12 @@ class DemParams(geoslope.PluginParams):
         if self.calibrate and clash:
             raise ValueError(f"calibrate: true finds the bond strengths itself; remove "
                              f"{', '.join(sorted(clash))}")
-        if self.calibrate and self.layers:
-            raise ValueError("calibrate: true finds every layer's micro parameters itself; "
-                             f"remove layers ({', '.join(self.layers)})")
+        if self.calibrate:
+            for name, lay in self.layers.items():
+                if lay.bond_factor is not None:
+                    raise ValueError(f"layers.{name}.bond_factor: calibrate: true finds the "
+                                     "bond strengths itself (a c = 0 layer has none); "
+                                     "remove it")
         if self.layers and self.bond_rule != "cohesion" and any(
                 lay.bond_factor is not None for lay in self.layers.values()):
             raise ValueError("layers: bond_factor needs bond_rule 'cohesion'")
@@ -207,10 +212,12 @@ class NumbaDem(geoslope.ParticleSource):
                 return build_slope(scene, seed, self.params.run(scene))
             from geoslope_dem.calibration import calibrated_slope
 
-            return calibrated_slope(scene, seed, self.params.run(), self.params.calibration)
+            return calibrated_slope(scene, seed, self.params.run(scene),
+                                    self.params.calibration)
 
     def check(self, scene: geoslope.Scene) -> None:
-        """`layers` names layers of the scene; `grading.band` covers some of its soil."""
+        """`layers` names layers of the scene (with `calibrate`, only layers of c = 0);
+        `grading.band` covers some of its soil."""
         names = [lay.name for lay in scene.layers]
         if len(set(names)) != len(names) and self.params.layers:
             raise ValueError(f"layers: the scene's layer names repeat ({', '.join(names)}); "
@@ -219,6 +226,16 @@ class NumbaDem(geoslope.ParticleSource):
         if unknown:
             raise ValueError(f"layers.{unknown[0]}: no such layer in the scene; its layers: "
                              f"{', '.join(names)}")
+        if self.params.calibrate:
+            for lay in scene.layers:
+                given = self.params.layers.get(lay.name)
+                keys = [] if given is None or not lay.material.cohesion > 0.0 else [
+                    k for k, v in given.model_dump().items() if v is not None]
+                if keys:
+                    raise ValueError(
+                        f"layers.{lay.name}.{keys[0]}: calibrate: true calibrates layer "
+                        f"{lay.name!r} (c = {lay.material.cohesion:g} Pa > 0) and finds its "
+                        "micro parameters itself; give layers only for layers of c = 0")
         g = self.params.grading
         if g is not None:
             field = g.field(self.params.rmin + self.params.rmax)

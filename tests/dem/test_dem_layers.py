@@ -166,19 +166,27 @@ def test_thin_layers_are_warned_about(caplog):
 def test_layer_names_and_clashes_are_refused_before_any_work(small_scene):
     with pytest.raises(ValueError, match=r"layers\.sam: no such layer.*soil"):
         NumbaDem(DemParams(layers={"sam": {"friction": 0.1}})).load(small_scene, seed=1)
-    with pytest.raises(ValueError, match="calibrate: true finds every layer"):
-        DemParams(calibrate=True, layers={"seam": {"friction": 0.1}})
+    with pytest.raises(ValueError, match=r"layers\.seam\.bond_factor: calibrate: true"):
+        DemParams(calibrate=True, layers={"seam": {"bond_factor": 2.0}})
+    with pytest.raises(ValueError, match=r"calibrate: true finds the bond strengths.*bond_rule"):
+        DemParams(calibrate=True, bond_rule="cohesion", layers={"seam": {"friction": 0.1}})
+    # a calibrated layer (c > 0) takes nothing from `layers`: refused before the calibration
+    calibrated = NumbaDem(DemParams(calibrate=True, layers={
+        "seam": {"friction": 0.03}, "below": {"rolling_friction": 0.1}}))
+    with pytest.raises(ValueError, match=r"layers\.below\.rolling_friction: calibrate: true "
+                       r"calibrates layer 'below' \(c = 30000 Pa > 0\)"):
+        calibrated.load(seam_scene(seam={"cohesion": 0.0, "friction_angle": 10.0}), seed=1)
     with pytest.raises(ValueError, match="bond_factor needs bond_rule 'cohesion'"):
         DemParams(bond_rule="none", layers={"seam": {"bond_factor": 2.0}})
 
 
-def test_calibrate_calibrates_each_distinct_layer_material_once(monkeypatch, tmp_path):
-    # three layers, two materials with c > 0 (the soil twice), one with c = 0: two
-    # calibrations; a stand-in calibration gives micro parameters that tell them apart
-    scene = seam_scene(seam={"cohesion": 0.0, "friction_angle": 10.0}, below=None)
+def stand_in_calibration(monkeypatch) -> list[dict]:
+    """Replace `calibrate` by a stand-in whose micro parameters tell the materials apart
+    (μp 0.1 + c / 1e6, S 0.02 c, μ_r 0); returns the list of the targets it was called with."""
     calls = []
 
     def fake(run, targets, lab, cache_dir=None, start_bond=None):
+        assert run.layers == (), "the specimen is one material"
         calls.append(targets)
         c = targets["cohesion"]
         return cal.Calibration(
@@ -190,6 +198,14 @@ def test_calibrate_calibrates_each_distinct_layer_material_once(monkeypatch, tmp
             curves={}, seconds=0.0, key=f"k{c:g}")
 
     monkeypatch.setattr(cal, "calibrate", fake)
+    return calls
+
+
+def test_calibrate_calibrates_each_distinct_layer_material_once(monkeypatch, tmp_path):
+    # three layers, two materials with c > 0 (the soil twice), one with c = 0: two
+    # calibrations
+    scene = seam_scene(seam={"cohesion": 0.0, "friction_angle": 10.0}, below=None)
+    calls = stand_in_calibration(monkeypatch)
     params = DemParams(calibrate=True, friction=0.3, calibration={"cache_dir": str(tmp_path)})
     state = NumbaDem(params).load(scene, seed=10007)
     assert [t["cohesion"] for t in calls] == [20e3]
@@ -215,6 +231,31 @@ def test_calibrate_calibrates_each_distinct_layer_material_once(monkeypatch, tmp
     np.testing.assert_allclose(state.nbs[b], np.minimum(rule[li], rule[lj])[b])
     np.testing.assert_allclose(state.extras["particle_friction"].arrays["friction"],
                                (0.1 + np.array([20e3, 5e3, 30e3]) / 1e6)[layer_of(state)])
+
+
+def test_calibrate_gives_a_cohesionless_layer_its_own_friction_from_layers(monkeypatch,
+                                                                          tmp_path):
+    # the c = 0 seam's friction and rolling friction given in `layers` reach its particles
+    # (not the source's 0.3, 0.2); the calibrated layers keep the calibration's
+    scene = seam_scene(seam={"cohesion": 0.0, "friction_angle": 10.0}, below=None)
+    calls = stand_in_calibration(monkeypatch)
+    own = DemParams(calibrate=True, friction=0.3, rolling_friction=0.2,
+                    calibration={"cache_dir": str(tmp_path)},
+                    layers={"seam": {"friction": 0.035, "rolling_friction": 0.01}})
+    state = NumbaDem(own).load(scene, seed=10007)
+    assert [t["cohesion"] for t in calls] == [20e3]
+    layer = layer_of(state)
+    assert np.sum(layer == 1) > 50
+    particle = state.extras["particle_friction"].arrays
+    np.testing.assert_allclose(particle["friction"], np.array([0.12, 0.035, 0.12])[layer],
+                               rtol=1e-12)
+    np.testing.assert_array_equal(particle["rolling_friction"],
+                                  np.array([0.0, 0.01, 0.0])[layer])
+    g = state.extras["calibration"].attrs
+    assert g["layer_friction"] == pytest.approx([0.12, 0.035, 0.12], rel=1e-12)
+    assert g["layer_rolling_friction"] == [0.0, 0.01, 0.0]
+    _, li, lj = pair_layers(state)
+    assert not state.bonded[(li == 1) | (lj == 1)].any()
 
 
 def layer_of(state):
