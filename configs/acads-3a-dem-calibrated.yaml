@@ -1,19 +1,18 @@
-# ACADS 3(a) on a DEM packing: the graph-native noncircular search (`graph-path`) on a thin
-# weak seam with a published FS (docs/validation.md, "Weak seam: ACADS 3(a) on a DEM
-# packing"; benchmarks/weak_seam.py). Scene of configs/acads-3a-weak-seam.yaml (2H:1V,
-# 12.25 m high, soil c′ 28.5 kPa, φ′ 20°, over a 0.5 m seam c′ 0, φ′ 10° at y 26.5–27 m;
-# referee FS 1.24–1.27, best circle ≈ 1.50), truncated to where the mechanism runs: x 30–80
-# (toe at 43, crest at 67.5), base y = 24 (2.5 m under the seam). ≈ 5,500 disks.
-# The graph method takes c and tanφ from the layer at each contact (docs/method.md §5b), so
-# the packing only has to carry the stresses the material can: bonds by the factor rule
-# (3 c ℓ) with bond_friction = tan 20° (a bond's shear strength grows with compression as
-# the soil's does; 1.0 lets the soil carry stresses above its strength, and the search finds
-# them), the seam unbonded (c = 0) with μp 0.035, μ_r 0 (the unbonded packing's φ ≈ 10° by
-# biaxial tests at σ3 50–200 kPa: μp 0.03 → 7.3° / 9.7°, 0.04 → 11.8° / 10.6°, seeds 3 / 5). The seam is
-# 1.7 mean diameters thick (warned about). Not under configs/cases/: failing_methods.py
-# compares each case there with Bishop's circle; here the reference is the published
-# noncircular FS.
-title: "ACADS 3(a) on a DEM packing"
+# ACADS 3(a) on a calibrated DEM packing: configs/acads-3a-dem.yaml (same scene, radii,
+# graph, search and references; see there) with the soil's bonds, particle friction and
+# stiffness found by virtual biaxial tests (`calibrate: true`, docs/calibration.md) so that
+# the packing's peak c, φ and E are the soil's (28.5 kPa, 20°, the scene's 20 MPa) instead
+# of the factor rule's 3 c ℓ (docs/validation.md, "Weak seam: ACADS 3(a) on a DEM packing";
+# benchmarks/weak_seam.py --config configs/acads-3a-dem-calibrated.yaml). The seam (c = 0)
+# is not calibrated: no bonds and its own μp 0.035, μ_r 0 from `layers` (φ ≈ 10°, as in
+# configs/acads-3a-dem.yaml). bond_friction tan 20° as there (part of the calibrated
+# micro parameters). Starting point kn 1.19e8 N/m, μp = μ_r 0.05: the calibration's own
+# result from the factor-rule study's start (kn 1e8, μp = μ_r 0.3), which missed after 12
+# iterations (c 29.5 kPa, φ 21.2°) on a specimen consolidated at μp 0.3, far looser than
+# the slope packed at its μp 0.05; from this start the specimen is consolidated at about
+# the slope's μp and the calibration meets its targets in 3 iterations (cached in
+# ~/.cache/geoslope/calibration; ≈ 4 min on 2 cores the first time).
+title: "ACADS 3(a) on a calibrated DEM packing"
 seed: 1
 
 scene:
@@ -35,14 +34,13 @@ source:
   plugin: numba-dem
   rmin: 0.1
   rmax: 0.2
-  kn: 1.0e8
-  ks: 2.0e7
+  kn: 1.19e8
+  ks: 2.38e7
   wall_kn: 1.0e8
   wall_ks: 2.0e7
-  friction: 0.3
-  rolling_friction: 0.3
+  friction: 0.05
+  rolling_friction: 0.05
   calibrate: true
-  calibration: {on_miss: closest}
   bond_friction: 0.364
   layers: {seam: {friction: 0.035, rolling_friction: 0.0}}
 
