@@ -12,7 +12,8 @@ polyline and the Spencer and M–P critical polylines; Spencer and M–P score t
 surface; and the graph-path surface is weighed once more with every contact of a cohesive
 layer counted as bonded (how much cohesion the packing's unbonded contacts take away; those
 contacts split into bonds broken when the face walls went, pairs with a seam particle and
-contacts never bonded, `all_bonded_ratio`). A calibrated packing (``calibrate: true``,
+contacts never bonded, `all_bonded_ratio`), and its crossings are split by layer
+(`by_layer`). A calibrated packing (``calibrate: true``,
 configs/acads-3a-dem-calibrated.yaml) also prints the macro values its calibration reached.
 Prints a markdown table per seed (the slice methods' FS with their flags where they have
 any, `geoslope_lem.flags`) and the 1-minute load average; ``--figures DIR`` writes each
@@ -107,6 +108,22 @@ def all_bonded_ratio(res, k: int) -> tuple[float, np.ndarray]:
     return float(capacity(w).sum() / w.e1.sum()), kinds
 
 
+def by_layer(res, k: int) -> dict[str, tuple[float, float]]:
+    """Surface `k`'s crossings split by the layer at the contact: name -> (Σ capacity /
+    Σ load of its crossings, NaN if that load is not positive; its share of the surface's
+    Σ load)."""
+    state, scene, q = res.state, res.study.scene, res.sequences[k]
+    w = res.study.variants[0].weights.weights(state, q, res.surfaces[k], scene)
+    layer = scene.layer_index(state.point[q.contacts])
+    cap, total, out = capacity(w), w.e1.sum(), {}
+    for m, lay in enumerate(scene.layers):
+        if np.any(layer == m):
+            load = w.e1[layer == m].sum()
+            out[lay.name] = (float(cap[layer == m].sum() / load) if load > 0 else np.nan,
+                             float(load / total))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
@@ -180,6 +197,10 @@ def main() -> None:
               f"{versus(intact)} | {100 * kinds.sum():.1f} % of its cohesive crossings "
               f"unbonded: {100 * kinds[0]:.1f} % bonds broken, {100 * kinds[1]:.1f} % pairs "
               f"with a seam particle, {100 * kinds[2]:.1f} % never bonded | - |")
+        split = "; ".join(f"{name} {ratio:.3f} ({100 * share:.0f} % of the load)"
+                          for name, (ratio, share) in by_layer(res, v.critical).items())
+        print(f"| graph, `graph-path` surface by layer: Σ capacity / Σ load | - | - | {split} "
+              "| - |")
         for name, r in res.references.items():
             print(f"| {name} | {r.fs_min:.3f} | {versus(r.fs_min)} | {r.critical.kind} | "
                   f"{res.timings[f'reference:{name}']:.1f} |")
