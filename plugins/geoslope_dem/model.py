@@ -19,6 +19,7 @@ processes are spawned (`geoslope.study.side_by_side`).
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -42,6 +43,7 @@ from geoslope_dem.forces import (
     N_PRM,
 )
 from geoslope_dem.integrate import critical_dt, diagnostics, run_steps
+from geoslope_dem.threads import ThreadChoice
 
 if not {"NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY"} & set(os.environ):
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
@@ -69,13 +71,10 @@ def dem_threads(threads: int | None):
 
 
 def auto_threads() -> int:
-    """The threads the kernels may use now (`geoslope.threads.thread_budget`: Numba's
-    setting, or a side-by-side worker's share, which grows as the other workers finish;
-    the results do not depend on it), or one while the machine is oversubscribed (1-minute
-    load average above twice the cores): each step's two sweeps end at a barrier, which
-    then waits for descheduled threads and runs slower than one thread."""
-    cores = numba.config.NUMBA_NUM_THREADS
-    return 1 if os.getloadavg()[0] > 2 * cores else geoslope.thread_budget()
+    """The most threads the kernels may use now (`geoslope.thread_budget`: Numba's setting,
+    or a side-by-side worker's share, which grows as the other workers finish); each model
+    then takes that many or one, whichever it measures faster (`geoslope_dem.threads`)."""
+    return geoslope.thread_budget()
 
 
 @dataclass(frozen=True)
@@ -160,6 +159,7 @@ class DemModel:
         self.steps = 0
         self.rebuilds = 0  # Verlet list builds inside the kernels
         self.broken = 0
+        self._threads = ThreadChoice()
 
     # -- setup ---------------------------------------------------------------------------
     def set_walls(self, seg: np.ndarray, names: list[str]) -> None:
@@ -328,10 +328,14 @@ class DemModel:
             self.rebuild()  # the particles left the cells of their order
         self._load()
         k = self._k
-        threads = self.threads or _chosen or auto_threads()
+        given = self.threads or _chosen
+        threads = max(1, min(given or auto_threads(), numba.config.NUMBA_NUM_THREADS,
+                             len(self.x) // GRAIN))
+        if given is None:
+            threads = self._threads.pick(threads)
         old = numba.get_num_threads()
-        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS,
-                                         len(self.x) // GRAIN)))
+        numba.set_num_threads(threads)
+        t0 = time.perf_counter()
         try:
             self._pairs, self._csr, self._walls, self._cf, broken, rebuilds = run_steps(
                 int(nsteps), k["x"], k["v"], k["w"], k["rad"], k["mass"], k["inertia"],
@@ -340,6 +344,8 @@ class DemModel:
                 k["fsw"], k["fwall"], self.prm, k["f"], k["mom"])
         finally:
             numba.set_num_threads(old)
+        if given is None:
+            self._threads.record(time.perf_counter() - t0, nsteps * len(self.x))
         self._store()
         self.steps += int(nsteps)
         self.broken += int(broken)
