@@ -305,16 +305,17 @@ def _spread_run_loads(a, b, e1, broken, load, cap):
             load[q] = carried * cap[q] / total_cap if total_cap > 0.0 else carried / (k - start)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def _advance(seqs, factors, ptr, fixed_point, net_runs, impact, e1, e2pre, e2post, e2fix,
              initial, table, src_broken, src_load, broken, load, cap, arrivals, left, right, slid,
              engine_broke):
     """Copy the state of each sequence in ``seqs`` from src to dst and cascade it at factors[s].
 
     Writes ``slid[s]`` (no intact edge left to take a load) and ``engine_broke[s]``
-    (the state holds a bond broken by the reduction).
+    (the state holds a bond broken by the reduction). The sequences are independent (each
+    writes only its own edges and entries), so they run on the Numba threads.
     """
-    for m in range(len(seqs)):
+    for m in numba.prange(len(seqs)):
         s = seqs[m]
         a, b = ptr[s], ptr[s + 1]
         for k in range(a, b):

@@ -3,28 +3,35 @@
 Every criterion works on the flat arrays the reduction engine hands over after the
 cascade at one trial factor F (see `geoslope.FailureCriterion`): ``e1``, ``broken``
 (E3), ``load`` and ``capacity`` per edge, ``ptr`` (S+1,) giving each sequence's
-slice. They are vectorised over all sequences with ``np.bincount`` on the segment
-ids. The engine's own rule ("an edge has load to pass on and no intact edge is left
+slice. They are vectorised over all sequences (`segment_sum`, a Numba loop over the
+slices). The engine's own rule ("an edge has load to pass on and no intact edge is left
 to take it") applies whichever criterion is chosen.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from pydantic import Field
 
 import geoslope
 
 
-def segment_ids(ptr: np.ndarray) -> np.ndarray:
-    """(E,) int64: the sequence index of every flat edge, from ``ptr`` (S+1,)."""
-    return np.repeat(np.arange(len(ptr) - 1), np.diff(ptr))
-
-
 def segment_sum(values: np.ndarray, ptr: np.ndarray) -> np.ndarray:
-    """(S,) float: ``values`` (E,) summed over each sequence (0 for an empty one)."""
-    return np.bincount(segment_ids(ptr), weights=np.asarray(values, np.float64),
-                       minlength=len(ptr) - 1)
+    """(S,) float: ``values`` (E,) summed over each sequence (0 for an empty one), in edge
+    order (bit for bit the sums of ``np.bincount`` over the edges' sequence indices)."""
+    return _segment_sum(np.asarray(values, np.float64), np.asarray(ptr, np.int64))
+
+
+@numba.njit(cache=True)
+def _segment_sum(values, ptr):
+    out = np.zeros(len(ptr) - 1)
+    for s in range(len(ptr) - 1):
+        total = 0.0
+        for k in range(ptr[s], ptr[s + 1]):
+            total += values[k]
+        out[s] = total
+    return out
 
 
 class BrokenFractionParams(geoslope.PluginParams):

@@ -38,3 +38,17 @@ def test_moment_balance():
     cap[6] = 1.9
     np.testing.assert_array_equal(MomentBalance().slid(E1, BROKEN, E1, cap, PTR, 1.0),
                                   [False, True, False])
+
+
+def test_segment_sum_is_bincount_bit_for_bit_with_empty_sequences():
+    from geoslope_criteria.plugin import segment_sum
+
+    rng = np.random.default_rng(3)
+    ptr = np.r_[0, np.cumsum(rng.integers(0, 40, 500))]
+    values = rng.normal(size=ptr[-1]) * 1e3
+    ids = np.repeat(np.arange(len(ptr) - 1), np.diff(ptr))
+    expected = np.bincount(ids, weights=values, minlength=len(ptr) - 1)
+    assert (np.diff(ptr) == 0).any()
+    np.testing.assert_array_equal(segment_sum(values, ptr), expected)
+    np.testing.assert_array_equal(segment_sum(values > 0, ptr),
+                                  np.bincount(ids, weights=values > 0, minlength=len(ptr) - 1))
