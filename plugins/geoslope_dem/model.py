@@ -120,8 +120,9 @@ class DemModel:
     walls : (W, 2, 2) wall segments (m). wall_names : W labels.
     gravity : (2,) m/s². thickness : out-of-plane thickness (m); mass = ρ π r² thickness.
     skin : Verlet skin (m), default 0.2 × the smallest radius. threads : kernel threads
-    (None: as set around the run by `dem_threads`, else `auto_threads`), at most one per
-    `GRAIN` particles; results do not depend on it.
+    (None: as set around the run by `dem_threads`, else up to `auto_threads`, as many as
+    its chunks run fastest on, `geoslope_dem.threads`), at most one per `GRAIN` particles;
+    results do not depend on it.
     """
 
     def __init__(self, xy: np.ndarray, radius: np.ndarray, physics: Physics,
