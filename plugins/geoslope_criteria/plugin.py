@@ -3,35 +3,18 @@
 Every criterion works on the flat arrays the reduction engine hands over after the
 cascade at one trial factor F (see `geoslope.FailureCriterion`): ``e1``, ``broken``
 (E3), ``load`` and ``capacity`` per edge, ``ptr`` (S+1,) giving each sequence's
-slice. They are vectorised over all sequences (`segment_sum`, a Numba loop over the
-slices). The engine's own rule ("an edge has load to pass on and no intact edge is left
-to take it") applies whichever criterion is chosen.
+slice. They are vectorised over all sequences (`geoslope_criteria.segments`, imported
+when a criterion first runs: listing the plugins loads no Numba). The engine's own rule
+("an edge has load to pass on and no intact edge is left to take it") applies whichever
+criterion is chosen.
 """
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 from pydantic import Field
 
 import geoslope
-
-
-def segment_sum(values: np.ndarray, ptr: np.ndarray) -> np.ndarray:
-    """(S,) float: ``values`` (E,) summed over each sequence (0 for an empty one), in edge
-    order (bit for bit the sums of ``np.bincount`` over the edges' sequence indices)."""
-    return _segment_sum(np.asarray(values, np.float64), np.asarray(ptr, np.int64))
-
-
-@numba.njit(cache=True)
-def _segment_sum(values, ptr):
-    out = np.zeros(len(ptr) - 1)
-    for s in range(len(ptr) - 1):
-        total = 0.0
-        for k in range(ptr[s], ptr[s + 1]):
-            total += values[k]
-        out[s] = total
-    return out
 
 
 class BrokenFractionParams(geoslope.PluginParams):
@@ -55,6 +38,8 @@ class BrokenFraction(geoslope.FailureCriterion):
     reads = ("e1", "broken", "ptr")
 
     def slid(self, e1, broken, load, capacity, ptr, factor):
+        from geoslope_criteria.segments import segment_sum
+
         carrying = np.asarray(e1) > 0
         n_carrying = segment_sum(carrying, ptr)
         n_broken = segment_sum(carrying & np.asarray(broken, bool), ptr)
@@ -77,6 +62,8 @@ class CutThrough(geoslope.FailureCriterion):
     reads = ("broken", "ptr")
 
     def slid(self, e1, broken, load, capacity, ptr, factor):
+        from geoslope_criteria.segments import segment_sum
+
         n_edges = np.diff(ptr)
         n_broken = segment_sum(np.asarray(broken, bool), ptr)
         return (n_edges > 0) & (n_broken == n_edges)
@@ -100,6 +87,8 @@ class MomentBalance(geoslope.FailureCriterion):
     reads = ("e1", "capacity", "ptr")
 
     def slid(self, e1, broken, load, capacity, ptr, factor):
+        from geoslope_criteria.segments import segment_sum
+
         return segment_sum(e1, ptr) > segment_sum(capacity, ptr)
 
 

@@ -41,7 +41,7 @@ def test_moment_balance():
 
 
 def test_segment_sum_is_bincount_bit_for_bit_with_empty_sequences():
-    from geoslope_criteria.plugin import segment_sum
+    from geoslope_criteria.segments import segment_sum
 
     rng = np.random.default_rng(3)
     ptr = np.r_[0, np.cumsum(rng.integers(0, 40, 500))]
