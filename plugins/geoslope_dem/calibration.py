@@ -215,6 +215,12 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
     path = (default_cache_dir() if cache_dir is None else Path(cache_dir)) / f"{key}.json"
     if path.is_file():
         cached = Calibration.from_json(json.loads(path.read_text()))
+        if not cached.met and lab.on_miss == "closest":
+            log.warning("calibration: the cached calibration %s missed its targets; its "
+                        "closest iterate is used (on_miss: closest): c %.4g Pa, φ %.3g°, E "
+                        "%.4g Pa for targets c %g Pa, φ %g°, E %g Pa", path, cached.cohesion,
+                        cached.friction_angle, cached.young, targets["cohesion"],
+                        targets["friction_angle"], targets["young"])
         if cached.met or lab.on_miss == "closest":
             return cached
         raise ValueError(f"calibration: the cached calibration {path} missed its targets "

@@ -107,6 +107,9 @@ def test_a_missed_calibration_gives_its_closest_iterate_only_when_asked(tmp_path
                        for sc, h in zip(scores, res.history, strict=True)]))
     assert (res.kn, res.bond) == pytest.approx((res.history[k]["kn"], res.history[k]["bond"]))
     assert "missed its targets" in caplog.text
+    caplog.clear()  # read back from the cache, the miss is warned about again
+    assert cal.calibrate(run, targets, lab, tmp_path).kn == res.kn
+    assert "cached calibration" in caplog.text and "missed its targets" in caplog.text
     # the cached miss is refused where a miss must fail
     with pytest.raises(ValueError, match="missed its targets"):
         cal.calibrate(run, targets, dataclasses.replace(lab, on_miss="fail"), tmp_path)
