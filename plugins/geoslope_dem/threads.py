@@ -3,15 +3,15 @@
 Every step forks and joins the kernel threads twice, so a second thread pays only while it
 has a core of its own. When another process holds one (a second study, a test run, a
 compiler), each barrier waits for the thread the scheduler took away, and two threads ran
-2 to 90 times slower than one on this project's 2-core machine (docs/performance.md,
+2 to 70 times slower than one on this project's 2-core machine (docs/performance.md,
 "Sharing the cores"). The kernels' results do not depend on the thread count
 (tests/dem/test_dem_threads.py), so `ThreadChoice` may switch between chunks: it runs the
 allowed count (`geoslope.thread_budget`) or one, and times every chunk per
 particle-step. When a chunk runs more than twice as slow as the chunks before it, it times
 one chunk of the other count and one of this count again, and keeps the faster; every
 `probe` chunks it times one chunk of the other count; a probe that changes nothing doubles
-the wait before the next (up to 8 × `probe`). New
-models start from the count the last one settled on.
+the wait before the next (up to 8 × `probe`). New models start from the count the last one
+settled on.
 """
 
 from __future__ import annotations
@@ -45,6 +45,7 @@ class ThreadChoice:
 
     def pick(self, budget: int) -> int:
         if budget <= 1:
+            self.current = (0, False)  # nothing to choose: not timed
             return 1
         self.calls += 1
         self.counts = (1, budget)

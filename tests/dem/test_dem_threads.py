@@ -54,3 +54,14 @@ def test_thread_choice_follows_the_measured_speed(monkeypatch):
     assert _chunks(threads.ThreadChoice(), 1, {1: 1.0}, 5) == [1] * 5  # one allowed
     fresh = threads.ThreadChoice()
     assert fresh.pick(2) == 2  # a new model starts where the last one settled
+
+
+def test_a_chunk_without_a_choice_is_not_timed(monkeypatch):
+    from geoslope_dem import threads
+
+    monkeypatch.setattr(threads, "_settled", None)
+    choice = threads.ThreadChoice()
+    _chunks(choice, 2, {2: 1.0, 1: 2.0}, 5)
+    rates = dict(choice.rate)
+    _chunks(choice, 1, {1: 1.5}, 3)  # one thread allowed: its chunks change no rate
+    assert choice.rate == rates
