@@ -13,7 +13,9 @@ surface; and the graph-path surface is weighed once more with every contact of a
 layer counted as bonded (how much cohesion the packing's unbonded contacts take away; those
 contacts split into bonds broken when the face walls went, pairs with a seam particle and
 contacts never bonded, `all_bonded_ratio`), and its crossings are split by layer
-(`by_layer`). A calibrated packing (``calibrate: true``,
+(`by_layer`). With two seeds or more, each seed's graph-path surface is then scored on every
+other seed's packing (`transfer`): what the search found that belongs to the slope, not to
+the one packing it searched. A calibrated packing (``calibrate: true``,
 configs/acads-3a-dem-calibrated.yaml) also prints the macro values its calibration reached.
 Prints a markdown table per seed (the slice methods' FS with their flags where they have
 any, `geoslope_lem.flags`) and the 1-minute load average; ``--figures DIR`` writes each
@@ -131,83 +133,107 @@ def main() -> None:
     ap.add_argument("--figures", type=Path, default=None, help="write each seed's figures")
     args = ap.parse_args()
     base = yaml.safe_load(args.config.read_text())
-    for seed in args.seeds:
-        d = {**copy.deepcopy(base), "seed": seed, "outputs": {"figures": False}}
-        t0 = time.perf_counter()
-        res = run_study(parse_study(yaml.safe_dump(d), args.config))
-        total = time.perf_counter() - t0
-        scene, state, v = res.study.scene, res.state, res.variants[0]
-        path = res.surfaces[v.critical]
-        p = state.provenance
-        with tempfile.TemporaryDirectory() as tmp:
-            saved = Path(tmp) / "state.h5"
-            with atomic_h5(saved) as h5:
-                write_state(h5, state)
-            again = {**d, "source": {"plugin": "state-file", "path": str(saved)},
-                     "references": []}
-            t1 = time.perf_counter()
-            circles = run_study(parse_study(yaml.safe_dump({**again, "surfaces": CIRCLES}),
-                                            args.config))
-            t_circles = time.perf_counter() - t1
-            lem_critical = {name: r.critical for name, r in res.references.items()
-                            if r.critical is not None and r.critical.kind == "polyline"}
-            fixed = run_study(parse_study(yaml.safe_dump(again), args.config),
-                              surfaces=[extended(ACADS_3B)] + [
-                                  extended(c.vertices) for c in lem_critical.values()])
-        c = circles.variants[0]
-        lem = {m: evaluate_surfaces(scene, [path], Solver(m))
-               for m in ("spencer", "morgenstern-price")}
-        if args.figures is not None:
-            from geoslope.figures import study_figures
+    with tempfile.TemporaryDirectory() as kept:
+        found = {seed: run_seed(base, seed, args, Path(kept)) for seed in args.seeds}
+        if len(found) > 1:
+            transfer(found, args.config)
 
-            (args.figures / f"seed-{seed}").mkdir(parents=True, exist_ok=True)
-            study_figures(res, args.figures / f"seed-{seed}")
-        kept = int(np.sum(~state.bonded & (state.nbs > 0)))
-        print(f"\nseed {seed}: {state.n_particles} disks, {p['bonds_broken']} of "
-              f"{p['bonds_installed']} bonds broke at wall removal ({kept} of them still "
-              f"touching, with their record), p95 / max displacement "
-              f"{1e3 * p['p95_displacement_after_wall_removal_m']:.0f} / "
-              f"{1e3 * p['max_displacement_after_wall_removal_m']:.0f} mm; study "
-              f"{total:.0f} s (source {res.timings['source']:.0f} s); load "
-              f"{os.getloadavg()[0]:.1f}\n")
-        if "calibration" in p:  # calibrate: true (docs/calibration.md)
-            g = p["calibration"]
-            print(f"calibrated soil (met: {g['met']}): c {g['c'] / 1e3:.1f} kPa, φ "
-                  f"{g['phi']:.1f}°, E {g['E'] / 1e6:.1f} MPa for targets "
-                  f"{g['target_c'] / 1e3:.1f} kPa, {g['target_phi']:.1f}°, "
-                  f"{g['target_E'] / 1e6:.1f} MPa; kn {g['kn']:.3g} N/m, μp "
-                  f"{g['friction']:.3f}, μ_r {g['rolling_friction']:.3f}, NBS = SBS "
-                  f"{g['nbs']:.0f} N; layer μp {g.get('layer_friction')}\n")
-        print("| method | FS | vs published 1.24–1.27 | surface | time (s) |")
-        print("|---|---|---|---|---|")
-        print(f"| graph, `graph-path` (best of {len(res.surfaces)}) | **{v.fs_min:.3f}** | "
-              f"{versus(v.fs_min)} | polyline, {100 * in_seam(path, scene):.0f} % of it "
-              f"in the seam | {res.timings['surfaces']:.0f} |")
-        best_circle = circles.surfaces[c.critical]
-        print(f"| graph, circles (best of {c.scored}) | {c.fs_min:.3f} | {versus(c.fs_min)} | "
-              f"{best_circle.describe()} | {t_circles:.0f} |")
-        on = fixed.variants[0].fs
-        print(f"| graph, on the ACADS 3(b) polyline | {on[0]:.3f} | {versus(on[0])} | 3(b) "
-              "| - |")
-        for fs, name in zip(on[1:], lem_critical, strict=True):
-            print(f"| graph, on {name}'s critical polyline | {fs:.3f} | {versus(fs)} | "
-                  f"{name}'s | - |")
-        intact, kinds = all_bonded_ratio(res, v.critical)
-        print(f"| graph, `graph-path` surface, every cohesive contact bonded | {intact:.3f} | "
-              f"{versus(intact)} | {100 * kinds.sum():.1f} % of its cohesive crossings "
-              f"unbonded: {100 * kinds[0]:.1f} % bonds broken, {100 * kinds[1]:.1f} % pairs "
-              f"with a seam particle, {100 * kinds[2]:.1f} % never bonded | - |")
-        split = "; ".join(f"{name} {ratio:.3f} ({100 * share:.0f} % of the load)"
-                          for name, (ratio, share) in by_layer(res, v.critical).items())
-        print(f"| graph, `graph-path` surface by layer: Σ capacity / Σ load | - | - | {split} "
-              "| - |")
-        for name, r in res.references.items():
-            print(f"| {name} | {r.fs_min:.3f} | {versus(r.fs_min)} | {r.critical.kind} | "
-                  f"{res.timings[f'reference:{name}']:.1f} |")
-        for name, (fs, flags, _) in lem.items():
-            flagged = ", ".join(flag_names(int(flags[0])))
-            print(f"| {name} on the graph-path surface | {fs[0]:.3f} | {versus(fs[0])} | "
-                  f"graph-path's{'; flags: ' + flagged if flagged else ''} | - |")
+
+def transfer(found: dict[int, tuple[dict, geoslope.SlipSurface]], config: Path) -> None:
+    """Print the graph FS of each seed's graph-path surface on every seed's packing
+    (`found`: seed -> (its study rerun from the saved packing, its surface))."""
+    seeds = sorted(found)
+    surfaces = [found[a][1] for a in seeds]
+    table = np.array([run_study(parse_study(yaml.safe_dump(found[b][0]), config),
+                                surfaces=surfaces).variants[0].fs for b in seeds]).T
+    print("\n| graph-path surface of seed | " + " | ".join(f"on seed {b}" for b in seeds)
+          + " |\n|---|" + "---|" * len(seeds))
+    for a, row in zip(seeds, table, strict=True):
+        print(f"| {a} | " + " | ".join(f"{f:.3f}" for f in row) + " |")
+    own = np.diag(table)
+    other = table[~np.eye(len(seeds), dtype=bool)]
+    print(f"\nown packing: mean {own.mean():.3f}; the other packings: mean "
+          f"{np.nanmean(other):.3f}, min {np.nanmin(other):.3f}")
+
+
+def run_seed(base: dict, seed: int, args: argparse.Namespace,
+             kept: Path) -> tuple[dict, geoslope.SlipSurface]:
+    """Run and print one seed (module docstring); returns the study rerun from its saved
+    packing (without references) and its graph-path surface."""
+    d = {**copy.deepcopy(base), "seed": seed, "outputs": {"figures": False}}
+    t0 = time.perf_counter()
+    res = run_study(parse_study(yaml.safe_dump(d), args.config))
+    total = time.perf_counter() - t0
+    scene, state, v = res.study.scene, res.state, res.variants[0]
+    path = res.surfaces[v.critical]
+    p = state.provenance
+    saved = kept / f"seed-{seed}.h5"
+    with atomic_h5(saved) as h5:
+        write_state(h5, state)
+    again = {**d, "source": {"plugin": "state-file", "path": str(saved)}, "references": []}
+    t1 = time.perf_counter()
+    circles = run_study(parse_study(yaml.safe_dump({**again, "surfaces": CIRCLES}), args.config))
+    t_circles = time.perf_counter() - t1
+    lem_critical = {name: r.critical for name, r in res.references.items()
+                    if r.critical is not None and r.critical.kind == "polyline"}
+    fixed = run_study(parse_study(yaml.safe_dump(again), args.config),
+                      surfaces=[extended(ACADS_3B)] + [
+                          extended(c.vertices) for c in lem_critical.values()])
+    c = circles.variants[0]
+    lem = {m: evaluate_surfaces(scene, [path], Solver(m))
+           for m in ("spencer", "morgenstern-price")}
+    if args.figures is not None:
+        from geoslope.figures import study_figures
+
+        (args.figures / f"seed-{seed}").mkdir(parents=True, exist_ok=True)
+        study_figures(res, args.figures / f"seed-{seed}")
+    kept = int(np.sum(~state.bonded & (state.nbs > 0)))
+    print(f"\nseed {seed}: {state.n_particles} disks, {p['bonds_broken']} of "
+          f"{p['bonds_installed']} bonds broke at wall removal ({kept} of them still "
+          f"touching, with their record), p95 / max displacement "
+          f"{1e3 * p['p95_displacement_after_wall_removal_m']:.0f} / "
+          f"{1e3 * p['max_displacement_after_wall_removal_m']:.0f} mm; study "
+          f"{total:.0f} s (source {res.timings['source']:.0f} s); load "
+          f"{os.getloadavg()[0]:.1f}\n")
+    if "calibration" in p:  # calibrate: true (docs/calibration.md)
+        g = p["calibration"]
+        print(f"calibrated soil (met: {g['met']}): c {g['c'] / 1e3:.1f} kPa, φ "
+              f"{g['phi']:.1f}°, E {g['E'] / 1e6:.1f} MPa for targets "
+              f"{g['target_c'] / 1e3:.1f} kPa, {g['target_phi']:.1f}°, "
+              f"{g['target_E'] / 1e6:.1f} MPa; kn {g['kn']:.3g} N/m, μp "
+              f"{g['friction']:.3f}, μ_r {g['rolling_friction']:.3f}, NBS = SBS "
+              f"{g['nbs']:.0f} N; layer μp {g.get('layer_friction')}\n")
+    print("| method | FS | vs published 1.24–1.27 | surface | time (s) |")
+    print("|---|---|---|---|---|")
+    print(f"| graph, `graph-path` (best of {len(res.surfaces)}) | **{v.fs_min:.3f}** | "
+          f"{versus(v.fs_min)} | polyline, {100 * in_seam(path, scene):.0f} % of it "
+          f"in the seam | {res.timings['surfaces']:.0f} |")
+    best_circle = circles.surfaces[c.critical]
+    print(f"| graph, circles (best of {c.scored}) | {c.fs_min:.3f} | {versus(c.fs_min)} | "
+          f"{best_circle.describe()} | {t_circles:.0f} |")
+    on = fixed.variants[0].fs
+    print(f"| graph, on the ACADS 3(b) polyline | {on[0]:.3f} | {versus(on[0])} | 3(b) "
+          "| - |")
+    for fs, name in zip(on[1:], lem_critical, strict=True):
+        print(f"| graph, on {name}'s critical polyline | {fs:.3f} | {versus(fs)} | "
+              f"{name}'s | - |")
+    intact, kinds = all_bonded_ratio(res, v.critical)
+    print(f"| graph, `graph-path` surface, every cohesive contact bonded | {intact:.3f} | "
+          f"{versus(intact)} | {100 * kinds.sum():.1f} % of its cohesive crossings "
+          f"unbonded: {100 * kinds[0]:.1f} % bonds broken, {100 * kinds[1]:.1f} % pairs "
+          f"with a seam particle, {100 * kinds[2]:.1f} % never bonded | - |")
+    split = "; ".join(f"{name} {ratio:.3f} ({100 * share:.0f} % of the load)"
+                      for name, (ratio, share) in by_layer(res, v.critical).items())
+    print(f"| graph, `graph-path` surface by layer: Σ capacity / Σ load | - | - | {split} "
+          "| - |")
+    for name, r in res.references.items():
+        print(f"| {name} | {r.fs_min:.3f} | {versus(r.fs_min)} | {r.critical.kind} | "
+              f"{res.timings[f'reference:{name}']:.1f} |")
+    for name, (fs, flags, _) in lem.items():
+        flagged = ", ".join(flag_names(int(flags[0])))
+        print(f"| {name} on the graph-path surface | {fs[0]:.3f} | {versus(fs[0])} | "
+              f"graph-path's{'; flags: ' + flagged if flagged else ''} | - |")
+    return again, path
 
 
 if __name__ == "__main__":
