@@ -80,8 +80,7 @@ class GraphPathParams(geoslope.PluginParams):
     max_turn: float = Field(20.0, gt=0.0, le=90.0, description="largest turn of the "
                             "surface's direction at one vertex, degrees")
     polish: int = Field(5, ge=0, description="the best candidates refined by moving their "
-                        "vertices up and down by one mean particle diameter while their "
-                        "ratio falls")
+                        "vertices up and down (r_max, halved twice) while their ratio falls")
     distinct: float = Field(0.02, ge=0.0, description="a candidate within this Hausdorff "
                             "distance of a better one, x height, is dropped")
 
@@ -129,28 +128,30 @@ def _score(vertices: np.ndarray, scene: geoslope.Scene,
 
 
 def polish(candidate: _Candidate, scene: geoslope.Scene, context: geoslope.SearchContext,
-           max_turn: float, step: float) -> _Candidate:
+           max_turn: float, step: float, rounds: int = 3) -> _Candidate:
     """`candidate` refined by a pattern search on its ratio (`_score`): each vertex below
-    the ground is moved up and down by `step` (m) while that lowers the ratio and the
-    surface stays admissible (convex, turns <= `max_turn` rad).
-
-    The step is one mean particle diameter, not less: a smaller move changes which
-    contacts the surface crosses rather than where the mass slides, and what it gains
-    on the packing searched is not there on another packing of the same slope
-    (docs/method.md §3a)."""
-    best, improved = candidate, True
-    while improved:
-        improved = False
-        for k in range(1, len(best.surface.vertices) - 1):
-            for dy in (-step, step):
-                v = best.surface.vertices.copy()
-                v[k, 1] += dy
-                t = turns(v[1:-1])
-                if np.any(t < -1e-12) or np.any(t > max_turn + 1e-12):
-                    continue
-                trial = _score(v, scene, context)
-                if trial is not None and trial.ratio < best.ratio:
-                    best, improved = trial, True
+    the ground is moved up and down by `step` (m), halved `rounds` - 1 times, while that
+    lowers the ratio and the surface stays admissible (convex, turns <= `max_turn` rad).
+    A vertex stays below the ground: above it, a move only stretches the piece in the air
+    (on the paper case one such vertex walked 39 m up, 400 moves for a ratio 0.1 % lower)."""
+    best = candidate
+    for _ in range(rounds):
+        improved = True
+        while improved:
+            improved = False
+            for k in range(1, len(best.surface.vertices) - 1):
+                for dy in (-step, step):
+                    v = best.surface.vertices.copy()
+                    v[k, 1] += dy
+                    if v[k, 1] >= scene.ground_y(v[k, 0]):
+                        continue
+                    t = turns(v[1:-1])
+                    if np.any(t < -1e-12) or np.any(t > max_turn + 1e-12):
+                        continue
+                    trial = _score(v, scene, context)
+                    if trial is not None and trial.ratio < best.ratio:
+                        best, improved = trial, True
+        step /= 2
     return best
 
 
@@ -185,7 +186,7 @@ class GraphPath(geoslope.SurfaceGenerator):
                 bar.update()
         found = sorted((c for c in (_score(v, scene, context) for v in polylines)
                         if c is not None), key=lambda c: c.ratio)
-        turn, step = math.radians(p.max_turn), 2.0 * float(context.state.radius.mean())
+        turn, step = math.radians(p.max_turn), net.r_max
         found = sorted([*(polish(c, scene, context, turn, step) for c in found[:p.polish]),
                         *found[p.polish:]], key=lambda c: c.ratio)
         kept: list[geoslope.PolylineSurface] = []

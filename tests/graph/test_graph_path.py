@@ -183,28 +183,31 @@ def test_candidates_on_a_dem_packing_are_admissible_and_scored(tmp_path, method)
         assert np.all(np.diff(main.fs) >= -2 * study.variants[0].reduction.tolerance)
 
 
-def test_polish_moves_vertices_by_whole_particle_diameters_and_never_raises_the_ratio(
+def test_polish_lowers_the_ratio_moving_vertices_below_the_ground_in_its_steps(
         tmp_path, monkeypatch):
-    # a move smaller than a particle fits the one packing's contact forces, not the slope
-    # (docs/method.md §3a): every vertex moves by a whole number of mean diameters
     calls = []
     original = graph_path.polish
 
-    def recorded(candidate, scene, context, max_turn, step):
-        out = original(candidate, scene, context, max_turn, step)
-        calls.append((candidate, out, step, float(context.state.radius.mean())))
+    def recorded(candidate, scene, context, max_turn, step, rounds=3):
+        out = original(candidate, scene, context, max_turn, step, rounds)
+        calls.append((candidate, out, step, scene))
         return out
 
     monkeypatch.setattr(graph_path, "polish", recorded)
     run_study(parse_study(STUDY, tmp_path / "gp.yaml"))
     assert len(calls) == graph_path.GraphPathParams().polish
     assert any(out.ratio < before.ratio for before, out, _, _ in calls)
-    for before, out, step, mean_radius in calls:
-        assert step == pytest.approx(2.0 * mean_radius)
+    for before, out, step, scene in calls:
         assert out.ratio <= before.ratio
         moved = out.surface.vertices - before.surface.vertices
         assert np.all(moved[:, 0] == 0.0)
-        assert np.allclose(moved[:, 1] / step, np.round(moved[:, 1] / step), atol=1e-9)
+        finest = step / 4  # r_max, halved twice
+        assert np.allclose(moved[:, 1] / finest, np.round(moved[:, 1] / finest), atol=1e-9)
+        # a moved vertex stays in the ground (the ends, above it, never move)
+        k = np.flatnonzero(moved[:, 1] != 0.0)
+        v = out.surface.vertices[k]
+        assert np.all(v[:, 1] < scene.ground_y(v[:, 0]))
+        assert moved[0, 1] == moved[-1, 1] == 0.0
 
 
 def test_a_study_without_a_packing_is_refused(tmp_path):
