@@ -111,7 +111,7 @@ def cmd_sweep(args) -> int:
 
     import pandas as pd
 
-    from geoslope.sweep import ensemble_table, run_sweep
+    from geoslope.sweep import run_sweep
 
     outdir, _ = _output(args, _load(args))
     res = run_sweep(args.study, outdir, args.set or [], getattr(args, "scheduler", None),
@@ -122,7 +122,7 @@ def cmd_sweep(args) -> int:
     with pd.option_context("display.width", 200, "display.max_columns", 40,
                            "display.float_format", "{:.3f}".format):
         print(table[cols].to_string(index=False))
-        ens = ensemble_table(table)
+        ens = next((pd.read_csv(p) for p in res.written if p.name == "ensemble.csv"), None)
         if ens is not None:
             shown = ens[[c for c in ens.columns if not c.startswith("fs")
                          and c != "seeds"]].copy()

@@ -11,7 +11,8 @@ state-file machinery and read back through the ``state-file`` source.
 Output folder::
 
     summary.csv, summary.parquet   one row a case (Parquet only if pyarrow is installed)
-    ensemble.csv, ensemble.h5      when seeds are swept: FS mean ± sd, median map over seeds
+    ensemble.csv, ensemble.h5      when seeds are swept: FS mean ± sd, median map over seeds,
+                                   each seed's critical surface on every seed's packing
     cases/<id>/                    a case: results.h5, figures, case.json (status, row)
     packings/<key>.h5              the shared packings
     sweep.json                     the study, the swept keys, the case ids
@@ -46,7 +47,8 @@ if TYPE_CHECKING:
     from distributed import Client
 
 __all__ = ["Case", "SweepPlan", "SweepResult", "plan_sweep", "run_sweep", "dask_client",
-           "load_sweep", "resolved_config", "ensemble_table", "ensemble_maps"]
+           "load_sweep", "resolved_config", "ensemble_table", "ensemble_maps",
+           "held_out_scores"]
 
 log = logging.getLogger("geoslope")
 
@@ -442,9 +444,13 @@ def _summary(plan: SweepPlan, records: dict[str, dict], outdir: Path) -> pd.Data
     return pd.DataFrame(rows)
 
 
-def ensemble_table(summary: pd.DataFrame) -> pd.DataFrame | None:
+def ensemble_table(summary: pd.DataFrame,
+                   held_out: list[dict[str, Any] | None] | None = None) -> pd.DataFrame | None:
     """FS over seeds, per combination of the other swept keys: n, mean, sd, min, max of
-    the graph FS and every reference FS, and the per-seed values. None without seeds."""
+    the graph FS and every reference FS, and the per-seed values. With `held_out`
+    (`held_out_scores`), the critical surface of least mean FS on the other seeds'
+    packings: ``held_out_surface_seed`` (whose it is), ``fs_held_out_mean``, ``_sd`` (on
+    those packings), ``fs_held_out_own`` (on its own). None without seeds."""
     import pandas as pd
 
     if "seed" not in summary:
@@ -452,7 +458,7 @@ def ensemble_table(summary: pd.DataFrame) -> pd.DataFrame | None:
     fs_cols = [c for c in summary.columns if c == "fs" or (c.startswith("fs_") and
                                                          not c.startswith("fs_status"))]
     rows = []
-    for keys, g in _seed_groups(summary):
+    for k, (keys, g) in enumerate(_seed_groups(summary)):
         row: dict[str, Any] = {**keys, "n_seeds": len(g)}
         for col in fs_cols:
             v = g[col].astype(float)
@@ -460,6 +466,13 @@ def ensemble_table(summary: pd.DataFrame) -> pd.DataFrame | None:
                         else float("nan"), f"{col}_min": v.min(), f"{col}_max": v.max()})
         row["seeds"] = " ".join(str(s) for s in g["seed"])
         row["fs_per_seed"] = " ".join(f"{x:.4f}" for x in g["fs"]) if "fs" in g else ""
+        h = None if held_out is None else held_out[k]
+        if h is not None and h["best"] >= 0:
+            b = h["best"]
+            others = np.delete(h["fs"][b], b)
+            row.update(held_out_surface_seed=h["seeds"][b], fs_held_out_mean=h["held_out"][b],
+                       fs_held_out_sd=others.std(ddof=1) if len(others) > 1 else float("nan"),
+                       fs_held_out_own=h["fs"][b, b])
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -475,9 +488,56 @@ def _seed_groups(summary: pd.DataFrame) -> list[tuple[dict, pd.DataFrame]]:
             for key, g in ok.groupby(others, sort=False, dropna=False)]
 
 
-def ensemble_maps(summary: pd.DataFrame, outdir: Path) -> Path | None:
+def held_out_scores(plan: SweepPlan, summary: pd.DataFrame,
+                    outdir: Path) -> list[dict[str, Any] | None]:
+    """Each seed's critical surface scored on every seed's packing, per combination of
+    the other swept keys (docs/sweeps.md, "Held-out packings").
+
+    A search on one packing finds the surface that packing's contact forces favour most;
+    on the other seeds' packings the same surface shows what belongs to the slope. Each
+    case's study is run again on the packing its results file holds, without references,
+    on the group's critical surfaces (of its first variant). Returns, in `_seed_groups`
+    order, one dict per group: ``seeds`` (n,); ``fs`` (n, n) graph FS, row a seed a's
+    critical surface, column b on seed b's packing (NaN where its sequence is invalid or
+    it did not slide); ``held_out`` (n,) each row's mean over the other seeds' packings
+    (NaN unless it slid on all of them); ``best`` the row of least ``held_out`` (-1 if
+    none). None for a group of fewer than 2 seeds whose critical surface is known.
+    """
+    from geoslope.results import load_results
+    from geoslope.study import run_study
+
+    cases = {c.id: c for c in plan.cases}
+    out: list[dict[str, Any] | None] = []
+    for _, g in _seed_groups(summary):
+        rows, surfaces = [], []
+        for r in g.itertuples():
+            res = load_results(outdir / r.results) if r.results else None
+            if res is not None and int(res.attrs["critical_surface"]) >= 0:
+                rows.append(r)
+                surfaces.append(res.surface(int(res.attrs["critical_surface"])))
+        if len(rows) < 2:
+            out.append(None)
+            continue
+        fs = np.full((len(rows), len(rows)), np.nan)
+        for b, r in enumerate(rows):
+            packing = json.dumps(str(outdir / r.results))
+            study = parse_study(plan.text, plan.path, [
+                *cases[r.case].overrides, f"source={{plugin: {OWN_SOURCE}, path: {packing}}}",
+                "references=[]"])
+            fs[:, b] = run_study(study, surfaces=surfaces).variants[0].fs
+        other = np.where(np.eye(len(rows), dtype=bool), 0.0, fs)
+        held_out = other.sum(axis=1) / (len(rows) - 1)  # NaN where one did not slide
+        best = int(np.nanargmin(held_out)) if np.isfinite(held_out).any() else -1
+        out.append({"seeds": np.array([r.seed for r in rows]), "fs": fs,
+                    "held_out": held_out, "best": best})
+    return out
+
+
+def ensemble_maps(summary: pd.DataFrame, outdir: Path,
+                  held_out: list[dict[str, Any] | None] | None = None) -> Path | None:
     """``ensemble.h5``: per combination of the other swept keys, the median over seeds of
-    the per-vertex FS map, on a common grid (each seed's packing has its own void cells).
+    the per-vertex FS map, on a common grid (each seed's packing has its own void cells),
+    and the `held_out_scores` (``held_out_fs (n, n)``, ``held_out_seeds (n,)``).
 
     Grid spacing h = 2 × the mean particle radius; a grid point takes, from each seed, the
     FS of the nearest void cell within h (as in the map: inf where no surface through it
@@ -495,6 +555,12 @@ def ensemble_maps(summary: pd.DataFrame, outdir: Path) -> Path | None:
     dest = outdir / "ensemble.h5"
     with atomic_h5(dest) as out:
         for k, (keys, g) in enumerate(_seed_groups(summary)):
+            h = None if held_out is None else held_out[k]
+            if h is not None:
+                e = out.require_group(f"ensemble_{k}")
+                e.attrs["keys"] = json.dumps(keys, default=str)
+                write_dataset(e, "held_out_fs", h["fs"])
+                write_dataset(e, "held_out_seeds", h["seeds"])
             maps = []
             for rel in g["results"]:
                 with h5py.File(outdir / rel, "r") as h5:
@@ -504,23 +570,23 @@ def ensemble_maps(summary: pd.DataFrame, outdir: Path) -> Path | None:
                                  float(np.mean(h5["state/radius"][()]))))
             if not maps:
                 continue
-            h = 2.0 * float(np.mean([r for _, _, r in maps]))
+            spacing = 2.0 * float(np.mean([r for _, _, r in maps]))
             xy = np.concatenate([m[0] for m in maps])
-            x = np.arange(xy[:, 0].min(), xy[:, 0].max() + h, h)
-            y = np.arange(xy[:, 1].min(), xy[:, 1].max() + h, h)
+            x = np.arange(xy[:, 0].min(), xy[:, 0].max() + spacing, spacing)
+            y = np.arange(xy[:, 1].min(), xy[:, 1].max() + spacing, spacing)
             grid = np.stack(np.meshgrid(x, y), axis=-1).reshape(-1, 2)
             values = np.full((len(maps), len(grid)), np.nan)
             for n, (vxy, vfs, _) in enumerate(maps):
-                dist, idx = cKDTree(vxy).query(grid, distance_upper_bound=h)
+                dist, idx = cKDTree(vxy).query(grid, distance_upper_bound=spacing)
                 near = np.isfinite(dist)
                 values[n, near] = vfs[idx[near]]
             count = (~np.isnan(values)).sum(0)
             median = np.full(len(grid), np.nan)
             some = count > 0
             median[some] = np.nanmedian(values[:, some], axis=0)
-            e = out.create_group(f"ensemble_{k}")
+            e = out.require_group(f"ensemble_{k}")
             e.attrs["keys"] = json.dumps(keys, default=str)
-            e.attrs["spacing"] = h
+            e.attrs["spacing"] = spacing
             write_dataset(e, "x", x, "m")
             write_dataset(e, "y", y, "m")
             write_dataset(e, "fs_median", median.reshape(len(y), len(x)))
@@ -542,10 +608,11 @@ def _write_tables(summary: pd.DataFrame, outdir: Path, plan: SweepPlan) -> list[
     put(f"{SUMMARY}.csv", lambda p: summary.to_csv(p, index=False))
     if importlib.util.find_spec("pyarrow") is not None:
         put(f"{SUMMARY}.parquet", lambda p: summary.to_parquet(p, index=False))
-    ens = ensemble_table(summary)
+    held_out = held_out_scores(plan, summary, outdir) if "seed" in summary else None
+    ens = ensemble_table(summary, held_out)
     if ens is not None:
         put("ensemble.csv", lambda p: ens.to_csv(p, index=False))
-        maps = ensemble_maps(summary, outdir)
+        maps = ensemble_maps(summary, outdir, held_out)
         if maps is not None:
             written.append(maps)
     _write_json(outdir / "sweep.json", {"study": str(plan.path), "swept": plan.swept,

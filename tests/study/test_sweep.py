@@ -81,6 +81,8 @@ def test_failed_case_recorded_finished_cases_skipped(tmp_path, client):
 class ToySourceParams(geoslope.PluginParams):
     log: str
     fail: bool = False
+    force_step: float = 0.0
+    """contact forces × (1 + force_step × (seed − 1))"""
 
 
 class ToySource(geoslope.ParticleSource):
@@ -97,7 +99,10 @@ class ToySource(geoslope.ParticleSource):
             f.write(f"{seed}\n")
         if self.params.fail:
             raise RuntimeError("the DEM blew up")
-        return geoslope.ParticleState.load(SMALL)
+        state = geoslope.ParticleState.load(SMALL)
+        scale = 1.0 + self.params.force_step * (seed - 1)
+        state.fn, state.fs = state.fn * scale, state.fs * scale
+        return state
 
 
 @pytest.fixture
@@ -136,6 +141,34 @@ sweep:
             fs = res.summary.loc[res.summary["variant"] == variant, "fs"]
             assert np.nanmin(g["fs_median"][()]) == pytest.approx(fs.iloc[0])
             assert g["n_seeds"][()].max() == 2
+
+
+def test_each_seeds_critical_surface_is_scored_on_every_seeds_packing(tmp_path, client,
+                                                                      toy_registry):
+    # the toy packings' contact forces grow with the seed, × 1, 1.25, 1.5: a surface's
+    # Mohr–Coulomb FS, Σ max(c ℓ + λ tanφ Fn′, 0) / (λ Σ E1), can only fall as λ grows
+    import pandas as pd
+
+    text = BASE.replace(f"{{plugin: state-file, path: {SMALL}}}",
+                        f"{{plugin: toy-packing, log: {tmp_path / 'calls.txt'}, "
+                        "force_step: 0.25}") + "sweep: {seeds: [1, 2, 3]}\n"
+    res = run_sweep(write(tmp_path, text), tmp_path / "out", client=client)
+    assert list(res.summary["status"]) == ["ok"] * 3, res.failed
+    with h5py.File(tmp_path / "out" / "ensemble.h5") as h5:
+        fs, seeds = h5["ensemble_0/held_out_fs"][()], h5["ensemble_0/held_out_seeds"][()]
+    assert list(seeds) == [1, 2, 3]
+    # on its own packing a critical surface has its case's FS
+    assert np.allclose(np.diag(fs), res.summary["fs"], rtol=0, atol=1e-12)
+    tolerance = 1e-3  # the reduction's bisection
+    assert np.all(np.diff(fs, axis=1) <= 2 * tolerance)
+    assert np.all(fs[:, -1] < fs[:, 0] - 0.01)
+    held_out = (fs.sum(axis=1) - np.diag(fs)) / 2
+    best = int(np.argmin(held_out))
+    ens = pd.read_csv(tmp_path / "out" / "ensemble.csv").iloc[0]
+    assert ens["held_out_surface_seed"] == seeds[best]
+    assert ens["fs_held_out_mean"] == pytest.approx(held_out[best])
+    assert ens["fs_held_out_own"] == pytest.approx(fs[best, best])
+    assert ens["fs_held_out_sd"] == pytest.approx(np.delete(fs[best], best).std(ddof=1))
 
 
 def test_a_failed_packing_fails_its_cases_only(tmp_path, client, toy_registry):
