@@ -15,7 +15,9 @@ contacts split into bonds broken when the face walls went, pairs with a seam par
 contacts never bonded, `all_bonded_ratio`), and its crossings are split by layer
 (`by_layer`). With two seeds or more, each seed's graph-path surface is then scored on every
 other seed's packing (`transfer`): what the search found that belongs to the slope, not to
-the one packing it searched. A calibrated packing (``calibrate: true``,
+the one packing it searched; the surface of least mean FS on the other packings is the
+estimate that no one packing's contact forces pick (as a sweep over seeds gives it,
+docs/sweeps.md "Held-out packings"). A calibrated packing (``calibrate: true``,
 configs/acads-3a-dem-calibrated.yaml) also prints the macro values its calibration reached.
 Prints a markdown table per seed (the slice methods' FS with their flags where they have
 any, `geoslope_lem.flags`) and the 1-minute load average; ``--figures DIR`` writes each
@@ -152,8 +154,12 @@ def transfer(found: dict[int, tuple[dict, geoslope.SlipSurface]], config: Path) 
         print(f"| {a} | " + " | ".join(f"{f:.3f}" for f in row) + " |")
     own = np.diag(table)
     other = table[~np.eye(len(seeds), dtype=bool)]
+    held_out = (table.sum(axis=1) - own) / (len(seeds) - 1)  # as geoslope.sweep's
+    best = int(np.nanargmin(held_out))
     print(f"\nown packing: mean {own.mean():.3f}; the other packings: mean "
-          f"{np.nanmean(other):.3f}, min {np.nanmin(other):.3f}")
+          f"{np.nanmean(other):.3f}, min {np.nanmin(other):.3f}. Least mean on the other "
+          f"packings: seed {seeds[best]}'s surface, {held_out[best]:.3f} "
+          f"({versus(held_out[best])}; {own[best]:.3f} on its own)")
 
 
 def run_seed(base: dict, seed: int, args: argparse.Namespace,
