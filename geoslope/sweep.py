@@ -508,23 +508,32 @@ def held_out_scores(plan: SweepPlan, summary: pd.DataFrame,
 
     cases = {c.id: c for c in plan.cases}
     out: list[dict[str, Any] | None] = []
-    for _, g in _seed_groups(summary):
-        rows, surfaces = [], []
-        for r in g.itertuples():
-            res = load_results(outdir / r.results) if r.results else None
-            if res is not None and int(res.attrs["critical_surface"]) >= 0:
-                rows.append(r)
-                surfaces.append(res.surface(int(res.attrs["critical_surface"])))
-        if len(rows) < 2:
+    for keys, g in _seed_groups(summary):
+        try:
+            rows, surfaces = [], []
+            for r in g.itertuples():
+                res = load_results(outdir / r.results) if r.results else None
+                if res is not None and int(res.attrs["critical_surface"]) >= 0:
+                    rows.append(r)
+                    surfaces.append(res.surface(int(res.attrs["critical_surface"])))
+            if len(rows) < 2:
+                out.append(None)
+                continue
+            fs = np.full((len(rows), len(rows)), np.nan)
+            with progress.progress_bar(len(rows), "held-out packings", "packing") as bar, \
+                    _quiet_cases():
+                for b, r in enumerate(rows):
+                    packing = json.dumps(str(outdir / r.results))
+                    study = parse_study(plan.text, plan.path, [
+                        *cases[r.case].overrides,
+                        f"source={{plugin: {OWN_SOURCE}, path: {packing}}}", "references=[]"])
+                    fs[:, b] = run_study(study, surfaces=surfaces).variants[0].fs
+                    bar.update()
+        except Exception as exc:  # the cases' own results stand without it
+            log.warning("held-out packings %s: not scored (%s: %s)", keys or "",
+                        type(exc).__name__, exc)
             out.append(None)
             continue
-        fs = np.full((len(rows), len(rows)), np.nan)
-        for b, r in enumerate(rows):
-            packing = json.dumps(str(outdir / r.results))
-            study = parse_study(plan.text, plan.path, [
-                *cases[r.case].overrides, f"source={{plugin: {OWN_SOURCE}, path: {packing}}}",
-                "references=[]"])
-            fs[:, b] = run_study(study, surfaces=surfaces).variants[0].fs
         other = np.where(np.eye(len(rows), dtype=bool), 0.0, fs)
         held_out = other.sum(axis=1) / (len(rows) - 1)  # NaN where one did not slide
         best = int(np.nanargmin(held_out)) if np.isfinite(held_out).any() else -1

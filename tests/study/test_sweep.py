@@ -15,7 +15,14 @@ import yaml
 import geoslope
 import geoslope.plugins
 from geoslope.config import StudyError
-from geoslope.sweep import dask_client, load_sweep, plan_sweep, run_sweep
+from geoslope.sweep import (
+    dask_client,
+    ensemble_table,
+    held_out_scores,
+    load_sweep,
+    plan_sweep,
+    run_sweep,
+)
 
 from ..small_study import SMALL, small_study
 
@@ -169,6 +176,12 @@ def test_each_seeds_critical_surface_is_scored_on_every_seeds_packing(tmp_path, 
     assert ens["fs_held_out_mean"] == pytest.approx(held_out[best])
     assert ens["fs_held_out_own"] == pytest.approx(fs[best, best])
     assert ens["fs_held_out_sd"] == pytest.approx(np.delete(fs[best], best).std(ddof=1))
+    # a packing that cannot be read back costs the held-out scores, not the cases' tables
+    (tmp_path / "out" / res.summary["results"].iloc[1]).write_bytes(b"not HDF5")
+    plan = plan_sweep(tmp_path / "sweep.yaml")
+    assert held_out_scores(plan, res.summary, tmp_path / "out") == [None]
+    assert ensemble_table(res.summary, [None]).columns.tolist() == \
+        ensemble_table(res.summary).columns.tolist()
 
 
 def test_a_failed_packing_fails_its_cases_only(tmp_path, client, toy_registry):
