@@ -12,6 +12,9 @@
 # the slope packed at its μp 0.05; from this start the specimen is consolidated at about
 # the slope's μp and the calibration meets its targets in 3 iterations (cached in
 # ~/.cache/geoslope/calibration; ≈ 4 min on 2 cores the first time).
+# One packing's graph-path FS is partly that packing's; run it as an ensemble for the
+# held-out estimate (docs/sweeps.md, "Held-out packings"):
+#   geoslope run configs/acads-3a-dem-calibrated.yaml --set seeds=5
 title: "ACADS 3(a) on a calibrated DEM packing"
 seed: 1
 
