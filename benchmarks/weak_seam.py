@@ -43,6 +43,7 @@ import geoslope
 from geoslope.config import parse_study
 from geoslope.results import atomic_h5, write_state
 from geoslope.study import run_study
+from geoslope.sweep import held_out_means
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "acads-3a-dem.yaml"
 BAND = (1.24, 1.27)
@@ -154,8 +155,7 @@ def transfer(found: dict[int, tuple[dict, geoslope.SlipSurface]], config: Path) 
         print(f"| {a} | " + " | ".join(f"{f:.3f}" for f in row) + " |")
     own = np.diag(table)
     other = table[~np.eye(len(seeds), dtype=bool)]
-    held_out = (table.sum(axis=1) - own) / (len(seeds) - 1)  # as geoslope.sweep's
-    best = int(np.nanargmin(held_out))
+    held_out, best = held_out_means(table)
     print(f"\nown packing: mean {own.mean():.3f}; the other packings: mean "
           f"{np.nanmean(other):.3f}, min {np.nanmin(other):.3f}. Least mean on the other "
           f"packings: seed {seeds[best]}'s surface, {held_out[best]:.3f} "
@@ -193,9 +193,9 @@ def run_seed(base: dict, seed: int, args: argparse.Namespace,
 
         (args.figures / f"seed-{seed}").mkdir(parents=True, exist_ok=True)
         study_figures(res, args.figures / f"seed-{seed}")
-    kept = int(np.sum(~state.bonded & (state.nbs > 0)))
+    touching = int(np.sum(~state.bonded & (state.nbs > 0)))
     print(f"\nseed {seed}: {state.n_particles} disks, {p['bonds_broken']} of "
-          f"{p['bonds_installed']} bonds broke at wall removal ({kept} of them still "
+          f"{p['bonds_installed']} bonds broke at wall removal ({touching} of them still "
           f"touching, with their record), p95 / max displacement "
           f"{1e3 * p['p95_displacement_after_wall_removal_m']:.0f} / "
           f"{1e3 * p['max_displacement_after_wall_removal_m']:.0f} mm; study "

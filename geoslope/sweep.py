@@ -48,7 +48,7 @@ if TYPE_CHECKING:
 
 __all__ = ["Case", "SweepPlan", "SweepResult", "plan_sweep", "run_sweep", "dask_client",
            "load_sweep", "resolved_config", "ensemble_table", "ensemble_maps",
-           "held_out_scores"]
+           "held_out_scores", "held_out_means"]
 
 log = logging.getLogger("geoslope")
 
@@ -534,12 +534,20 @@ def held_out_scores(plan: SweepPlan, summary: pd.DataFrame,
                         type(exc).__name__, exc)
             out.append(None)
             continue
-        other = np.where(np.eye(len(rows), dtype=bool), 0.0, fs)
-        held_out = other.sum(axis=1) / (len(rows) - 1)  # NaN where one did not slide
-        best = int(np.nanargmin(held_out)) if np.isfinite(held_out).any() else -1
+        held_out, best = held_out_means(fs)
         out.append({"seeds": np.array([r.seed for r in rows]), "fs": fs,
                     "held_out": held_out, "best": best})
     return out
+
+
+def held_out_means(fs: np.ndarray) -> tuple[np.ndarray, int]:
+    """(held_out (n,), best) of a held-out matrix `fs` (n, n), n >= 2 (row a: seed a's
+    surface, column b: on seed b's packing): each row's mean over the other columns, NaN
+    where one of them is NaN, and the row of least such mean (-1 if every row is NaN)."""
+    n = len(fs)
+    held_out = np.where(np.eye(n, dtype=bool), 0.0, fs).sum(axis=1) / (n - 1)
+    best = int(np.nanargmin(held_out)) if np.isfinite(held_out).any() else -1
+    return held_out, best
 
 
 def ensemble_maps(summary: pd.DataFrame, outdir: Path,
