@@ -4,8 +4,8 @@
         [--variants mohr-coulomb paper ...] [--quick] [--csv PATH] [--markdown] [--cache DIR]
 
 Every study of configs/accuracy/ (or the given ones) runs once per DEM seed through the study
-runner (`geoslope.study.run_study`): one packing, graph and set of edge sequences per seed,
-shared by every graph-method variant (a `geoslope.methods` preset each, the study's
+runner (`geoslope.study.run.run_study`): one packing, graph and set of edge sequences per seed,
+shared by every graph-method variant (a `geoslope.roles.presets` preset each, the study's
 ``variants:``), and the references of the study (Bishop and Spencer with their own circle
 searches and per circle, the log-spiral upper bound of Chen 1975 / Michalowski 2002, the DEM
 strength reduction on the same packing).
@@ -40,14 +40,14 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from geoslope.agreement import spearman, subsample_min_drift
-from geoslope.config import StudyError, load_study
-from geoslope.methods import METHODS
-from geoslope.progress import note
-from geoslope.reduced_size import reduced_overrides
-from geoslope.status import Status
-from geoslope.study import run_study, scene_references
-from geoslope.tables import text_table
+from geoslope.analysis.agreement import spearman, subsample_min_drift
+from geoslope.io.tables import text_table
+from geoslope.model.status import Status
+from geoslope.roles.presets import METHODS
+from geoslope.runtime.progress import note
+from geoslope.study.config import StudyError, load_study
+from geoslope.study.reduced_size import reduced_overrides
+from geoslope.study.run import run_study, scene_references
 
 ROOT = Path(__file__).resolve().parents[1]
 SUITE = ROOT / "configs" / "accuracy"
@@ -297,7 +297,7 @@ def main(argv: list[str] | None = None) -> int:
                     "(default: every study there)")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--variants", nargs="+", default=list(METHODS), choices=list(METHODS),
-                    help="graph-method presets (geoslope.methods)")
+                    help="graph-method presets (geoslope.roles.presets)")
     ap.add_argument("--quick", action="store_true", help="reduced sizes (module docstring)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="study override for every slope, as geoslope run --set (repeatable)")

@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 
 import geoslope
-from geoslope.config import load_study
-from geoslope.path_search import trace_sequences
-from geoslope.strength_reduction import reduce_strength
+from geoslope.method.path_search import trace_sequences
+from geoslope.method.strength_reduction import reduce_strength
+from geoslope.study.config import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "paper-case.yaml"

@@ -32,11 +32,12 @@ from pathlib import Path
 
 import numpy as np
 
-from geoslope.config import StudyError, load_study
-from geoslope.progress import note
-from geoslope.reduced_size import reduced_overrides
-from geoslope.study import invalid_reasons, run_study, scene_references
-from geoslope.tables import text_table
+from geoslope.io.tables import text_table
+from geoslope.model.outcome import invalid_reasons
+from geoslope.runtime.progress import note
+from geoslope.study.config import StudyError, load_study
+from geoslope.study.reduced_size import reduced_overrides
+from geoslope.study.run import run_study, scene_references
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ROOT / "configs" / "cases"

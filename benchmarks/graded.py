@@ -28,9 +28,9 @@ import h5py
 import numpy as np
 
 from geoslope.cli import main as geoslope
-from geoslope.config import load_study
-from geoslope.planner import make_plan
-from geoslope.tables import text_table
+from geoslope.io.tables import text_table
+from geoslope.study.config import load_study
+from geoslope.study.planner import make_plan
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "configs" / "paper-case.yaml"

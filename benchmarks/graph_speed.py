@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 import geoslope
-from geoslope.path_search import trace_sequences
+from geoslope.method.path_search import trace_sequences
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))

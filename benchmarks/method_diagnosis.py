@@ -29,14 +29,14 @@ from geoslope_lem.methods import slice_table
 from geoslope_weights.mohr_coulomb import band_average, surface_lengths
 from geoslope_weights.plugin import crossed_contacts
 
-from geoslope.agreement import agreement, subsample_min_drift
-from geoslope.config import Variant, load_study
-from geoslope.methods import METHODS
-from geoslope.path_search import trace_sequences
-from geoslope.plugins import get_registry
-from geoslope.state import ParticleState
-from geoslope.status import Status
-from geoslope.study import analyse
+from geoslope.analysis.agreement import agreement, subsample_min_drift
+from geoslope.method.path_search import trace_sequences
+from geoslope.model.state import ParticleState
+from geoslope.model.status import Status
+from geoslope.roles.presets import METHODS
+from geoslope.roles.registry import get_registry
+from geoslope.study.config import Variant, load_study
+from geoslope.study.run import analyse
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from geoslope.config import Variant, load_study
-from geoslope.path_search import trace_sequences
-from geoslope.plugins import get_registry
-from geoslope.study import analyse
+from geoslope.method.path_search import trace_sequences
+from geoslope.roles.registry import get_registry
+from geoslope.study.config import Variant, load_study
+from geoslope.study.run import analyse
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "paper-case.yaml"
 

@@ -27,7 +27,7 @@ from pathlib import Path
 
 from geoslope import load_results
 from geoslope.cli import main as geoslope
-from geoslope.tables import text_table
+from geoslope.io.tables import text_table
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "configs" / "paper-case.yaml"

@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 import geoslope
-from geoslope.strength_reduction import reduce_strength
+from geoslope.method.strength_reduction import reduce_strength
 
 
 def random_weights(n_seq: int, n_edges: int, seed: int) -> list[geoslope.EdgeWeights]:

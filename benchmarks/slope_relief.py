@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from geoslope_dem.oedometer import oedometer_moduli, relief_scale
 
-from geoslope.config import load_study
+from geoslope.study.config import load_study
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "paper-case.yaml"
 

@@ -4,7 +4,7 @@
         [any option of geoslope chart: --seeds, --sizes, --dem-sizes, --densities,
          --lem-grids, --reference-grid, --reference, --quick, --set]
 
-Runs ``geoslope chart`` (geoslope/speed_accuracy.py) on configs/paper-case.yaml, or with
+Runs ``geoslope chart`` (geoslope/study/chart.py) on configs/paper-case.yaml, or with
 ``--suite`` on every study of configs/accuracy/ (the calibration and validation slopes of
 docs/validation.md), writing ``DIR/<study>/speed_accuracy.{csv,png}`` (default DIR
 results/speed-accuracy) and printing each chart's table. With more than one study, a last

@@ -21,7 +21,7 @@ docs/sweeps.md "Held-out packings"). A calibrated packing (``calibrate: true``,
 configs/acads-3a-dem-calibrated.yaml) also prints the macro values its calibration reached.
 Prints a markdown table per seed (the slice methods' FS with their flags where they have
 any, `geoslope_lem.flags`) and the 1-minute load average; ``--figures DIR`` writes each
-seed's study figures (`geoslope.figures.study_figures`) into DIR/seed-N.
+seed's study figures (`geoslope.io.figures.study_figures`) into DIR/seed-N.
 """
 
 from __future__ import annotations
@@ -40,10 +40,11 @@ from geoslope_lem.methods import Solver, evaluate_surfaces
 from geoslope_surfaces.graph_path import capacity
 
 import geoslope
-from geoslope.config import parse_study
-from geoslope.results import atomic_h5, write_state
-from geoslope.study import run_study
-from geoslope.sweep import held_out_means
+from geoslope.io.results import atomic_h5
+from geoslope.model.state import write_state
+from geoslope.study.config import parse_study
+from geoslope.study.run import run_study
+from geoslope.study.sweep import held_out_means
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "acads-3a-dem.yaml"
 BAND = (1.24, 1.27)
@@ -189,7 +190,7 @@ def run_seed(base: dict, seed: int, args: argparse.Namespace,
     lem = {m: evaluate_surfaces(scene, [path], Solver(m))
            for m in ("spencer", "morgenstern-price")}
     if args.figures is not None:
-        from geoslope.figures import study_figures
+        from geoslope.io.figures import study_figures
 
         (args.figures / f"seed-{seed}").mkdir(parents=True, exist_ok=True)
         study_figures(res, args.figures / f"seed-{seed}")

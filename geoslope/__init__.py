@@ -6,16 +6,31 @@ Public API for users and plugin authors: the names in ``__all__`` and the module
 imports no plotting library.
 """
 
-from geoslope.agreement import Agreement, agreement
-from geoslope.bond_strength import cohesion_bond_strength
-from geoslope.edge_sequence import EdgeSequence, EdgeWeights
-from geoslope.fields import FIELDS, FieldInfo
-from geoslope.grading import RadiusField
-from geoslope.hookspecs import hookimpl
-from geoslope.paths import InputFile, StudyPath
-from geoslope.polygon import inside_polygon, polygon_area
-from geoslope.progress import progress_bar
-from geoslope.roles import (
+from geoslope.analysis.agreement import Agreement, agreement
+from geoslope.analysis.surface_distance import SurfaceDistance, surface_distance
+from geoslope.method.bond_strength import cohesion_bond_strength
+from geoslope.model.edge_sequence import EdgeSequence, EdgeWeights
+from geoslope.model.fields import FIELDS, FieldInfo
+from geoslope.model.grading import RadiusField
+from geoslope.model.paths import InputFile, StudyPath
+from geoslope.model.polygon import inside_polygon, polygon_area
+from geoslope.model.scene import Layer, Material, Scene, slope_scene
+from geoslope.model.slip_surface import (
+    CircularSurface,
+    PolylineSurface,
+    SlipSurface,
+    surface_kinds,
+)
+from geoslope.model.state import (
+    ExtraGroup,
+    ParticleState,
+    Walls,
+    contact_force_vectors,
+    particles_touching_walls,
+)
+from geoslope.model.status import Status
+from geoslope.model.void_graph import OUTSIDE, VoidGraph
+from geoslope.roles.base import (
     FailureCriterion,
     GraphBuilder,
     ParticleSource,
@@ -29,25 +44,10 @@ from geoslope.roles import (
     SurfaceGenerator,
     WeightModel,
 )
-from geoslope.scene import Layer, Material, Scene, slope_scene
-from geoslope.slip_surface import (
-    CircularSurface,
-    PolylineSurface,
-    SlipSurface,
-    surface_from_params,
-    surface_kinds,
-)
-from geoslope.state import (
-    ExtraGroup,
-    ParticleState,
-    Walls,
-    contact_force_vectors,
-    particles_touching_walls,
-)
-from geoslope.status import Status
-from geoslope.surface_distance import SurfaceDistance, surface_distance
-from geoslope.threads import thread_budget
-from geoslope.void_graph import OUTSIDE, VoidGraph
+from geoslope.roles.hookspecs import hookimpl
+from geoslope.roles.registry import surface_from_params
+from geoslope.runtime.progress import progress_bar
+from geoslope.runtime.threads import thread_budget
 
 __version__ = "0.1.0"
 
@@ -71,6 +71,6 @@ __all__ = [
 
 def load_results(path):
     """Read a results file written by ``geoslope run`` (see docs/results-format.md)."""
-    from geoslope.results import load_results as _load
+    from geoslope.io.results import load_results as _load
 
     return _load(path)

@@ -29,7 +29,7 @@ Progress goes to stderr: bars on a terminal, timestamped lines otherwise (-q: no
 
 
 def _load(args):
-    from geoslope.config import load_study
+    from geoslope.study.config import load_study
 
     return load_study(args.study, args.set or [])
 
@@ -46,7 +46,7 @@ def _fs(value: float, why: str) -> str:
 
 
 def cmd_validate(args) -> int:
-    from geoslope.study import preflight
+    from geoslope.study.run import preflight
 
     study = _load(args)
     preflight(study, *_output(args, study))
@@ -63,9 +63,9 @@ def cmd_validate(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from geoslope.output import prepare_output_dir, summary_table, write_outputs
-    from geoslope.progress import note
-    from geoslope.study import preflight, run_study
+    from geoslope.io.output import prepare_output_dir, summary_table, write_outputs
+    from geoslope.runtime.progress import note
+    from geoslope.study.run import preflight, run_study
 
     study = _load(args)
     if study.config.seeds is not None or study.config.sweep is not None:
@@ -77,7 +77,7 @@ def cmd_run(args) -> int:
     outdir, outdir_key = _output(args, study)
     plan = None
     if study.config.resolution == "auto":
-        from geoslope.planner import format_plan, make_plan
+        from geoslope.study.planner import format_plan, make_plan
 
         plan = make_plan(study, outdir, outdir_key)
         print(format_plan(plan), flush=True)
@@ -98,7 +98,7 @@ def cmd_run(args) -> int:
     written = write_outputs(res, outdir)
     print(summary_table(res))
     if len(res.variants) > 1:
-        from geoslope.comparison import compare, format_table
+        from geoslope.analysis.comparison import compare, format_table
 
         print("\nvariants:\n" + format_table(compare(res.variants)))
     print("wrote: " + ", ".join(str(p) for p in written))
@@ -111,7 +111,7 @@ def cmd_sweep(args) -> int:
 
     import pandas as pd
 
-    from geoslope.sweep import run_sweep
+    from geoslope.study.sweep import run_sweep
 
     outdir, _ = _output(args, _load(args))
     res = run_sweep(args.study, outdir, args.set or [], getattr(args, "scheduler", None),
@@ -142,8 +142,8 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_plan(args) -> int:
-    """Print the plan of a study at its target_error (`geoslope.planner`); run nothing."""
-    from geoslope.planner import format_plan, make_plan
+    """Print the plan of a study at its target_error (`geoslope.study.planner`); run nothing."""
+    from geoslope.study.planner import format_plan, make_plan
 
     study = _load(args)
     print(format_plan(make_plan(study)))
@@ -152,7 +152,7 @@ def cmd_plan(args) -> int:
 
 def _size(text: str) -> float | str:
     """A particle size of --sizes: H / r̄, or 'study'."""
-    from geoslope.speed_accuracy import STUDY_SIZE
+    from geoslope.study.chart import STUDY_SIZE
 
     if text == STUDY_SIZE:
         return text
@@ -167,8 +167,8 @@ def cmd_chart(args) -> int:
     """Time and score every method of a study; write DIR/speed_accuracy.{csv,png}."""
     from dataclasses import replace
 
-    from geoslope import speed_accuracy as sa
-    from geoslope.study import output_dir_problem
+    from geoslope.study import chart as sa
+    from geoslope.study.run import output_dir_problem
 
     options = sa.QUICK if args.quick else sa.ChartOptions()
     given = {k: tuple(v) if isinstance(v, list) else v for k, v in (
@@ -203,8 +203,8 @@ def plugin_params(name: str) -> str:
     """What ``geoslope plugins --params NAME`` prints: each plugin called `name` with its
     parameters (type, default, range, description with units) and the fields it reads and
     writes (`geoslope.FIELDS`). ValueError naming the choices for an unknown name."""
-    from geoslope.fields import FIELDS
-    from geoslope.plugins import get_registry
+    from geoslope.model.fields import FIELDS
+    from geoslope.roles.registry import get_registry
 
     reg = get_registry()
     infos = [reg.index[role][name] for role in reg.index if name in reg.index[role]]
@@ -245,8 +245,8 @@ def plugin_params(name: str) -> str:
 
 def cmd_plugins(args) -> int:
     import geoslope
-    from geoslope.plugins import get_registry
-    from geoslope.roles import ROLES
+    from geoslope.roles.base import ROLES
+    from geoslope.roles.registry import get_registry
 
     if args.params:
         print(plugin_params(args.params))
@@ -310,8 +310,8 @@ def state_summary(path: Path) -> dict:
 
 def results_summary(path: Path) -> dict:
     """What `geoslope show` reports of a results file, as plain data (NaN FS -> None + why)."""
-    from geoslope.comparison import compare, from_results
-    from geoslope.results import load_results
+    from geoslope.analysis.comparison import compare, from_results
+    from geoslope.io.results import load_results
 
     r = load_results(path)
     a = r.attrs
@@ -364,7 +364,7 @@ def _print_summary(d: dict) -> None:
               + (f", critical surface {crit['surfaces'][0]}: {crit['first']}{tie}"
                  if crit["surfaces"] else ""))
     if d["comparison"]:
-        from geoslope.comparison import format_table
+        from geoslope.analysis.comparison import format_table
 
         print("  " + format_table(d["comparison"]).replace("\n", "\n  "))
     for name, ref in d["references"].items():
@@ -476,8 +476,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; return the exit code (0 ok, 1 failed, 2 bad study)."""
-    from geoslope import progress
-    from geoslope.config import StudyError
+    from geoslope.runtime import progress
+    from geoslope.study.config import StudyError
 
     args = build_parser().parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,

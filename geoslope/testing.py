@@ -15,8 +15,8 @@ import re
 from pathlib import Path
 
 import geoslope
-from geoslope.fields import declaration_problems
-from geoslope.roles import ROLES, Plugin, PluginParams
+from geoslope.model.fields import declaration_problems
+from geoslope.roles.base import ROLES, Plugin, PluginParams
 
 __all__ = ["PluginContractError", "check_plugin", "contract_problems", "private_imports",
            "PUBLIC_MODULES"]

@@ -76,7 +76,7 @@ class MomentBalance(geoslope.FailureCriterion):
     supply at this F, the sum of the current capacities (E2pre/F on intact edges,
     E2post·ratio/F on broken ones). Note: the engine's cascade conserves load and
     leaves every edge at or below its capacity, so after a completed cascade ΣE1 ≤
-    Σ capacity always holds; used with `geoslope.strength_reduction` this criterion
+    Σ capacity always holds; used with `geoslope.method.strength_reduction` this criterion
     therefore adds nothing to the engine's own rule, and the FS it gives is that of
     pure load redistribution (no count of broken bonds). It is the baseline to
     compare the bond-counting criteria against.

@@ -16,7 +16,7 @@ Graded (`SlopeRun.grading`, a `geoslope.RadiusField`): the packing is drawn grad
 (`random_disks`) and each particle keeps the size factor s of its drawn centre; a bond's
 NBS and SBS are the rule's (fine) strengths × its pair's mean s, so that the bonds crossed
 per metre of a surface carry c × that metre in fine and coarse parts alike (the cohesion
-rule's ℓ is the fine one, `geoslope.bond_strength`); kn, ks, μp, μ_r are the same for all:
+rule's ℓ is the fine one, `geoslope.method.bond_strength`); kn, ks, μp, μ_r are the same for all:
 in 2D a disk packing's E and φ do not depend on the particle size
 (docs/calibration.md, "Graded packings").
 """
@@ -67,8 +67,9 @@ class LayerMicro:
 class SlopeRun:
     """Settings of a slope run (lengths m, forces N).
 
-    bond_rule "cohesion": NBS = SBS = bond_factor · c · thickness · ℓ (geoslope.bond_strength;
-    bond_factor 1 is the cohesion rule of docs/method.md §1, other values a calibration);
+    bond_rule "cohesion": NBS = SBS = bond_factor · c · thickness · ℓ
+    (geoslope.method.bond_strength; bond_factor 1 is the cohesion rule of docs/method.md §1,
+    other values a calibration);
     "given": `nbs`, `sbs`; "none": no bonds (a cohesionless control). Each layer of the
     scene by its own c and `layers` (`layer_micro`).
     match_unit_weight: scale the masses once settled so that the packing weighs what the
@@ -231,7 +232,7 @@ def layer_micro(model: DemModel, scene: geoslope.Scene, run: SlopeRun,
     """Each layer's NBS, SBS (N), μp and μ_r, by the run's bond rule and `run.layers`.
 
     "cohesion": NBS = SBS = c_layer · thickness · ℓ · bond_factor (the layer's factor if
-    given; ℓ measured once on the whole packing, `geoslope.bond_strength`, per unit of the
+    given; ℓ measured once on the whole packing, `geoslope.method.bond_strength`, per unit of the
     pairs' mean size factor if `size` (N,) is given); "given": the run's nbs, sbs for every
     layer; "none": 0. A layer's given `LayerMicro.bond` replaces the rule for it.
     """

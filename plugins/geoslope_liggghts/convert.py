@@ -4,7 +4,7 @@ Plane: a 3D LIGGGHTS coordinate triple (x, y, z) maps to geoslope's (u, v) by
 the `plane` name: ``"xy"`` -> (x, y), ``"xz"`` -> (x, z), ``"yz"`` -> (y, z);
 the remaining coordinate is out of plane and must be (nearly) constant.
 
-Contacts (geoslope/state.py): for the pair (i, j), i < j by index in the
+Contacts (geoslope/model/state.py): for the pair (i, j), i < j by index in the
 id-sorted atom table, ``normal`` is the unit vector from i to j, ``fn`` the
 normal force on j, positive in compression (repulsion: the force on j points
 along +normal), ``fs`` the force on j along ``t = (-n_y, n_x)``. LIGGGHTS'

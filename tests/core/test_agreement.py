@@ -5,7 +5,7 @@ from math import comb
 import numpy as np
 import pytest
 
-from geoslope.agreement import (
+from geoslope.analysis.agreement import (
     agreement,
     common_finite,
     pearson,

@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 
 import geoslope
-from geoslope import hookspecs
-from geoslope.config import DEFAULT_PLUGINS, StudyConfig, StudyError, parse_study
-from geoslope.fields import FIELDS, LOCATIONS
-from geoslope.methods import DEFAULT_METHOD, METHODS
-from geoslope.plugins import HOOKS, PluginError, PluginRegistry
-from geoslope.roles import ROLES
-from geoslope.study import preflight, run_study
+from geoslope.model.fields import FIELDS, LOCATIONS
+from geoslope.roles import hookspecs
+from geoslope.roles.base import ROLES
+from geoslope.roles.presets import DEFAULT_METHOD, METHODS
+from geoslope.roles.registry import HOOKS, PluginError, PluginRegistry
+from geoslope.study.config import DEFAULT_PLUGINS, StudyConfig, StudyError, parse_study
+from geoslope.study.run import preflight, run_study
 from geoslope.testing import PluginContractError, check_plugin, private_imports
 
 from ..small_study import small_study
@@ -53,19 +53,19 @@ def test_builtin_plugins_use_only_the_public_api():
 
 def test_the_public_api_check_refuses_a_plugin_that_imports_internals():
     bad = ("import geoslope\n"
-           "import geoslope.bond_strength\n"
-           "from geoslope.path_search import trace_sequences\n"
+           "import geoslope.method.bond_strength\n"
+           "from geoslope.method.path_search import trace_sequences\n"
            "from geoslope import study, Scene\n"
            "def f(s):\n"
-           "    from geoslope.results import write_state\n"
-           "    return geoslope.strength_reduction.reduce_strength, geoslope.Scene\n")
+           "    from geoslope.io.results import write_state\n"
+           "    return geoslope.method.strength_reduction.reduce_strength, geoslope.Scene\n")
     found = private_imports(bad, "bad.py")
     assert [h.split(": ", 1)[1] for h in found] == [
-        "imports geoslope.bond_strength, not public",
-        "imports from geoslope.path_search, not public",
+        "imports geoslope.method.bond_strength, not public",
+        "imports from geoslope.method.path_search, not public",
         "imports geoslope.study, not in geoslope.__all__",
-        "imports from geoslope.results, not public",
-        "uses geoslope.strength_reduction, not in geoslope.__all__",
+        "imports from geoslope.io.results, not public",
+        "uses geoslope.method, not in geoslope.__all__",
     ], found
     assert found[0].startswith("bad.py:2:")
 
@@ -204,8 +204,8 @@ def test_needs_state_without_a_source_is_refused_at_validation():
 
 
 def test_the_builtin_studies_meet_their_reads(tmp_path):
-    from geoslope.config import load_study
-    from geoslope.study import contract_errors
+    from geoslope.study.config import load_study
+    from geoslope.study.run import contract_errors
 
     configs = Path(__file__).resolve().parents[2] / "configs"
     for path in sorted(configs.glob("*.yaml")):

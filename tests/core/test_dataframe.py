@@ -7,9 +7,9 @@ import pandas as pd
 import pytest
 
 import geoslope
-from geoslope.config import parse_study
-from geoslope.output import write_outputs
-from geoslope.study import run_study
+from geoslope.io.output import write_outputs
+from geoslope.study.config import parse_study
+from geoslope.study.run import run_study
 
 from ..small_study import small_study
 

@@ -7,9 +7,9 @@ import re
 import types
 from pathlib import Path
 
-from geoslope import hookspecs
-from geoslope.fields import FIELDS
-from geoslope.roles import ROLES
+from geoslope.model.fields import FIELDS
+from geoslope.roles import hookspecs
+from geoslope.roles.base import ROLES
 from geoslope.testing import check_plugin
 
 from .conftest import make_distribution, run_cli

@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 from pydantic_core import PydanticUndefined
 
-from geoslope.config import DEFAULT_PLUGINS, ReductionConfig
-from geoslope.methods import DEFAULT_METHOD
-from geoslope.plugins import get_registry
+from geoslope.roles.presets import DEFAULT_METHOD
+from geoslope.roles.registry import get_registry
+from geoslope.study.config import DEFAULT_PLUGINS, ReductionConfig
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
 
@@ -105,7 +105,7 @@ def test_softening_table_defaults_match_the_schemas():
 
 
 def test_readme_limits_are_the_defaults():
-    from geoslope.config import LimitsConfig
+    from geoslope.study.config import LimitsConfig
 
     text = (DOCS.parent / "README.md").read_text()
     found = re.search(r"`limits: \{surfaces: (\d+), particles: (\d+)\}` by default", text)

@@ -1,4 +1,4 @@
-"""Named graph-method presets (`geoslope.methods`, docs/method.md §5)."""
+"""Named graph-method presets (`geoslope.roles.presets`, docs/method.md §5)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from geoslope.config import StudyError, parse_study
-from geoslope.methods import DEFAULT_METHOD, METHODS, with_method
+from geoslope.roles.presets import DEFAULT_METHOD, METHODS, with_method
+from geoslope.study.config import StudyError, parse_study
 
 DATA = Path(__file__).parents[1] / "data" / "slope_small.h5"
 SOURCE = (f"source: {{plugin: state-file, path: {DATA}}}\n"

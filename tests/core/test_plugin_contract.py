@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from geoslope.plugins import get_registry
-from geoslope.roles import ROLES
+from geoslope.roles.base import ROLES
+from geoslope.roles.registry import get_registry
 from geoslope.testing import check_plugin
 
 REG = get_registry()

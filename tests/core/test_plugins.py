@@ -80,8 +80,8 @@ def test_plugins_import_only_public_api():
 
 
 def test_import_is_light():
-    code = ("import sys, geoslope, geoslope.plugins, geoslope.config;"
-            "geoslope.plugins.get_registry().index;"
+    code = ("import sys, geoslope, geoslope.roles.registry, geoslope.study.config;"
+            "geoslope.roles.registry.get_registry().index;"
             "print(sorted(m for m in ('numba', 'matplotlib') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120)

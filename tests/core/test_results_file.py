@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import geoslope
-from geoslope import results
+from geoslope.io import results
+from geoslope.model import state as particle_state
 
 
 def _state(n=20):
@@ -18,7 +19,7 @@ def _state(n=20):
 def test_failure_mid_write_leaves_no_file(tmp_path, monkeypatch):
     target = tmp_path / "results.h5"
     calls = {"n": 0}
-    real_put = results.write_dataset
+    real_put = particle_state.write_dataset
 
     def failing_put(*a, **k):
         calls["n"] += 1
@@ -26,10 +27,10 @@ def test_failure_mid_write_leaves_no_file(tmp_path, monkeypatch):
             raise KeyboardInterrupt("simulated kill mid-write")
         return real_put(*a, **k)
 
-    monkeypatch.setattr(results, "write_dataset", failing_put)
+    monkeypatch.setattr(particle_state, "write_dataset", failing_put)
     with pytest.raises(KeyboardInterrupt):
         with results.atomic_h5(target) as h5:
-            results.write_state(h5, _state())
+            particle_state.write_state(h5, _state())
     assert not target.exists()
     assert not list(tmp_path.iterdir()), "a partial file was left behind"
 
@@ -37,7 +38,7 @@ def test_failure_mid_write_leaves_no_file(tmp_path, monkeypatch):
 def test_complete_write_renames(tmp_path):
     target = tmp_path / "results.h5"
     with results.atomic_h5(target) as h5:
-        results.write_state(h5, _state())
+        particle_state.write_state(h5, _state())
         h5.attrs["fs_min"] = 1.5
     assert target.exists() and not (tmp_path / "results.h5.partial").exists()
     r = results.load_results(target)

@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from geoslope.config import StudyError, parse_study
-from geoslope.status import STATUS_LABELS, Status, fs_label, fs_status
+from geoslope.model.status import STATUS_LABELS, Status, fs_label, fs_status
+from geoslope.study.config import StudyError, parse_study
 
 from ..small_study import small_study
 

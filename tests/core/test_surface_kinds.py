@@ -14,9 +14,9 @@ from pydantic import Field
 
 import geoslope
 from geoslope.cli import results_summary
-from geoslope.config import parse_study
-from geoslope.output import write_outputs
-from geoslope.study import run_study
+from geoslope.io.output import write_outputs
+from geoslope.study.config import parse_study
+from geoslope.study.run import run_study
 
 from ..small_study import SMALL
 
@@ -107,11 +107,11 @@ class LogSpirals(geoslope.SurfaceGenerator):
 
 @pytest.fixture
 def spiral_registry(monkeypatch):
-    reg = geoslope.plugins.PluginRegistry()
+    reg = geoslope.roles.registry.PluginRegistry()
     mod = types.ModuleType("log_spiral_test")
     mod.register_surface_generators = geoslope.hookimpl(lambda: [LogSpirals])
     reg.register(mod, "log-spiral-test")
-    monkeypatch.setattr(geoslope.plugins, "_REGISTRY", reg)
+    monkeypatch.setattr(geoslope.roles.registry, "_REGISTRY", reg)
     return reg
 
 
@@ -127,7 +127,7 @@ outputs: {{figures: true, dpi: 40}}
 def test_a_new_kind_is_stored_reloaded_and_drawn(tmp_path, spiral_registry):
     import matplotlib.pyplot as plt
 
-    from geoslope.figures import plot_surface
+    from geoslope.io.figures import plot_surface
 
     assert geoslope.surface_kinds()[KIND] is LogSpiral
     res = run_study(parse_study(STUDY))
@@ -156,7 +156,7 @@ def test_a_new_kind_is_stored_reloaded_and_drawn(tmp_path, spiral_registry):
 
 
 def test_a_kind_is_registered_once_and_must_rebuild_itself():
-    with pytest.raises(TypeError, match="already registered by geoslope.slip_surface"):
+    with pytest.raises(TypeError, match="already registered by geoslope.model.slip_surface"):
         type("Other", (geoslope.CircularSurface,), {"kind": "circle"})
     with pytest.raises(TypeError, match="does not define from_params"):
         type("NoRebuild", (geoslope.SlipSurface,), {"kind": "no-rebuild"})

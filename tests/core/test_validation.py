@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from geoslope.config import StudyError, parse_study
+from geoslope.study.config import StudyError, parse_study
 
 from .conftest import run_cli
 

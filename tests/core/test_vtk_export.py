@@ -7,9 +7,9 @@ import meshio
 import numpy as np
 import pytest
 
-from geoslope.config import parse_study
-from geoslope.output import write_outputs
-from geoslope.study import run_study
+from geoslope.io.output import write_outputs
+from geoslope.study.config import parse_study
+from geoslope.study.run import run_study
 
 from ..small_study import small_study
 
@@ -63,7 +63,7 @@ def test_vtk_files_hold_the_named_fields(run):
 
 
 def test_critical_edges_reproduce_the_surface_fs(run):
-    from geoslope.vtk_export import critical_edges
+    from geoslope.io.vtk_export import critical_edges
 
     res, _, _ = run
     crit = critical_edges(res)

@@ -4,7 +4,7 @@ makes the two layer tops (docs/method.md §1, "Layers")."""
 import numpy as np
 import pytest
 
-from geoslope.config import SceneConfig, StudyError, parse_study
+from geoslope.study.config import SceneConfig, StudyError, parse_study
 
 SURFACES = "surfaces: {plugin: circular, centers: {x: [0, 5, 1], y: [10, 12, 1]}, " \
            "radii: {range: [5, 8, 1]}}\n"
@@ -87,7 +87,7 @@ def test_the_limit_equilibrium_methods_see_the_seam():
 def test_the_figures_draw_the_seams_top_and_bottom_below_the_ground(dip):
     import matplotlib.pyplot as plt
 
-    from geoslope.figures import LAYER_GID, plot_layers
+    from geoslope.io.figures import LAYER_GID, plot_layers
 
     scene = seam(depth=4.0, dip=dip)
     fig, ax = plt.subplots()

@@ -7,8 +7,8 @@ import pytest
 from geoslope_dem.slope import collapse_reason
 
 import geoslope
-from geoslope.config import parse_study
-from geoslope.study import run_study
+from geoslope.study.config import parse_study
+from geoslope.study.run import run_study
 
 SCENE = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0)
 

@@ -12,7 +12,7 @@ from geoslope_dem.plugin import DemParams, DemStrengthReduction, NumbaDem, Reduc
 from geoslope_dem.slope import LayerMicro, build_slope, layer_thickness, thin_layers
 
 import geoslope
-from geoslope.config import SceneConfig
+from geoslope.study.config import SceneConfig
 
 SMALL = {"height": 1.5, "angle": 60.0, "toe": (1.0, 0.8), "width": 5.0, "base": 0.0}
 """The slope of the `small_scene` fixture (conftest)."""

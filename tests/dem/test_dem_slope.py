@@ -9,8 +9,8 @@ from geoslope_dem.oedometer import Moduli, relief_scale
 from geoslope_dem.packing import expand, polygon_walls, random_disks
 from geoslope_dem.plugin import DemParams, NumbaDem
 
-from geoslope.config import load_study
-from geoslope.plugins import get_registry
+from geoslope.roles.registry import get_registry
+from geoslope.study.config import load_study
 
 
 def test_settled_box_base_reaction_equals_weight():

@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 
 import geoslope
-from geoslope.path_search import trace_sequences
-from geoslope.plugins import get_registry
+from geoslope.method.path_search import trace_sequences
+from geoslope.roles.registry import get_registry
 
 DATA = Path(__file__).parents[1] / "data" / "slope_small.h5"
 SCENE = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import geoslope
-from geoslope.fs_map import critical, vertex_fs
+from geoslope.method.fs_map import critical, vertex_fs
 
 
 def seq(vertices):

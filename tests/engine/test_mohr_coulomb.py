@@ -10,8 +10,8 @@ from geoslope_weights.mohr_coulomb import (
 )
 
 import geoslope
-from geoslope.plugins import get_registry
-from geoslope.strength_reduction import reduce_strength
+from geoslope.method.strength_reduction import reduce_strength
+from geoslope.roles.registry import get_registry
 
 from .conftest import CIRCLES, SCENE
 

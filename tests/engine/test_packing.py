@@ -7,7 +7,7 @@ from geoslope_criteria.plugin import BrokenFraction
 from geoslope_weights.plugin import PaperWeights
 
 import geoslope
-from geoslope.strength_reduction import reduce_strength
+from geoslope.method.strength_reduction import reduce_strength
 
 from .conftest import SCENE
 

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import geoslope
-from geoslope.strength_reduction import reduce_strength
+from geoslope.method.strength_reduction import reduce_strength
 
 TOL = 0.001
 NONE = geoslope.SofteningLaw()

@@ -2,7 +2,7 @@
 
 import pytest
 
-from geoslope.plugins import get_registry
+from geoslope.roles.registry import get_registry
 from geoslope.testing import check_plugin
 
 EXPECTED = {

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from pydantic import ValidationError
 
 import geoslope
-from geoslope.strength_reduction import reduce_strength
+from geoslope.method.strength_reduction import reduce_strength
 
 TAN_PHI = math.tan(math.radians(15.0))
 
@@ -97,7 +97,7 @@ def test_lowering_r_never_raises_fs(seed, r_hi, cut, impact):
 
 
 def test_lowering_r_lowers_the_typical_fs_in_progressive_mode():
-    # the progressive mode is path dependent (see geoslope.strength_reduction), so the
+    # the progressive mode is path dependent (see geoslope.method.strength_reduction), so the
     # property holds for the bulk of sequences, not for every one
     seqs = random_sequences(7, n=200)
     fs = [reduce_strength(seqs, BrokenFraction(), geoslope.SofteningLaw(r, r),

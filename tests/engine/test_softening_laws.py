@@ -16,8 +16,8 @@ from geoslope_criteria.plugin import BrokenFraction
 from geoslope_softening.plugin import Exponential, ExponentialParams
 
 import geoslope
-from geoslope.plugins import PluginRegistry
-from geoslope.strength_reduction import pack_weights, ratio_table, reduce_strength
+from geoslope.method.strength_reduction import pack_weights, ratio_table, reduce_strength
+from geoslope.roles.registry import PluginRegistry
 
 from ..core.conftest import install_package
 

@@ -20,9 +20,9 @@ from geoslope_surfaces.graph_path import (
 from geoslope_surfaces.ratio_path import Dag, min_ratio_path
 
 import geoslope
-from geoslope.config import parse_study
-from geoslope.status import Status
-from geoslope.study import preflight, run_study
+from geoslope.model.status import Status
+from geoslope.study.config import parse_study
+from geoslope.study.run import preflight, run_study
 from geoslope.testing import check_plugin, private_imports
 
 from ..small_study import SMALL
@@ -262,7 +262,8 @@ outputs: {figures: false}
 @pytest.fixture(scope="module")
 def seam_slope(tmp_path_factory):
     """The reduced ACADS 3(a) study run with graph-path, and the same packing's circles."""
-    from geoslope.results import atomic_h5, write_state
+    from geoslope.io.results import atomic_h5
+    from geoslope.model.state import write_state
 
     res = run_study(parse_study(SEAM_STUDY))
     saved = tmp_path_factory.mktemp("seam") / "state.h5"

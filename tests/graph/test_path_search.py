@@ -9,7 +9,7 @@ import pytest
 from geoslope_graph.plugin import VoidCells
 
 import geoslope
-from geoslope.path_search import SequenceTracer, trace_sequence, trace_sequences
+from geoslope.method.path_search import SequenceTracer, trace_sequence, trace_sequences
 
 from .packings import equilibrium_forces, slope_lattice, state_from_pairs
 
@@ -187,7 +187,7 @@ def test_polyline_sequences_partition_cleanly(lattice):
 
 
 def test_packing_below_the_scene_ground_is_reported(lattice, caplog):
-    from geoslope.path_search import ground_misfit
+    from geoslope.method.path_search import ground_misfit
 
     state, scene, graph = lattice
     tracer = SequenceTracer(graph, state, scene)
@@ -234,7 +234,7 @@ def test_circle_fast_path_gives_the_generic_sequences():
 def test_a_detached_cluster_in_the_sliding_mass_is_not_scored():
     """Cut every contact across one circle: the block inside it hangs on nothing. A surface
     whose mass holds it is invalid with that reason, never scored; intact, it is valid."""
-    from geoslope.path_search import detached_particles, particles_touching_walls
+    from geoslope.method.path_search import detached_particles, particles_touching_walls
 
     state = geoslope.ParticleState.load(FIXTURE)
     scene = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0)
@@ -257,7 +257,7 @@ def test_rattlers_in_the_sliding_mass_are_counted_and_past_the_tolerance_not_sco
     """Strip every contact of a patch of particles inside the mass: they become rattlers,
     whose weight no contact force carries. ΣE1 then misses exactly their weight's moment;
     past `rattler_weight` the surface is invalid with that reason, below it is scored."""
-    from geoslope.path_search import rattlers
+    from geoslope.method.path_search import rattlers
 
     state = geoslope.ParticleState.load(FIXTURE)
     scene = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0)
@@ -285,7 +285,7 @@ def test_a_cluster_floating_inside_the_mass_is_found_though_the_flood_fill_misse
     """Cut the contacts around a small block deep in the mass: no contact joins it to the
     mass, so the flood fill leaves it out, yet it lies inside the surface and no force
     carries it. The surface is invalid ("detached"), not scored without its weight."""
-    from geoslope.path_search import rattlers
+    from geoslope.method.path_search import rattlers
 
     state = geoslope.ParticleState.load(FIXTURE)
     scene = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0)

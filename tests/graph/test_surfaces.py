@@ -92,7 +92,7 @@ def test_bad_config_names_the_key(bad, key):
 
 
 def test_registered_through_entry_points():
-    from geoslope.plugins import get_registry
+    from geoslope.roles.registry import get_registry
 
     assert get_registry().get("surfaces", "circular") is Circular
 

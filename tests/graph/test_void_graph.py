@@ -145,7 +145,7 @@ def test_face_closed_only_by_wall_particles_is_outside():
 
 
 def test_registered_through_entry_points():
-    from geoslope.plugins import get_registry
+    from geoslope.roles.registry import get_registry
 
     assert get_registry().get("graph", "void-cells") is VoidCells
     with pytest.raises(ValueError, match="gap"):

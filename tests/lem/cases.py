@@ -108,7 +108,8 @@ def thin_weak_layer(ground, base: float, soil: geoslope.Material, weak: geoslope
                     water_table=None, toe=None, crest=None, facing: int = -1
                     ) -> geoslope.Scene:
     """A slope of ``soil`` crossed by a straight weak seam of ``weak`` spanning the domain,
-    with the conventions of the study's ``scene.weak_layer`` (`geoslope.config.WeakLayerConfig`):
+    with the conventions of the study's ``scene.weak_layer``
+    (`geoslope.study.config.WeakLayerConfig`):
     its top at y = ``elevation`` at the toe's x, ``thickness`` m normal to it, ``dip`` degrees
     (> 0: descending toward the face, in the direction the mass slides). Three layers, top to
     bottom (`geoslope.Scene.layers`): soil (top = the ground), seam (top = the seam's top),

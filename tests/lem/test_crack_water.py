@@ -6,7 +6,7 @@ import pytest
 from geoslope_lem.methods import Solver, evaluate_surfaces, slice_table
 
 import geoslope
-from geoslope.config import StudyError, parse_study
+from geoslope.study.config import StudyError, parse_study
 
 GW = 9.81e3
 

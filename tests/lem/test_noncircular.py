@@ -147,7 +147,7 @@ def test_study_config_is_the_helper_scene():
     `cases.acads_3a` builds."""
     from pathlib import Path
 
-    from geoslope.config import load_study
+    from geoslope.study.config import load_study
 
     study = load_study(Path(__file__).resolve().parents[2] / "configs" /
                        "acads-3a-weak-seam.yaml")
@@ -186,10 +186,10 @@ def test_lem_only_study_stores_the_critical_polylines(tmp_path):
     results file (kind and vertices) and has the stored FS."""
     from pathlib import Path
 
-    from geoslope.config import load_study
-    from geoslope.output import write_results
-    from geoslope.results import load_results
-    from geoslope.study import run_study
+    from geoslope.io.output import write_results
+    from geoslope.io.results import load_results
+    from geoslope.study.config import load_study
+    from geoslope.study.run import run_study
 
     study = load_study(Path(__file__).resolve().parents[2] / "configs" /
                        "acads-3a-weak-seam.yaml")

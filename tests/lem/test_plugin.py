@@ -6,7 +6,7 @@ from geoslope_lem.plugin import Bishop, LemParams, MorgensternPrice, Spencer
 from pydantic import ValidationError
 
 import geoslope
-from geoslope.plugins import get_registry
+from geoslope.roles.registry import get_registry
 
 NAMES = ["ordinary", "bishop", "janbu", "spencer", "morgenstern-price"]
 C = geoslope.CircularSurface
@@ -84,7 +84,7 @@ def test_bad_scene_and_surface_input_name_the_field():
 def test_log_spiral_reference_is_the_bound_and_says_where_it_does_not_apply():
     from geoslope_lem.logspiral import log_spiral_fs
 
-    from geoslope.scene import Material
+    from geoslope.model.scene import Material
 
     ref = get_registry(reload=True).get("references", "log-spiral")
     assert not ref.needs_state

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 import geoslope
-from geoslope.plugins import get_registry
+from geoslope.roles.registry import get_registry
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "liggghts"
 SLOPE_IN = Path(__file__).resolve().parents[2] / "configs" / "liggghts" / "slope.in"

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from geoslope_liggghts.convert import touching_walls
 
-from geoslope.bond_strength import length_per_crossed_contact
+from geoslope.method.bond_strength import length_per_crossed_contact
 
 from .conftest import CED, DATA, KN, RHO, RMAX, RMIN, frames, load, write_frames
 
@@ -263,7 +263,7 @@ def test_missing_column_and_duplicate_id(tmp_path):
 
 
 def test_study_section_validation_reports_missing_files(tmp_path):
-    from geoslope.config import StudyError, parse_study
+    from geoslope.study.config import StudyError, parse_study
 
     text = "source: {plugin: liggghts, atoms: nope.dump, pairs: nope2.dump, plane: xw}\n"
     with pytest.raises(StudyError) as err:

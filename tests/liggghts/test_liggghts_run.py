@@ -15,8 +15,8 @@ import pytest
 from geoslope_liggghts.convert import touching_walls
 
 import geoslope
-from geoslope.config import parse_study
-from geoslope.study import run_study
+from geoslope.study.config import parse_study
+from geoslope.study.run import run_study
 
 from .conftest import RHO, SLOPE_IN, load
 

@@ -12,7 +12,7 @@ import pytest
 import yaml
 from geoslope_lem.logspiral import log_spiral_fs
 
-from geoslope.config import load_study
+from geoslope.study.config import load_study
 
 ROOT = Path(__file__).resolve().parents[2]
 SUITE = ROOT / "configs" / "accuracy"

@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 from geoslope.cli import main
-from geoslope.plugins import get_registry
-from geoslope.roles import ParticleSource
+from geoslope.roles.base import ParticleSource
+from geoslope.roles.registry import get_registry
 
 BAD = Path(__file__).resolve().parents[1] / "data" / "bad"
 STUDIES = sorted(BAD.glob("*.yaml"))

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from geoslope.cli import main
-from geoslope.speed_accuracy import pareto_front
+from geoslope.study.chart import pareto_front
 
 SMALL = """
 title: small chart scene

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import geoslope
-from geoslope.config import parse_study
-from geoslope.plugins import get_registry
-from geoslope.study import run_study
+from geoslope.roles.registry import get_registry
+from geoslope.study.config import parse_study
+from geoslope.study.run import run_study
 
 from .test_comparison import FIXTURE, STUDY
 

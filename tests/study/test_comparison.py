@@ -10,10 +10,10 @@ import pandas as pd
 import pytest
 
 import geoslope
-from geoslope.config import parse_study
-from geoslope.output import write_outputs
-from geoslope.plugins import get_registry
-from geoslope.study import run_study
+from geoslope.io.output import write_outputs
+from geoslope.roles.registry import get_registry
+from geoslope.study.config import parse_study
+from geoslope.study.run import run_study
 
 FIXTURE = Path(__file__).resolve().parents[1] / "data" / "slope_small.h5"
 

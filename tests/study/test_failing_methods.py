@@ -14,8 +14,8 @@ import pytest
 import yaml
 
 import geoslope
-from geoslope.config import load_study, parse_study
-from geoslope.study import run_study
+from geoslope.study.config import load_study, parse_study
+from geoslope.study.run import run_study
 
 from ..small_study import small_study
 
@@ -191,8 +191,8 @@ def test_collapsed_and_unstable_dem_slopes_stop_the_study_with_the_packing_saved
 def test_tiny_packing_scores_what_it_can_and_counts_the_rest():
     """12 diameters high: each surface is scored or invalid with a stated reason, the
     reasons add up, and no invalid surface carries an FS."""
-    from geoslope.status import Status
-    from geoslope.study import invalid_reasons
+    from geoslope.model.outcome import invalid_reasons
+    from geoslope.model.status import Status
 
     bench = _benchmark()
     path = CASES / "tiny-packing.yaml"
@@ -218,9 +218,9 @@ def test_rattlers_and_a_detached_cluster_are_refused_and_counted_never_scored():
     from tests/data) has rattlers and a cluster floating in the sliding masses: every
     surface holding the cluster, or rattlers past `rattler_weight`, is invalid with its
     reason, counted, without an FS; the surfaces left are scored."""
-    from geoslope.path_search import detached_particles, particles_touching_walls, rattlers
-    from geoslope.status import Status
-    from geoslope.study import invalid_reasons
+    from geoslope.method.path_search import detached_particles, particles_touching_walls, rattlers
+    from geoslope.model.outcome import invalid_reasons
+    from geoslope.model.status import Status
 
     spec = importlib.util.spec_from_file_location(
         "rattlers_detached", CASES / "data" / "rattlers_detached.py")
@@ -258,7 +258,7 @@ def test_rattlers_and_a_detached_cluster_are_refused_and_counted_never_scored():
         assert weight <= 0.01 * (weight + saved.mass[seq.in_mass].sum())
     # past the rattlers (the cluster's ring of them), the cluster alone still refuses a
     # surface: the flood fill, which follows contacts, never reaches it
-    from geoslope.path_search import SequenceTracer
+    from geoslope.method.path_search import SequenceTracer
 
     tracer = SequenceTracer(res.graph, res.state, scene, rattler_weight=0.5)
     holding = [s for s in res.surfaces

@@ -10,7 +10,7 @@ import pytest
 
 from geoslope import load_results
 from geoslope.cli import main
-from geoslope.planner import SurfaceSearch
+from geoslope.study.planner import SurfaceSearch
 
 SMALL = """
 title: small planner scene
@@ -74,7 +74,7 @@ def test_planned_run_meets_its_target_against_the_full_run(small, tmp_path, caps
 
 
 def test_plan_prints_its_parts_and_runs_no_dem(small, capsys, monkeypatch):
-    from geoslope.plugins import get_registry
+    from geoslope.roles.registry import get_registry
 
     cls = get_registry().get("source", "numba-dem")
 
@@ -109,9 +109,9 @@ def test_graded_packing_is_planned_when_measured_within_the_share_and_cheaper(
         small, graph_fs, seconds, chosen, why):
     """The band follows the candidates; the measured graded run decides, by its FS against
     the full run's (target 0.05: 1.67 % a part) and its time."""
-    from geoslope.config import load_study
-    from geoslope.grading import RadiusField
-    from geoslope.planner import _grading, make_plan
+    from geoslope.model.grading import RadiusField
+    from geoslope.study.config import load_study
+    from geoslope.study.planner import _grading, make_plan
 
     study = load_study(small)
     plan = make_plan(study)
@@ -196,8 +196,8 @@ def test_a_planned_graded_packing_is_in_the_overrides_particles_and_times(small,
     """With a measured graded run within the share and faster, the planned study is graded
     (its `source.grading` the proposal), the expected particles are the graded estimate and
     the expected source time is the graded run's own."""
-    import geoslope.planner as planner
-    from geoslope.config import load_study
+    import geoslope.study.planner as planner
+    from geoslope.study.config import load_study
 
     study = load_study(small)
     proposed = planner.make_plan(study)  # no measurements: proposed, not planned

@@ -22,9 +22,10 @@ from geoslope_surfaces.plugin import Circular
 from geoslope_weights.mohr_coulomb import MohrCoulombWeights
 
 import geoslope
-from geoslope import cli, plugins
-from geoslope.config import parse_study
-from geoslope.study import analyse
+from geoslope import cli
+from geoslope.roles import registry as plugins
+from geoslope.study.config import parse_study
+from geoslope.study.run import analyse
 
 from ..small_study import small_study
 
@@ -229,7 +230,7 @@ def test_validate_refuses_a_law_the_engine_cannot_evaluate(registry, tmp_path, c
 
 
 def test_good_plugins_still_score():
-    from geoslope.path_search import trace_sequences
+    from geoslope.method.path_search import trace_sequences
 
     study = parse_study(small_study("outputs: {figures: false}\n"))
     state = study.source.load(study.scene, 1)
@@ -243,7 +244,7 @@ def test_good_plugins_still_score():
 
 @pytest.mark.parametrize("method, warned", [("paper", True), ("mohr-coulomb", False)])
 def test_weights_that_leave_the_scenes_water_out_are_warned_about(method, warned, caplog):
-    from geoslope.study import preflight
+    from geoslope.study.run import preflight
 
     text = small_study(f"method: {method}\n").replace(
         "width: 9.0}", "width: 9.0, tension_crack_depth: 0.3, tension_crack_water: 1.0, "

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import geoslope
-from geoslope.config import parse_study
-from geoslope.study import run_study
+from geoslope.study.config import parse_study
+from geoslope.study.run import run_study
 
 from ..small_study import small_study
 
@@ -49,7 +49,7 @@ def test_side_by_side_gives_the_sequential_answers(capfd):
 def test_not_side_by_side_in_a_daemon_or_alone(monkeypatch):
     import multiprocessing
 
-    from geoslope.study import side_by_side
+    from geoslope.study.run import side_by_side
 
     study = parse_study(STUDY)
     assert side_by_side(study) == ["dem-strength-reduction", "dem-gravity-increase"]
@@ -71,14 +71,14 @@ def test_not_side_by_side_in_a_daemon_or_alone(monkeypatch):
 def test_side_by_side_starts_before_the_analysis_and_ends_with_a_failure(capfd, monkeypatch):
     import multiprocessing
 
-    import geoslope.path_search
+    import geoslope.method.path_search
 
     def fail(*args, **kwargs):
         raise RuntimeError("the analysis failed")
 
     threads = numba.get_num_threads()
     long_refs = STUDY.replace("steps: 3000", "steps: 200000")
-    monkeypatch.setattr(geoslope.path_search, "trace_sequences", fail)
+    monkeypatch.setattr(geoslope.method.path_search, "trace_sequences", fail)
     try:
         run_study(parse_study(long_refs))
     except RuntimeError as err:
@@ -92,7 +92,7 @@ def test_side_by_side_starts_before_the_analysis_and_ends_with_a_failure(capfd, 
 
 
 def test_wall_time_counts_the_side_by_side_references_by_the_longest():
-    from geoslope.planner import wall_seconds
+    from geoslope.study.planner import wall_seconds
 
     study = parse_study(STUDY)
     times = {"source": 10.0, "graph": 1.0, "sequences": 2.0, "reduction": 2.0,
@@ -146,8 +146,7 @@ def test_a_workers_thread_budget_grows_as_the_others_finish(monkeypatch):
 
     from geoslope_dem.model import auto_threads
 
-    from geoslope import threads
-
+    from geoslope.runtime import threads
     assert geoslope.thread_budget() == numba.get_num_threads()  # a plain process
     running = multiprocessing.get_context("spawn").Value("i", 2)
     monkeypatch.setattr(threads, "_shared", None)

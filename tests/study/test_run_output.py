@@ -117,8 +117,7 @@ def test_show_reads_results_and_state_and_gives_nan_reasons(study, tmp_path, cap
 
 
 def test_line_progress_for_long_loops(monkeypatch, capsys):
-    from geoslope import progress
-
+    from geoslope.runtime import progress
     monkeypatch.setenv("GEOSLOPE_PROGRESS_INTERVAL", "0")
     progress.configure("lines")
     try:
@@ -148,7 +147,7 @@ def test_output_option_that_names_a_file_is_refused(study, tmp_path, command, ca
 def test_a_reference_without_fs_says_why(study, tmp_path, monkeypatch, capsys):
     import numpy as np
 
-    from geoslope.plugins import get_registry
+    from geoslope.roles.registry import get_registry
 
     def no_answer(self, scene, surfaces, state, seed):
         n = len(surfaces)

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 import geoslope
-from geoslope.config import parse_study
-from geoslope.output import write_results
-from geoslope.study import run_study
+from geoslope.io.output import write_results
+from geoslope.study.config import parse_study
+from geoslope.study.run import run_study
 
 from .test_comparison import FIXTURE
 
@@ -44,8 +44,8 @@ reduction: {{start: 0.5, stop: 5.0}}
 
 def test_no_scored_surface_reads_no_valid_surface_with_the_reasons_counted():
     """Zero valid sequences is "no valid surface", never "> F_max" (which reads as safe)."""
-    from geoslope.edge_sequence import EdgeSequence
-    from geoslope.study import NO_VALID_SURFACE, VariantResult, invalid_reasons
+    from geoslope.model.edge_sequence import EdgeSequence
+    from geoslope.model.outcome import NO_VALID_SURFACE, VariantResult, invalid_reasons
 
     settings = {"reduction": {"start": 0.5, "stop": 5.0}}
     n = 4

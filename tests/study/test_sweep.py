@@ -13,9 +13,9 @@ import pytest
 import yaml
 
 import geoslope
-import geoslope.plugins
-from geoslope.config import StudyError
-from geoslope.sweep import (
+import geoslope.roles.registry
+from geoslope.study.config import StudyError
+from geoslope.study.sweep import (
     dask_client,
     ensemble_table,
     held_out_scores,
@@ -114,11 +114,11 @@ class ToySource(geoslope.ParticleSource):
 
 @pytest.fixture
 def toy_registry(monkeypatch):
-    reg = geoslope.plugins.PluginRegistry()
+    reg = geoslope.roles.registry.PluginRegistry()
     mod = types.ModuleType("toy_packing")
     mod.register_particle_sources = geoslope.hookimpl(lambda: [ToySource])
     reg.register(mod, "toy-packing")
-    monkeypatch.setattr(geoslope.plugins, "_REGISTRY", reg)
+    monkeypatch.setattr(geoslope.roles.registry, "_REGISTRY", reg)
     return reg
 
 
@@ -235,11 +235,11 @@ def test_sweep_seeds_is_the_paper_case_over_8_seeds_and_4_laws():
 
 
 def test_run_of_an_ensemble_goes_through_the_sweep(tmp_path, client, monkeypatch, capsys):
-    import geoslope.sweep
+    import geoslope.study.sweep
     from geoslope.cli import main
 
-    real = geoslope.sweep.run_sweep
-    monkeypatch.setattr(geoslope.sweep, "run_sweep", lambda *a, **kw: real(*a, client=client))
+    real = geoslope.study.sweep.run_sweep
+    monkeypatch.setattr(geoslope.study.sweep, "run_sweep", lambda *a, **kw: real(*a, client=client))
     study = write(tmp_path, BASE + "seeds: 2\n")
     assert main(["run", str(study), "-q"]) == 0
     out = capsys.readouterr().out

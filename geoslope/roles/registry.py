@@ -15,18 +15,21 @@ import traceback
 from dataclasses import dataclass
 from importlib.metadata import entry_points
 
+import numpy as np
 import pluggy
 
-from geoslope import hookspecs
-from geoslope.fields import declaration_problems
-from geoslope.roles import ROLES, Plugin
+from geoslope.model.fields import declaration_problems
+from geoslope.model.slip_surface import SlipSurface, surface_kinds
+from geoslope.roles import hookspecs
+from geoslope.roles.base import ROLES, Plugin
 
-__all__ = ["PluginRegistry", "PluginError", "get_registry", "ENTRY_POINT_GROUP"]
+__all__ = ["PluginRegistry", "PluginError", "get_registry", "surface_from_params",
+           "ENTRY_POINT_GROUP"]
 
 ENTRY_POINT_GROUP = "geoslope"
 
 HOOKS: dict[str, str] = {role: cls.hook for role, cls in ROLES.items()}
-"""Role -> the hook its plugins register with (`geoslope.roles`)."""
+"""Role -> the hook its plugins register with (`geoslope.roles.base`)."""
 
 
 class PluginError(LookupError):
@@ -169,3 +172,19 @@ def get_registry(reload: bool = False) -> PluginRegistry:
     if _REGISTRY is None or reload:
         _REGISTRY = PluginRegistry()
     return _REGISTRY
+
+
+def surface_from_params(kind: str, params: np.ndarray, facing: int = -1) -> SlipSurface:
+    """Rebuild a surface from the (kind, params) stored in a results file.
+
+    A kind not registered yet is looked for in the installed plugins: loading the
+    plugin registry imports them, and their `SlipSurface` subclasses register.
+    """
+    if kind not in surface_kinds():
+        get_registry()
+    cls = surface_kinds().get(kind)
+    if cls is None:
+        raise ValueError(f"unknown surface kind {kind!r}; registered kinds: "
+                         f"{', '.join(sorted(surface_kinds()))} (is the plugin that defines "
+                         "it installed?)")
+    return cls.from_params(np.asarray(params, float), facing)

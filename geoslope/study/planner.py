@@ -59,9 +59,9 @@ from pathlib import Path
 
 import numpy as np
 
-from geoslope.config import Study, StudyError, parse_study
-from geoslope.progress import note
-from geoslope.slip_surface import SlipSurface
+from geoslope.model.slip_surface import SlipSurface
+from geoslope.runtime.progress import note
+from geoslope.study.config import Study, StudyError, parse_study
 
 __all__ = ["Plan", "SurfaceSearch", "make_plan", "format_plan", "band_polygon"]
 
@@ -141,7 +141,7 @@ class SurfaceSearch:
     def run(self, score) -> tuple[np.ndarray, list, list]:
         """The walk on the study's own FS. `score(indices)` -> (sequences, variant results)
         of those surfaces; returns the indices scored and the merged sequences and variants
-        (`geoslope.study.VariantResult`, in that order)."""
+        (`geoslope.study.run.VariantResult`, in that order)."""
         parts = []
 
         def evaluate(idx: np.ndarray) -> np.ndarray:
@@ -159,7 +159,7 @@ class SurfaceSearch:
 
 def _merge(parts: list):
     """One `VariantResult` of one variant's results on consecutive surface subsets."""
-    from geoslope.study import VariantResult
+    from geoslope.model.outcome import VariantResult
 
     return VariantResult(parts[0].name, np.concatenate([p.fs for p in parts]),
                          np.concatenate([p.status for p in parts]),
@@ -258,7 +258,7 @@ def _with(plugin, **update):
 
 def _presearch(study: Study):
     """The pre-search reference: the study's own entry for it, else its defaults."""
-    from geoslope.plugins import PluginError, get_registry
+    from geoslope.roles.registry import PluginError, get_registry
 
     name = study.config.planner.reference
     given = {r.name: r for r in study.references}
@@ -362,7 +362,7 @@ def _grading(study: Study, cand: Sequence[SlipSurface], margin: float,
     """The graded packing (module docstring) on the planned `domain` (x_min, x_max, base
     m): (its ``source.grading`` or None, chosen, particles graded / uniform, note,
     {method: measured relative |ΔFS|})."""
-    from geoslope.grading import RadiusField
+    from geoslope.model.grading import RadiusField
 
     src, scene = study.source, study.scene
     factor = study.config.planner.coarse_factor
@@ -533,8 +533,8 @@ def make_plan(study: Study, outdir: Path | None = None,
     no admissible surface, or when the planned study fails the pre-run checks (a scene too
     small for any plan).
     """
-    from geoslope.speed_accuracy import radius_overrides
-    from geoslope.study import (
+    from geoslope.study.chart import radius_overrides
+    from geoslope.study.run import (
         MIN_HEIGHT_RMAX,
         estimate_particles,
         output_dir_problem,
@@ -756,10 +756,10 @@ def make_plan(study: Study, outdir: Path | None = None,
 
 def wall_seconds(times: dict[str, float], study: Study, overlapped: bool = False) -> float:
     """Wall time (s) of stage times {stage: s}: their sum, the references that run side by
-    side (`geoslope.study.side_by_side`) counted by the longest; `overlapped`: those
+    side (`geoslope.study.run.side_by_side`) counted by the longest; `overlapped`: those
     started right after the source (a run without a search, its surfaces made before the
     packing), so the stages after the source count only if longer."""
-    from geoslope.study import side_by_side
+    from geoslope.study.run import side_by_side
 
     together = {f"reference:{name}" for name in side_by_side(study)}
     longest = max((t for k, t in times.items() if k in together), default=0.0)

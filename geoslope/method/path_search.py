@@ -38,12 +38,12 @@ import math
 import numpy as np
 from numba import njit
 
-from geoslope.edge_sequence import EdgeSequence
-from geoslope.progress import progress_bar
-from geoslope.scene import Scene
-from geoslope.slip_surface import CircularSurface, SlipSurface
-from geoslope.state import ParticleState, particles_touching_walls
-from geoslope.void_graph import OUTSIDE, VoidGraph
+from geoslope.model.edge_sequence import EdgeSequence
+from geoslope.model.scene import Scene
+from geoslope.model.slip_surface import CircularSurface, SlipSurface
+from geoslope.model.state import ParticleState, particles_touching_walls
+from geoslope.model.void_graph import OUTSIDE, VoidGraph
+from geoslope.runtime.progress import progress_bar
 
 __all__ = ["SequenceTracer", "trace_sequences", "trace_sequence", "ground_misfit", "rattlers",
            "detached_particles"]

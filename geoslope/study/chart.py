@@ -33,11 +33,11 @@ from pathlib import Path
 
 import numpy as np
 
-from geoslope.config import Study, StudyError, load_study
-from geoslope.plugins import get_registry
-from geoslope.progress import note
-from geoslope.study import analyse, preflight, run_study
-from geoslope.tables import text_table
+from geoslope.io.tables import text_table
+from geoslope.roles.registry import get_registry
+from geoslope.runtime.progress import note
+from geoslope.study.config import Study, StudyError, load_study
+from geoslope.study.run import analyse, preflight, run_study
 
 __all__ = ["ChartOptions", "QUICK", "ChartRow", "Chart", "pareto_front", "speed_accuracy",
            "write_chart", "format_table", "radius_overrides"]
@@ -362,7 +362,7 @@ def _graph_runs(plans: dict, base: Study, options: ChartOptions) -> tuple[dict, 
                 surf = [res.surfaces[i] for i in idx]
                 seqs = res.sequences
                 if density < 1.0:
-                    from geoslope.path_search import trace_sequences
+                    from geoslope.method.path_search import trace_sequences
 
                     seqs, times["sequences"] = _timed(
                         trace_sequences, res.graph, res.state, study.scene, surf,
@@ -509,7 +509,7 @@ def plot_chart(chart: Chart, path: Path, dpi: int = 150) -> Path:
     """
     import matplotlib.pyplot as plt
 
-    from geoslope.figures import save_figure
+    from geoslope.io.figures import save_figure
 
     fig, ax = plt.subplots(figsize=(10, 6.5))
     methods = list(dict.fromkeys(r.method for r in chart.rows))

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geoslope.polygon import inside_polygon, polygon_area
+from geoslope.model.polygon import inside_polygon, polygon_area
 
 __all__ = ["RadiusField"]
 

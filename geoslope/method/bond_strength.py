@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from geoslope.state import ParticleState
+from geoslope.model.state import ParticleState
 
 __all__ = ["length_per_crossed_contact", "cohesion_bond_strength"]
 

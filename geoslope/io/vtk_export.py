@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from geoslope.study import StudyResult
+from geoslope.model.outcome import StudyResult
 
 __all__ = ["write_vtk", "critical_edges"]
 
@@ -49,7 +49,7 @@ def _write(path: Path, points, cells, point_data=None, cell_data=None) -> Path:
 def critical_edges(res: StudyResult) -> dict[str, np.ndarray] | None:
     """E1, E2 and the broken flag at failure of the contacts on the critical surface of the
     first variant, by its reduction run again on that one sequence; None if none slid."""
-    from geoslope.strength_reduction import reduce_strength
+    from geoslope.method.strength_reduction import reduce_strength
 
     if not res.variants or res.variants[0].critical is None:
         return None

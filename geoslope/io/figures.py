@@ -1,4 +1,5 @@
-"""Figures of a study (matplotlib, Agg): packing, FS map in the paper's bands, FS over centres."""
+"""Figures of a study (matplotlib, Agg): packing, FS map in the paper's FS classes, FS over
+centres."""
 
 from __future__ import annotations
 
@@ -13,17 +14,17 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm  # noqa: E402
 
-__all__ = ["FS_BANDS", "plot_packing", "plot_surface", "plot_layers", "plot_fs_map",
+from geoslope.method.fs_map import FS_CLASSES  # noqa: E402
+
+__all__ = ["plot_packing", "plot_surface", "plot_layers", "plot_fs_map",
            "plot_reference_surfaces", "study_figures", "save_figure"]
 
-FS_BANDS = np.array([0.0, 1.0, 1.25, 1.5, 1.75, 2.25, 2.5, 3.0, 1e9])
-"""Band edges of the paper's FS map (Fig. 14): red, orange, yellow, green, cyan, blue, > 3."""
-_BAND_COLOURS = ["#7f0000", "#e31a1c", "#ff7f00", "#ffd700", "#33a02c", "#00ced1", "#1f3fbf",
+_CLASS_COLOURS = ["#7f0000", "#e31a1c", "#ff7f00", "#ffd700", "#33a02c", "#00ced1", "#1f3fbf",
                  "#6a3d9a"]
-_BAND_LABELS = ["< 1.0", "1.0–1.25", "1.25–1.5", "1.5–1.75", "1.75–2.25", "2.25–2.5",
+_CLASS_LABELS = ["< 1.0", "1.0–1.25", "1.25–1.5", "1.5–1.75", "1.75–2.25", "2.25–2.5",
                 "2.5–3.0", "> 3"]
-FS_CMAP = ListedColormap(_BAND_COLOURS)
-FS_NORM = BoundaryNorm(FS_BANDS, FS_CMAP.N)
+FS_CMAP = ListedColormap(_CLASS_COLOURS)
+FS_NORM = BoundaryNorm(FS_CLASSES, FS_CMAP.N)
 
 
 def plot_packing(ax, state, highlight=None, face="#c8c8c8", edge="#8a8a8a",
@@ -85,7 +86,7 @@ def plot_layers(ax, scene, samples: int = 400) -> list:
 
 
 def plot_fs_map(ax, graph, vertex_fs, scene, surfaces=(), size=6.0):
-    """Void vertices coloured by FS band; returns the scatter (for a colour bar)."""
+    """Void vertices coloured by FS class; returns the scatter (for a colour bar)."""
     xy = graph.vertex_xy
     ok = np.isfinite(vertex_fs) & np.all(np.isfinite(xy), axis=1)
     ax.scatter(xy[~ok, 0], xy[~ok, 1], s=size * 0.4, c="#dddddd", lw=0)
@@ -99,8 +100,8 @@ def plot_fs_map(ax, graph, vertex_fs, scene, surfaces=(), size=6.0):
 
 
 def _colorbar(fig, sc, ax) -> None:
-    cb = fig.colorbar(sc, ax=ax, ticks=0.5 * (FS_BANDS[:-1] + FS_BANDS[1:]), shrink=0.8)
-    cb.ax.set_yticklabels(_BAND_LABELS)
+    cb = fig.colorbar(sc, ax=ax, ticks=0.5 * (FS_CLASSES[:-1] + FS_CLASSES[1:]), shrink=0.8)
+    cb.ax.set_yticklabels(_CLASS_LABELS)
     cb.set_label("FS")
 
 
@@ -133,7 +134,7 @@ def plot_reference_surfaces(ax, res, scene, against=None) -> None:
     With `against` (a SlipSurface), each label also gives the surface's mean and
     maximum distance from it (`geoslope.surface_distance`).
     """
-    from geoslope.surface_distance import surface_distance
+    from geoslope.analysis.surface_distance import surface_distance
 
     refs = [(n, r) for n, r in res.references.items() if r.critical is not None]
     for (name, r), colour in zip(refs, plt.cm.tab10(np.arange(len(refs)) % 10), strict=True):
@@ -291,7 +292,7 @@ def _variant_colours(n: int) -> np.ndarray:
 
 def _comparison_bars(res, rows: list[dict], outdir: Path, dpi: int) -> Path:
     """Critical FS per variant (with its ties) and every variant's critical surfaces."""
-    from geoslope.comparison import tied_critical
+    from geoslope.analysis.comparison import tied_critical
 
     n = len(res.variants)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(15, max(5.0, 2.0 + 0.45 * n)),
@@ -391,7 +392,7 @@ def _difference_maps(res, rows: list[dict], outdir: Path, dpi: int) -> Path:
 
 def _fs_vs_parameter(res, rows: list[dict], outdir: Path, dpi: int) -> list[Path]:
     """Critical and median surface FS against each parameter that a series of variants sweeps."""
-    from geoslope.comparison import swept_parameters
+    from geoslope.analysis.comparison import swept_parameters
 
     series = swept_parameters(res.variants)
     if not series:
@@ -420,7 +421,7 @@ def _fs_vs_parameter(res, rows: list[dict], outdir: Path, dpi: int) -> list[Path
 def _comparison_figures(res, outdir: Path, dpi: int) -> list[Path]:
     """The figures of a study with variants: comparison.png, fs_difference.png and, for a
     series of variants that sweeps one parameter, fs_vs_parameter.png."""
-    from geoslope.comparison import compare
+    from geoslope.analysis.comparison import compare
 
     rows = compare(res.variants)
     return [_comparison_bars(res, rows, outdir, dpi), _difference_maps(res, rows, outdir, dpi),

@@ -80,9 +80,9 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from geoslope.edge_sequence import EdgeWeights
-from geoslope.progress import progress_bar
-from geoslope.roles import FailureCriterion, SofteningLaw
+from geoslope.model.edge_sequence import EdgeWeights
+from geoslope.roles.base import FailureCriterion, SofteningLaw
+from geoslope.runtime.progress import progress_bar
 
 __all__ = ["ReductionResult", "reduce_strength", "pack_weights", "ratio_table", "law_ratio"]
 

@@ -16,16 +16,17 @@ from typing import TYPE_CHECKING, Any
 import h5py
 import numpy as np
 
-from geoslope.slip_surface import SlipSurface, surface_from_params, surface_kinds
-from geoslope.state import ExtraGroup, ParticleState, Walls
-from geoslope.status import Status
-from geoslope.void_graph import VoidGraph
+from geoslope.model.hdf5 import write_dataset
+from geoslope.model.slip_surface import SlipSurface, surface_kinds
+from geoslope.model.state import ParticleState, read_state
+from geoslope.model.status import Status
+from geoslope.model.void_graph import VoidGraph
+from geoslope.roles.registry import surface_from_params
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["write_state", "read_state", "write_graph", "read_graph", "write_dataset", "atomic_h5",
-           "Results", "load_results"]
+__all__ = ["write_graph", "read_graph", "atomic_h5", "Results", "load_results"]
 
 
 @contextmanager
@@ -41,68 +42,6 @@ def atomic_h5(path: str | Path):
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
-
-
-def write_dataset(g: h5py.Group, name: str, data: Any, units: str | None = None) -> None:
-    """Write `data` as dataset `name` of `g` (replacing one of that name), gzipped when it
-    has more than 1024 elements, with a ``units`` attribute if given."""
-    if name in g:
-        del g[name]
-    arr = np.asarray(data)
-    kw = {"compression": "gzip", "compression_opts": 4} if arr.size > 1024 else {}
-    ds = g.create_dataset(name, data=arr, **kw)
-    if units:
-        ds.attrs["units"] = units
-
-
-def write_state(g: h5py.Group, s: ParticleState) -> None:
-    """Groups ``state``, ``contacts``, ``walls`` under g."""
-    st = g.require_group("state")
-    write_dataset(st, "xy", s.xy, "m")
-    write_dataset(st, "radius", s.radius, "m")
-    write_dataset(st, "mass", s.mass, "kg")
-    write_dataset(st, "velocity", s.velocity, "m/s")
-    write_dataset(st, "fixed", s.fixed)
-    st.attrs["gravity"] = s.gravity
-    st.attrs["thickness"] = s.thickness
-    st.attrs["provenance"] = json.dumps(s.provenance, default=str)
-    c = g.require_group("contacts")
-    units = {"point": "m", "fn": "N", "fs": "N", "nbs": "N", "sbs": "N"}
-    for name in ParticleState.CONTACT_FIELDS:
-        write_dataset(c, name, getattr(s, name), units.get(name))
-    w = g.require_group("walls")
-    write_dataset(w, "segments", s.walls.segments, "m")
-    write_dataset(w, "force", s.walls.force, "N")
-    w.attrs["names"] = json.dumps(s.walls.names)
-    st.attrs["extras"] = json.dumps(sorted(s.extras))
-    for name, extra in s.extras.items():
-        e = g.require_group(name)
-        for key, value in extra.attrs.items():
-            e.attrs[key] = value if isinstance(value, (int, float, str, bool)) \
-                else json.dumps(value, default=str)
-        for key, arr in extra.arrays.items():
-            write_dataset(e, key, arr, extra.units.get(key))
-
-
-def _read_extra(g: h5py.Group) -> ExtraGroup:
-    return ExtraGroup(attrs=dict(g.attrs.items()),
-                      arrays={k: v[()] for k, v in g.items() if isinstance(v, h5py.Dataset)},
-                      units={k: v.attrs["units"] for k, v in g.items()
-                             if isinstance(v, h5py.Dataset) and "units" in v.attrs})
-
-
-def read_state(g: h5py.Group) -> ParticleState:
-    st, c, w = g["state"], g["contacts"], g["walls"]
-    return ParticleState(
-        xy=st["xy"][()], radius=st["radius"][()], mass=st["mass"][()],
-        velocity=st["velocity"][()] if "velocity" in st else None,
-        fixed=st["fixed"][()] if "fixed" in st else None,
-        **{name: c[name][()] for name in ParticleState.CONTACT_FIELDS},
-        gravity=st.attrs["gravity"], thickness=float(st.attrs["thickness"]),
-        walls=Walls(w["segments"][()], w["force"][()], json.loads(w.attrs["names"])),
-        provenance=json.loads(st.attrs.get("provenance", "{}")),
-        extras={name: _read_extra(g[name]) for name in json.loads(st.attrs.get("extras", "[]"))},
-    )
 
 
 GRAPH_FIELDS = ("vertex_xy", "vertex_area", "vertex_boundary", "edge_contact",

@@ -39,8 +39,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import yaml
 
-from geoslope import progress
-from geoslope.config import Study, parse_study
+from geoslope.runtime import progress
+from geoslope.study.config import Study, parse_study
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -151,7 +151,7 @@ def plan_sweep(path: str | Path, overrides: list[str] = ()) -> SweepPlan:
     Raises `StudyError` for a study without ``sweep`` or ``seeds``, or a case that does
     not validate (the message names the case's ``--set`` items).
     """
-    from geoslope.config import StudyError, load_study
+    from geoslope.study.config import StudyError, load_study
 
     path = Path(path)
     base = load_study(path, list(overrides))
@@ -183,8 +183,9 @@ def plan_sweep(path: str | Path, overrides: list[str] = ()) -> SweepPlan:
 
 def make_packing(text: str, path: Path, overrides: tuple[str, ...], dest: Path) -> Path:
     """Run the source stage of a case and save the packing to `dest` (atomically)."""
-    from geoslope.results import atomic_h5, write_state
-    from geoslope.study import preflight
+    from geoslope.io.results import atomic_h5
+    from geoslope.model.state import write_state
+    from geoslope.study.run import preflight
 
     progress.configure("quiet")
     study = parse_study(text, path, overrides)
@@ -243,8 +244,8 @@ def run_case(text: str, path: Path, case: Case, case_dir: Path,
 
     An error is caught and recorded (status ``failed``), never raised.
     """
-    from geoslope.output import prepare_output_dir, write_outputs
-    from geoslope.study import preflight, run_study
+    from geoslope.io.output import prepare_output_dir, write_outputs
+    from geoslope.study.run import preflight, run_study
 
     progress.configure("quiet")
     t0 = time.perf_counter()
@@ -503,8 +504,8 @@ def held_out_scores(plan: SweepPlan, summary: pd.DataFrame,
     (NaN unless it slid on all of them); ``best`` the row of least ``held_out`` (-1 if
     none). None for a group of fewer than 2 seeds whose critical surface is known.
     """
-    from geoslope.results import load_results
-    from geoslope.study import run_study
+    from geoslope.io.results import load_results
+    from geoslope.study.run import run_study
 
     cases = {c.id: c for c in plan.cases}
     out: list[dict[str, Any] | None] = []
@@ -565,7 +566,8 @@ def ensemble_maps(summary: pd.DataFrame, outdir: Path,
     import h5py
     from scipy.spatial import cKDTree
 
-    from geoslope.results import atomic_h5, write_dataset
+    from geoslope.io.results import atomic_h5
+    from geoslope.model.hdf5 import write_dataset
 
     if "seed" not in summary:
         return None

@@ -10,9 +10,11 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from geoslope.results import atomic_h5, write_dataset, write_graph, write_state
-from geoslope.status import STATUS_LABELS
-from geoslope.study import StudyResult
+from geoslope.io.results import atomic_h5, write_graph
+from geoslope.model.hdf5 import write_dataset
+from geoslope.model.outcome import StudyResult
+from geoslope.model.state import write_state
+from geoslope.model.status import STATUS_LABELS
 
 __all__ = ["write_results", "write_outputs", "summary_table", "prepare_output_dir", "MANIFEST"]
 
@@ -187,17 +189,17 @@ def write_outputs(res: StudyResult, outdir: str | Path) -> list[Path]:
     outdir.mkdir(parents=True, exist_ok=True)
     written = [write_results(res, outdir / "results.h5")]
     if len(res.variants) > 1:
-        from geoslope.comparison import compare, write_csv
+        from geoslope.analysis.comparison import compare, write_csv
 
         written.append(write_csv(compare(res.variants), outdir / "variants.csv"))
     if res.study.config.outputs.figures:
-        from geoslope.figures import study_figures
+        from geoslope.io.figures import study_figures
 
         written += study_figures(res, outdir, dpi=res.study.config.outputs.dpi)
         if res.study.source is not None and res.state is not None:
             written += res.study.source.figures(res.state, outdir, res.study.config.outputs.dpi)
     if res.study.config.outputs.vtk:
-        from geoslope.vtk_export import write_vtk
+        from geoslope.io.vtk_export import write_vtk
 
         written += write_vtk(res, outdir)
     names = [p.name for p in written] + (["state.h5"] if (outdir / "state.h5").is_file() else [])

@@ -3,7 +3,7 @@
 
 Per variant: its critical FS and the surfaces tied at it; the surfaces that slid, and against
 the baseline those that fell, rose, newly slid or no longer slid, with the mean and extreme
-ΔFS over the surfaces that slid in both; the void vertices per FS band of the paper's map.
+ΔFS over the surfaces that slid in both; the void vertices per FS class of the paper's map.
 FS are compared exactly: the bisection puts every FS on the same grid of trial factors, so two
 FS that differ differ by at least about the reduction tolerance.
 """
@@ -19,8 +19,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from geoslope.method.fs_map import FS_CLASSES
+
 __all__ = ["VariantArrays", "tied_critical", "compare", "format_table", "write_csv",
-           "swept_parameters", "from_results", "band_names"]
+           "swept_parameters", "from_results", "class_columns"]
 
 class _Variant(Protocol):
     name: str
@@ -34,7 +36,7 @@ class _Variant(Protocol):
 class VariantArrays:
     """What the comparison needs of a variant, e.g. read back from a results file.
 
-    fs, status : (S,) per trial surface (`geoslope.study.STATUS`); vertex_fs : (V,), +inf
+    fs, status : (S,) per trial surface (`geoslope.study.run.STATUS`); vertex_fs : (V,), +inf
     where no sequence through the vertex slid, NaN where none passes; settings : the
     variant's plugins and parameters.
     """
@@ -72,26 +74,24 @@ def tied_critical(v: _Variant) -> np.ndarray:
     return np.flatnonzero(slid & (v.fs == fs_min))
 
 
-def _band_edges() -> np.ndarray:
-    """Lower edges of the FS bands of the paper's map (`geoslope.figures.FS_BANDS`)."""
-    from geoslope.figures import FS_BANDS
-
-    return FS_BANDS[:-1]
+def _class_edges() -> np.ndarray:
+    """Lower edges of the FS classes of the paper's map (`geoslope.method.fs_map.FS_CLASSES`)."""
+    return FS_CLASSES[:-1]
 
 
-def band_names() -> list[str]:
-    """Column names of the vertex counts per FS band, and of vertices with no FS."""
-    edges = _band_edges()
+def class_columns() -> list[str]:
+    """Column names of the vertex counts per FS class, and of vertices with no FS."""
+    edges = _class_edges()
     names = [f"v_fs<{edges[1]:g}"]
     names += [f"v_fs{lo:g}-{hi:g}" for lo, hi in zip(edges[1:-1], edges[2:], strict=True)]
     return names + [f"v_fs>{edges[-1]:g}", "v_no_fs"]
 
 
-def _band_counts(vertex_fs: np.ndarray) -> list[int]:
+def _class_counts(vertex_fs: np.ndarray) -> list[int]:
     finite = np.isfinite(vertex_fs)
-    edges = _band_edges()
-    band = np.searchsorted(edges[1:], vertex_fs[finite], side="right")
-    counts = np.bincount(band, minlength=len(edges))
+    edges = _class_edges()
+    which = np.searchsorted(edges[1:], vertex_fs[finite], side="right")
+    counts = np.bincount(which, minlength=len(edges))
     return [int(c) for c in counts] + [int((~finite).sum())]
 
 
@@ -123,20 +123,20 @@ def compare(variants: list[_Variant]) -> list[dict[str, Any]]:
             "dfs_min": float(dfs.min()) if len(dfs) else float("nan"),
             "dfs_max": float(dfs.max()) if len(dfs) else float("nan"),
         }
-        row.update(zip(band_names(), _band_counts(v.vertex_fs), strict=True))
+        row.update(zip(class_columns(), _class_counts(v.vertex_fs), strict=True))
         rows.append(row)
     return rows
 
 
 def format_table(rows: list[dict[str, Any]]) -> str:
-    """The comparison as a plain-text table (FS with its tie count, counts, ΔFS, bands); a
+    """The comparison as a plain-text table (FS with its tie count, counts, ΔFS, FS classes); a
     number given as None (JSON) is shown as missing."""
     if not rows:
         return ""
     rows = [{k: float("nan") if x is None else x for k, x in r.items()} for r in rows]
-    bands = band_names()
+    classes = class_columns()
     head = ["variant", "FS (tied)", "slid", "fell", "rose", "new", "gone", "ΔFS mean",
-            "ΔFS min", "ΔFS max", *(b.removeprefix("v_fs").removeprefix("v_") for b in bands)]
+            "ΔFS min", "ΔFS max", *(b.removeprefix("v_fs").removeprefix("v_") for b in classes)]
     body = []
     for r in rows:
         fs = "> F_max" if not np.isfinite(r["fs_min"]) else f"{r['fs_min']:.3f} ({r['tied']})"
@@ -146,7 +146,7 @@ def format_table(rows: list[dict[str, Any]]) -> str:
                                                              "newly_slid", "no_longer_slid")),
                      *("-" if not np.isfinite(r[k]) else f"{r[k]:+.3f}"
                        for k in ("dfs_mean", "dfs_min", "dfs_max")),
-                     *(str(r[b]) for b in bands)])
+                     *(str(r[b]) for b in classes)])
     width = [max(len(x) for x in col) for col in zip(head, *body, strict=True)]
     fmt = [f"{{:{'<' if k == 0 else '>'}{w}}}" for k, w in enumerate(width)]
     lines = ["  ".join(f.format(x) for f, x in zip(fmt, row, strict=True)) for row in
@@ -154,7 +154,7 @@ def format_table(rows: list[dict[str, Any]]) -> str:
     lines.append(f"against the baseline {rows[0]['variant']!r}; FS (n): n surfaces tied at the "
                  "critical FS; * the critical surfaces differ from the baseline's; new / gone: "
                  "slid here and not in the baseline / the reverse; ΔFS over the surfaces that "
-                 "slid in both; the last columns count the void vertices per FS band")
+                 "slid in both; the last columns count the void vertices per FS class")
     return "\n".join(lines)
 
 

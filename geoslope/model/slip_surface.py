@@ -3,7 +3,8 @@ with the sliding frame at any point.
 
 A subclass of `SlipSurface` that sets ``kind`` registers itself under that name
 (`surface_kinds`); results files store a surface as ``(kind, params)`` and
-`surface_from_params` rebuilds it through the class's `SlipSurface.from_params`
+`geoslope.roles.registry.surface_from_params` rebuilds it through the class's
+`SlipSurface.from_params`
 (docs/plugin-authoring.md, "Surface kinds").
 
 Frame at a point p (docs/method.md §3):
@@ -24,10 +25,9 @@ from typing import ClassVar
 
 import numpy as np
 
-from geoslope.state import distance_to_segments
+from geoslope.model.state import distance_to_segments
 
-__all__ = ["SlipSurface", "CircularSurface", "PolylineSurface", "surface_from_params",
-           "surface_kinds"]
+__all__ = ["SlipSurface", "CircularSurface", "PolylineSurface", "surface_kinds"]
 
 _KINDS: dict[str, type[SlipSurface]] = {}
 
@@ -379,22 +379,3 @@ class PolylineSurface(SlipSurface):
 def surface_kinds() -> dict[str, type[SlipSurface]]:
     """The registered surface kinds: kind name -> `SlipSurface` subclass."""
     return dict(_KINDS)
-
-
-def surface_from_params(kind: str, params: np.ndarray, facing: int = -1) -> SlipSurface:
-    """Rebuild a surface from the (kind, params) stored in a results file.
-
-    A kind not registered yet is looked for in the installed plugins: loading the
-    plugin registry imports them, and their `SlipSurface` subclasses register.
-    """
-    cls = _KINDS.get(kind)
-    if cls is None:
-        from geoslope.plugins import get_registry
-
-        get_registry()
-        cls = _KINDS.get(kind)
-    if cls is None:
-        raise ValueError(f"unknown surface kind {kind!r}; registered kinds: "
-                         f"{', '.join(sorted(_KINDS))} (is the plugin that defines it "
-                         "installed?)")
-    return cls.from_params(np.asarray(params, float), facing)

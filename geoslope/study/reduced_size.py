@@ -8,7 +8,7 @@ __all__ = ["reduced_overrides"]
 
 
 def reduced_overrides(raw: dict, factor: float = 2.0) -> list[str]:
-    """``--set`` items (`geoslope.config.apply_overrides`) that shrink the study `raw` (its
+    """``--set`` items (`geoslope.study.config.apply_overrides`) that shrink the study `raw` (its
     parsed YAML): particle radii, circle-grid steps and radius steps × `factor` (about
     1/factor² of the particles and of the circles), and a DEM strength reduction bisected
     only to 0.05."""

@@ -10,112 +10,25 @@ import logging
 import os
 import time
 from contextlib import contextmanager
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from geoslope.config import Study, Variant
-from geoslope.edge_sequence import EdgeSequence, EdgeWeights
-from geoslope.polygon import polygon_area
-from geoslope.progress import note, progress_bar
-from geoslope.roles import ReferenceResult, SearchContext, SofteningLaw
-from geoslope.slip_surface import SlipSurface
-from geoslope.state import ParticleState
-from geoslope.status import Status, fs_label, fs_status, slid
-from geoslope.void_graph import VoidGraph
+from geoslope.model.edge_sequence import EdgeSequence, EdgeWeights
+from geoslope.model.outcome import StudyResult, VariantResult, invalid_reasons
+from geoslope.model.polygon import polygon_area
+from geoslope.model.slip_surface import SlipSurface
+from geoslope.model.state import ParticleState
+from geoslope.model.status import Status, slid
+from geoslope.model.void_graph import VoidGraph
+from geoslope.roles.base import ReferenceResult, SearchContext, SofteningLaw
+from geoslope.runtime.progress import note, progress_bar
+from geoslope.study.config import Study, Variant
 
-__all__ = ["VariantResult", "StudyResult", "run_study", "analyse", "preflight",
-           "invalid_reasons", "NO_VALID_SURFACE", "scene_references",
-           "output_dir_problem", "estimate_particles", "side_by_side"]
+__all__ = ["run_study", "analyse", "preflight", "scene_references", "output_dir_problem",
+           "estimate_particles", "side_by_side"]
 
 log = logging.getLogger("geoslope")
-
-@dataclass
-class VariantResult:
-    """Outcome of one analysis setting on the shared sequences.
-
-    fs : (S,) FS per surface; NaN for `Status.NOT_SLID` and `Status.INVALID`, F_0 (an
-        upper bound) for `Status.SLID_AT_START`.
-    status : (S,) int, `geoslope.status.Status` codes.
-    vertex_fs : (V,) minimum FS of the sequences through each vertex, NaN where none slid.
-    """
-
-    name: str
-    fs: np.ndarray
-    status: np.ndarray
-    vertex_fs: np.ndarray
-    broken_fraction: np.ndarray
-    settings: dict
-
-    @property
-    def slid(self) -> np.ndarray:
-        """(S,) bool: the surface slid below F_max (`Status.SLID` or `SLID_AT_START`)."""
-        return slid(self.status)
-
-    @property
-    def critical(self) -> int | None:
-        """Index of the surface with the smallest FS, None if none slid."""
-        if not np.any(self.slid):
-            return None
-        return int(np.nanargmin(np.where(self.slid, self.fs, np.nan)))
-
-    @property
-    def fs_min(self) -> float:
-        c = self.critical
-        return float("nan") if c is None else float(self.fs[c])
-
-    def _critical_status(self) -> tuple[int | None, float, float]:
-        c, red = self.critical, self.settings["reduction"]
-        return (None if c is None else int(self.status[c])), red["start"], red["stop"]
-
-    @property
-    def scored(self) -> int:
-        """Number of surfaces with a valid edge sequence (status not `Status.INVALID`)."""
-        return int(np.count_nonzero(self.status != Status.INVALID))
-
-    def fs_status(self) -> str:
-        """How `fs_min` stands: ``slid``, ``<= F_0``, ``> F_max`` (`geoslope.status`) or
-        ``no valid surface`` when no surface could be scored."""
-        if not self.scored:
-            return NO_VALID_SURFACE
-        return fs_status(*self._critical_status())
-
-    def fs_label(self) -> str:
-        """`fs_min` as shown: ``1.453``, ``<= 0.5``, ``> 5.0`` (`geoslope.status`) or ``no
-        valid surface``."""
-        if not self.scored:
-            return NO_VALID_SURFACE
-        return fs_label(self.fs_min, *self._critical_status())
-
-
-NO_VALID_SURFACE = "no valid surface"
-"""The graph FS where no trial surface has a valid edge sequence: not "> F_max"."""
-
-
-def invalid_reasons(sequences: list[EdgeSequence]) -> dict[str, int]:
-    """Why sequences are invalid: reason -> count, most frequent first."""
-    counts: dict[str, int] = {}
-    for q in sequences:
-        if not q.valid:
-            counts[q.reason] = counts.get(q.reason, 0) + 1
-    return dict(sorted(counts.items(), key=lambda kv: -kv[1]))
-
-
-@dataclass
-class StudyResult:
-    study: Study
-    state: ParticleState | None
-    graph: VoidGraph | None
-    surfaces: list[SlipSurface]
-    sequences: list[EdgeSequence]
-    variants: list[VariantResult]
-    references: dict[str, ReferenceResult]
-    timings: dict[str, float] = field(default_factory=dict)
-    counts: dict[str, int] = field(default_factory=dict)
-    plan: dict | None = None
-    """The plan of a ``resolution: auto`` run (`geoslope.planner.Plan.record`), else None."""
-
 
 @contextmanager
 def _stage(timings: dict, name: str):
@@ -169,7 +82,7 @@ def contract_errors(study: Study) -> list[tuple[tuple, str]]:
     Each stage may read the fields (`geoslope.FIELDS`) of the core's locations it comes
     after and those the plugins of earlier stages write. Returns (section, message) pairs.
     """
-    from geoslope.fields import FIELDS, provided
+    from geoslope.model.fields import FIELDS, provided
 
     errors: list[tuple[tuple, str]] = []
     has_state = study.source is not None
@@ -223,8 +136,8 @@ def contract_errors(study: Study) -> list[tuple[tuple, str]]:
 
 def _check_writes(plugin, section: str, call: str, value) -> None:
     """Refuse what `plugin`'s `call` returned if it carries optional fields the plugin does
-    not declare in ``writes`` (`geoslope.fields.undeclared_writes`: cheap, no copies)."""
-    from geoslope.fields import undeclared_writes
+    not declare in ``writes`` (`geoslope.model.fields.undeclared_writes`: cheap, no copies)."""
+    from geoslope.model.fields import undeclared_writes
 
     extra = undeclared_writes(plugin, value)
     if extra:
@@ -317,7 +230,7 @@ def preflight(study: Study, outdir: Path | None = None,
 
 def plugin_label(plugin, section: str | None = None) -> str:
     """How errors name a plugin: role, name, package and version, module, study section."""
-    from geoslope.plugins import get_registry
+    from geoslope.roles.registry import get_registry
 
     module = type(plugin).__module__
     info = get_registry().index.get(plugin.role, {}).get(plugin.name)
@@ -410,7 +323,7 @@ _PROBE_DAMAGE = np.unique(np.concatenate([np.linspace(0.0, 1.0, 1001),
 def _softening_law(model, section: str, tan_phi: float) -> SofteningLaw:
     """``model.law(tan_phi)``, checked: a `SofteningLaw` whose ``ratio(D)`` the engine can
     tabulate (vectorised, finite, >= 0 on D in [0, 1])."""
-    from geoslope.strength_reduction import law_ratio
+    from geoslope.method.strength_reduction import law_ratio
 
     law = _returned(model, section, "law()", _call(model, section, "law", tan_phi), SofteningLaw)
     try:
@@ -424,8 +337,8 @@ def _softening_law(model, section: str, tan_phi: float) -> SofteningLaw:
 def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSurface],
             sequences: list[EdgeSequence], n_vertices: int, reduction) -> VariantResult:
     """Weights, progressive strength reduction and FS map for one variant."""
-    from geoslope.fs_map import vertex_fs
-    from geoslope.strength_reduction import reduce_strength
+    from geoslope.method.fs_map import vertex_fs
+    from geoslope.method.strength_reduction import reduce_strength
 
     valid = [k for k, s in enumerate(sequences) if s.valid]
     section = {role: variant.sections.get(role, role) for role in ("weights", "softening",
@@ -481,7 +394,7 @@ def _scorer(study: Study, graph: VoidGraph, state: ParticleState,
             surfaces: list[SlipSurface], timings: dict):
     """``score(indices) -> (sequences, variant results)`` of those of `surfaces`, adding
     its time to ``timings["sequences"]`` and ``["reduction"]`` (a planned search)."""
-    from geoslope.path_search import SequenceTracer
+    from geoslope.method.path_search import SequenceTracer
 
     cfg = study.config.sequences
     tracer = SequenceTracer(graph, state, study.scene, band=cfg.band,
@@ -511,14 +424,14 @@ def _reference_done(timings: dict, name: str, result: ReferenceResult) -> None:
 def _evaluate_alone(answer, running, total: int, threads: int, progress: str, *args
                     ) -> None:
     """`_evaluate` in a worker process on `threads` Numba threads, its kernels' budget a
-    share of `total` among the `running` workers (`geoslope.threads`); sends ("ok",
+    share of `total` among the `running` workers (`geoslope.runtime.threads`); sends ("ok",
     result, seconds) or ("error", exception, traceback) through the connection `answer`."""
     import traceback
 
     import numba
 
-    from geoslope import threads as budget
-    from geoslope.progress import configure
+    from geoslope.runtime import threads as budget
+    from geoslope.runtime.progress import configure
 
     numba.set_num_threads(threads)
     budget.share(running, total)
@@ -558,7 +471,7 @@ class _SideBySide:
     equal share of the Numba threads (at most as many at once as threads). They start as
     soon as the packing and the surfaces are known; meanwhile this process goes on with
     the analysis on the threads left over (at least one); the last workers take up the
-    threads the first free (`geoslope.threads`). `close` ends the workers,
+    threads the first free (`geoslope.runtime.threads`). `close` ends the workers,
     finished or not: a failure elsewhere does not wait for them, and a worker that dies
     (killed, out of memory) is reported, not waited for."""
 
@@ -567,7 +480,7 @@ class _SideBySide:
 
         import numba
 
-        from geoslope.progress import mode
+        from geoslope.runtime.progress import mode
 
         together = side_by_side(study)
         self.indices = [k for k, ref in enumerate(study.references) if ref.name in together]
@@ -672,12 +585,12 @@ def run_study(study: Study, checkpoint: Path | None = None,
 
     `surfaces` are the trial surfaces `preflight` made; without them `preflight`
     runs first (so a study that cannot work fails before any work). With `search` (a
-    `geoslope.planner.SurfaceSearch` over `surfaces`) only the surfaces it picks are traced
+    `geoslope.study.planner.SurfaceSearch` over `surfaces`) only the surfaces it picks are traced
     and reduced, and the result holds those. With
     `checkpoint`, the packing is saved there (atomically) as soon as the source
     stage ends, so a failure in a later stage loses no DEM work: rerun with
     ``source: {plugin: state-file, path: <checkpoint>}``. Results files and figures
-    are written by `geoslope.output`. Each stage prints a line (`geoslope.progress`).
+    are written by `geoslope.io.output`. Each stage prints a line (`geoslope.runtime.progress`).
     """
     cfg = study.config
     timings: dict[str, float] = {}
@@ -695,7 +608,8 @@ def run_study(study: Study, checkpoint: Path | None = None,
         _done(timings, "source", f"{state.n_particles} particles, {state.n_contacts} contacts, "
               f"{int(state.bonded.sum())} bonded")
         if checkpoint is not None:
-            from geoslope.results import atomic_h5, write_state
+            from geoslope.io.results import atomic_h5
+            from geoslope.model.state import write_state
 
             checkpoint.parent.mkdir(parents=True, exist_ok=True)
             with atomic_h5(checkpoint) as h5:
@@ -720,7 +634,7 @@ def run_study(study: Study, checkpoint: Path | None = None,
         if surfaces is None:
             context = None
             if study.surfaces.needs_analysis:
-                from geoslope.path_search import SequenceTracer
+                from geoslope.method.path_search import SequenceTracer
 
                 context = SearchContext(state, graph, study.variants[0].weights, SequenceTracer(
                     graph, state, study.scene, band=cfg.sequences.band,
@@ -740,7 +654,7 @@ def run_study(study: Study, checkpoint: Path | None = None,
                  f"{len(surfaces)} surfaces scored in {search.rounds} rounds; "
                  + "; ".join(f"{v.name}: {v.fs_label()}" for v in variants))
         elif graph is not None:
-            from geoslope.path_search import rattlers, trace_sequences
+            from geoslope.method.path_search import rattlers, trace_sequences
 
             with _stage(timings, "sequences"):
                 sequences = trace_sequences(graph, state, study.scene, surfaces,

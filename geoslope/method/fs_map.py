@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from geoslope.edge_sequence import EdgeSequence
-from geoslope.void_graph import OUTSIDE
+from geoslope.model.edge_sequence import EdgeSequence
+from geoslope.model.void_graph import OUTSIDE
 
-__all__ = ["vertex_fs", "critical"]
+__all__ = ["FS_CLASSES", "vertex_fs", "critical"]
 
+
+FS_CLASSES = np.array([0.0, 1.0, 1.25, 1.5, 1.75, 2.25, 2.5, 3.0, 1e9])
+"""Class edges of the paper's FS map (Fig. 14): red, orange, yellow, green, cyan, blue, > 3."""
 
 def vertex_fs(n_vertices: int, sequences: list[EdgeSequence], fs: np.ndarray) -> np.ndarray:
     """Minimum FS over the sequences through each vertex.

@@ -2,9 +2,9 @@
 
 A role base class carries everything the core needs to know about the role: ``role``
 (its study section and key), ``hook`` (the hookspec plugins register it with,
-`geoslope.hookspecs`), ``default`` (the plugin used when the section is left out),
+`geoslope.roles.hookspecs`), ``default`` (the plugin used when the section is left out),
 ``many`` (the section is a list) and ``writes_at`` (the field location its plugins write,
-`geoslope.fields`). `ROLES`, the plugin manager's hooks, the study's default plugins
+`geoslope.model.fields`). `ROLES`, the plugin manager's hooks, the study's default plugins
 and the study schema are derived from them; adding a role is one class here (decorated
 with `_role`) and one hookspec.
 
@@ -25,17 +25,17 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
-from geoslope.methods import DEFAULT_METHOD, METHODS
+from geoslope.roles.presets import DEFAULT_METHOD, METHODS
 
 if TYPE_CHECKING:
     from collections.abc import Callable
     from pathlib import Path
 
-    from geoslope.edge_sequence import EdgeSequence, EdgeWeights
-    from geoslope.scene import Scene
-    from geoslope.slip_surface import SlipSurface
-    from geoslope.state import ParticleState
-    from geoslope.void_graph import VoidGraph
+    from geoslope.model.edge_sequence import EdgeSequence, EdgeWeights
+    from geoslope.model.scene import Scene
+    from geoslope.model.slip_surface import SlipSurface
+    from geoslope.model.state import ParticleState
+    from geoslope.model.void_graph import VoidGraph
 
 __all__ = [
     "PluginParams", "Plugin", "ParticleSource", "GraphBuilder", "SurfaceGenerator",
@@ -87,7 +87,7 @@ def _role(cls: type[Plugin]) -> type[Plugin]:
 
 
 def _preset(role: str) -> str:
-    """The plugin the default graph method (`geoslope.methods`) uses for `role`."""
+    """The plugin the default graph method (`geoslope.roles.presets`) uses for `role`."""
     return METHODS[DEFAULT_METHOD][role]["plugin"]
 
 
@@ -223,7 +223,7 @@ class SearchContext:
 @_role
 class WeightModel(Plugin):
     """E1, E2 before and after the bond breaks, E3 for the edges of one sequence. Section
-    ``weights``; by default the default method's (`geoslope.methods`)."""
+    ``weights``; by default the default method's (`geoslope.roles.presets`)."""
 
     role = "weights"
     hook = "register_weight_models"
@@ -264,7 +264,7 @@ class SofteningLaw:
     exp(-D / decay)`` (``decay = inf`` keeps the ratio at ``peak``); a subclass may
     override `ratio` with any law. The engine tabulates ``ratio`` at every D a sequence
     can reach (k / n for its n edges) and reads the table in Numba, so the law is
-    evaluated exactly (`geoslope.strength_reduction.ratio_table`); it must take a NumPy
+    evaluated exactly (`geoslope.method.strength_reduction.ratio_table`); it must take a NumPy
     array of damages and return one finite ratio >= 0 each (docs/plugin-authoring.md).
     """
 
@@ -283,7 +283,7 @@ class SofteningLaw:
 @_role
 class SofteningModel(Plugin):
     """How friction changes after a bond breaks. Section ``softening``; by default the
-    default method's (`geoslope.methods`)."""
+    default method's (`geoslope.roles.presets`)."""
 
     role = "softening"
     hook = "register_softening_models"
@@ -302,7 +302,7 @@ class SofteningModel(Plugin):
 @_role
 class FailureCriterion(Plugin):
     """Decides, at one trial factor F, which sequences have slid. Section ``criterion``;
-    by default the default method's (`geoslope.methods`).
+    by default the default method's (`geoslope.roles.presets`).
 
     All arrays are flat over S sequences; ``ptr`` (S+1,) gives each sequence's
     slice. ``load`` and ``capacity`` are the current plain load and capacity of

@@ -28,18 +28,18 @@ from pydantic import (
     model_validator,
 )
 
-from geoslope.methods import DEFAULT_METHOD, METHODS, with_method
-from geoslope.paths import StudyPath
-from geoslope.plugins import PluginError, PluginRegistry, get_registry
-from geoslope.roles import ROLES, Plugin
-from geoslope.scene import Layer, Material, Scene, slope_scene
+from geoslope.model.paths import StudyPath
+from geoslope.model.scene import Layer, Material, Scene, slope_scene
+from geoslope.roles.base import ROLES, Plugin
+from geoslope.roles.presets import DEFAULT_METHOD, METHODS, with_method
+from geoslope.roles.registry import PluginError, PluginRegistry, get_registry
 
 __all__ = ["StudyError", "Study", "StudyConfig", "load_study", "parse_study", "apply_overrides"]
 
 DEFAULT_PLUGINS: dict[str, str | None] = {role: cls.default for role, cls in ROLES.items()
                                            if not cls.many}
 """Single-plugin section -> the plugin used when it is left out (None: stage skipped), from
-the role classes (`geoslope.roles`)."""
+the role classes (`geoslope.roles.base`)."""
 VARIANT_ROLES = ("weights", "softening", "criterion")
 VARIANT_KEYS = (*VARIANT_ROLES, "method", "reduction")
 
@@ -299,7 +299,7 @@ class _CoreSections(_Strict):
                                 "plan may add to each method's FS, in (0, 1)")
     planner: PlannerConfig = PlannerConfig()
     method: str = Field(DEFAULT_METHOD, description="graph-method preset filling weights / "
-                        "softening / criterion / reduction.mode (geoslope.methods); explicit "
+                        "softening / criterion / reduction.mode (geoslope.roles.presets); explicit "
                         "sections override it")
     scene: SceneConfig = SceneConfig()
     sequences: SequencesConfig = SequencesConfig()
@@ -350,7 +350,7 @@ def _plugin_section(cls: type[Plugin]) -> tuple[Any, Any]:
 
 StudyConfig = create_model(
     "StudyConfig", __base__=_CoreSections, __module__=__name__,
-    __doc__="The study: core sections, and one plugin section per role (`geoslope.roles`), "
+    __doc__="The study: core sections, and one plugin section per role (`geoslope.roles.base`), "
             "kept raw here and checked by `parse_study`.",
     **{role: _plugin_section(cls) for role, cls in ROLES.items()})
 
@@ -745,7 +745,7 @@ def _variants_by_key_path(data: dict, source: str, errors: list) -> dict:
 
 
 def _with_method(sections: dict, path: tuple, errors: list) -> dict:
-    """``sections`` with its ``method`` preset (`geoslope.methods`) filled in; a bad name is
+    """``sections`` with its ``method`` preset (`geoslope.roles.presets`) filled in; a bad name is
     reported at ``path + ("method",)``. Variants drop the key (the study's is a field)."""
     sections = dict(sections)
     method = sections.pop("method", DEFAULT_METHOD) if path else sections.get("method",

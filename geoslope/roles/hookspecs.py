@@ -1,7 +1,7 @@
 """Hook specifications: how a plugin package tells geoslope what it provides.
 
 A plugin module implements one ``register_*`` hook per role it fills (the role's
-``hook``, `geoslope.roles`) and names itself in its distribution's ``geoslope``
+``hook``, `geoslope.roles.base`) and names itself in its distribution's ``geoslope``
 entry-point group. Each hook takes no argument and returns a list of classes derived
 from the role's base class. geoslope calls every hook once per process, through pluggy
 (``GEOSLOPE_TRACE_HOOKS=1`` prints the calls), and checks each class it gets: a class of
@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import pluggy
 
 if TYPE_CHECKING:
-    from geoslope.roles import (
+    from geoslope.roles.base import (
         FailureCriterion,
         GraphBuilder,
         ParticleSource,

@@ -18,14 +18,18 @@ So the total force that i exerts on j is ``F_ij = fn * n + fs * t``.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+import h5py
 import numpy as np
 
+from geoslope.model.hdf5 import write_dataset
+
 __all__ = ["ExtraGroup", "ParticleState", "Walls", "contact_force_vectors",
-           "distance_to_segments", "particles_touching_walls"]
+           "distance_to_segments", "particles_touching_walls", "write_state", "read_state"]
 
 
 def distance_to_segments(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
@@ -251,20 +255,12 @@ class ParticleState:
 
     def save(self, path: str | Path, group: str = "/") -> None:
         """Write to HDF5 (see docs/results-format.md: groups ``state``, ``contacts``, ``walls``)."""
-        import h5py
-
-        from geoslope.results import write_state
-
         with h5py.File(path, "a") as h5:
             write_state(h5.require_group(group), self)
 
     @classmethod
     def load(cls, path: str | Path, group: str = "/") -> ParticleState:
         """Read a state written by :meth:`save` or found in a results file."""
-        import h5py
-
-        from geoslope.results import read_state
-
         with h5py.File(path, "r") as h5:
             return read_state(h5[group])
 
@@ -274,3 +270,53 @@ def contact_force_vectors(state: ParticleState) -> np.ndarray:
     n = state.normal
     t = np.stack([-n[:, 1], n[:, 0]], axis=1)
     return state.fn[:, None] * n + state.fs[:, None] * t
+
+
+def write_state(g: h5py.Group, s: ParticleState) -> None:
+    """Groups ``state``, ``contacts``, ``walls`` under g."""
+    st = g.require_group("state")
+    write_dataset(st, "xy", s.xy, "m")
+    write_dataset(st, "radius", s.radius, "m")
+    write_dataset(st, "mass", s.mass, "kg")
+    write_dataset(st, "velocity", s.velocity, "m/s")
+    write_dataset(st, "fixed", s.fixed)
+    st.attrs["gravity"] = s.gravity
+    st.attrs["thickness"] = s.thickness
+    st.attrs["provenance"] = json.dumps(s.provenance, default=str)
+    c = g.require_group("contacts")
+    units = {"point": "m", "fn": "N", "fs": "N", "nbs": "N", "sbs": "N"}
+    for name in ParticleState.CONTACT_FIELDS:
+        write_dataset(c, name, getattr(s, name), units.get(name))
+    w = g.require_group("walls")
+    write_dataset(w, "segments", s.walls.segments, "m")
+    write_dataset(w, "force", s.walls.force, "N")
+    w.attrs["names"] = json.dumps(s.walls.names)
+    st.attrs["extras"] = json.dumps(sorted(s.extras))
+    for name, extra in s.extras.items():
+        e = g.require_group(name)
+        for key, value in extra.attrs.items():
+            e.attrs[key] = value if isinstance(value, (int, float, str, bool)) \
+                else json.dumps(value, default=str)
+        for key, arr in extra.arrays.items():
+            write_dataset(e, key, arr, extra.units.get(key))
+
+
+def _read_extra(g: h5py.Group) -> ExtraGroup:
+    return ExtraGroup(attrs=dict(g.attrs.items()),
+                      arrays={k: v[()] for k, v in g.items() if isinstance(v, h5py.Dataset)},
+                      units={k: v.attrs["units"] for k, v in g.items()
+                             if isinstance(v, h5py.Dataset) and "units" in v.attrs})
+
+
+def read_state(g: h5py.Group) -> ParticleState:
+    st, c, w = g["state"], g["contacts"], g["walls"]
+    return ParticleState(
+        xy=st["xy"][()], radius=st["radius"][()], mass=st["mass"][()],
+        velocity=st["velocity"][()] if "velocity" in st else None,
+        fixed=st["fixed"][()] if "fixed" in st else None,
+        **{name: c[name][()] for name in ParticleState.CONTACT_FIELDS},
+        gravity=st.attrs["gravity"], thickness=float(st.attrs["thickness"]),
+        walls=Walls(w["segments"][()], w["force"][()], json.loads(w.attrs["names"])),
+        provenance=json.loads(st.attrs.get("provenance", "{}")),
+        extras={name: _read_extra(g[name]) for name in json.loads(st.attrs.get("extras", "[]"))},
+    )

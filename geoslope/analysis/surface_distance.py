@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geoslope.scene import Scene
-from geoslope.slip_surface import SlipSurface
-from geoslope.state import distance_to_segments
+from geoslope.model.scene import Scene
+from geoslope.model.slip_surface import SlipSurface
+from geoslope.model.state import distance_to_segments
 
 __all__ = ["SurfaceDistance", "surface_distance"]
 

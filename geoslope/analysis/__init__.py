@@ -1,0 +1,1 @@
+"""Comparing results: variants against a baseline, FS agreement, surface distance."""

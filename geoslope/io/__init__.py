@@ -1,0 +1,1 @@
+"""Files and pictures: the results file, output folders, VTK, figures, tables."""

@@ -1,0 +1,1 @@
+"""The graph method: path search, strength reduction, FS map, bond strengths."""

@@ -1,0 +1,1 @@
+"""The data model: scene, packing, void graph, edge sequences, slip surfaces, fields."""

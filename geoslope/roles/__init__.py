@@ -1,0 +1,1 @@
+"""The plugin contract: role base classes, hook specs, the registry, method presets."""

@@ -1,0 +1,1 @@
+"""The running process: progress reporting and the Numba thread budget."""

@@ -1,0 +1,1 @@
+"""Studies: the YAML config, the runner, the planner, sweeps and the speed chart."""
