@@ -71,18 +71,15 @@ def main() -> None:
         with clock("surfaces"):
             surfaces = study.surfaces.generate(scene, state)
         with clock("sequences"):
-            seqs = trace_sequences(graph, state, scene, surfaces, band=cfg.sequences.band)
+            seqs = trace_sequences(graph, state, scene, surfaces, cfg.sequences)
         valid = [k for k, s in enumerate(seqs) if s.valid]
         with clock("weights"):
             weights = [variant.weights.weights(state, seqs[k], surfaces[k], scene)
                        for k in valid]
         law = variant.softening.law(scene.material.tan_phi)
         with clock("reduction"):
-            red = reduce_strength(weights, variant.criterion, law,
+            red = reduce_strength(weights, variant.criterion, law, variant.reduction,
                                   impact_factor=variant.weights.impact_factor,
-                                  start=cfg.reduction.start, step=cfg.reduction.step,
-                                  stop=cfg.reduction.stop, tolerance=cfg.reduction.tolerance,
-                                  mode=variant.reduction.mode,
                                   passing=variant.weights.load_passing)
     n = len(surfaces)
     total = sum(best.values())

@@ -129,7 +129,7 @@ def main() -> None:
              else study.source.load(study.scene, args.seed))
     graph = study.graph.build(state)
     surfaces = study.surfaces.generate(study.scene, state)
-    seqs = trace_sequences(graph, state, study.scene, surfaces, band=study.config.sequences.band)
+    seqs = trace_sequences(graph, state, study.scene, surfaces, study.config.sequences)
     bishop = plugin("references", "bishop").evaluate(study.scene, surfaces, state, args.seed).fs
     b_min = np.nanmin(bishop)
     print(f"{Path(args.study).name}, seed {args.seed}: {state.n_particles} particles, "

@@ -37,7 +37,7 @@ def packing(overrides: list[str], seed: int):
     state = study.source.load(study.scene, seed)
     graph = study.graph.build(state)
     surfaces = study.surfaces.generate(study.scene, state)
-    seqs = trace_sequences(graph, state, study.scene, surfaces, band=study.config.sequences.band)
+    seqs = trace_sequences(graph, state, study.scene, surfaces, study.config.sequences)
     return study, state, graph, surfaces, seqs, time.perf_counter() - t0
 
 

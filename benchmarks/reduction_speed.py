@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 import geoslope
+from geoslope.method.settings import ReductionConfig
 from geoslope.method.strength_reduction import reduce_strength
 
 
@@ -71,7 +72,7 @@ def main() -> None:
                 best = np.inf
                 for _ in range(args.repeat):
                     t0 = time.perf_counter()
-                    res = reduce_strength(seqs, crit, law, mode=mode)
+                    res = reduce_strength(seqs, crit, law, settings=ReductionConfig(mode=mode))
                     best = min(best, time.perf_counter() - t0)
                 median = np.nanmedian(res.fs) if res.slid.any() else np.nan
                 print(f"{label:<8}{mode:<13}{crit.name:<23}{len(seqs):>10}{res.ptr[-1]:>8}"

@@ -58,8 +58,7 @@ def critical_edges(res: StudyResult) -> dict[str, np.ndarray] | None:
     w = variant.weights.weights(res.state, seq, res.surfaces[c], scene)
     red = variant.reduction
     out = reduce_strength([w], variant.criterion, variant.softening.law(scene.material.tan_phi),
-                          impact_factor=variant.weights.impact_factor, start=red.start,
-                          step=red.step, stop=red.stop, tolerance=red.tolerance, mode=red.mode,
+                          red, impact_factor=variant.weights.impact_factor,
                           passing=variant.weights.load_passing)
     return {"contacts": seq.contacts, "e1": w.e1, "e2_pre": w.e2_pre, "e2_post": w.e2_post,
             "broken": out.broken[out.edges(0)], "fs": out.fs}

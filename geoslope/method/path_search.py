@@ -38,6 +38,7 @@ import math
 import numpy as np
 from numba import njit
 
+from geoslope.method.settings import SequencesConfig
 from geoslope.model.edge_sequence import EdgeSequence
 from geoslope.model.scene import Scene
 from geoslope.model.slip_surface import CircularSurface, SlipSurface
@@ -348,21 +349,20 @@ class SequenceTracer:
     graph : the void graph of `state`.
     state : the packing (contacts, radii, walls).
     scene : the slope (ground crossings, facing).
-    band : half-width of the search band around the surface, in units of r_max.
+    settings : `SequencesConfig`: the search band's half-width ``band`` (units of r_max)
+        and the largest share of a sliding mass's weight that rattlers (`rattlers`) may
+        carry, ``rattler_weight``: no force holds their weight, so ΣE1 misses it; a
+        surface whose rattlers carry more is invalid.
     terminal : radius around each ground crossing within which outside edges
-        join the terminal, in units of r_max (default: `band`).
+        join the terminal, in units of r_max (default: ``settings.band``).
     wall_gap : a particle within this distance (m) of a wall touches it
         (default 1e-3 × the mean radius).
-    rattler_weight : largest share of a sliding mass's weight that rattlers (`rattlers`)
-        may carry: no force holds their weight, so ΣE1 misses it; a surface whose rattlers
-        carry more is invalid.
     """
 
-    def __init__(self, graph: VoidGraph, state: ParticleState, scene: Scene, band: float = 3.0,
-                 terminal: float | None = None, wall_gap: float | None = None,
-                 rattler_weight: float = 0.01) -> None:
-        if not band > 0:
-            raise ValueError(f"band: expected a positive multiple of r_max, got {band}")
+    def __init__(self, graph: VoidGraph, state: ParticleState, scene: Scene,
+                 settings: SequencesConfig = SequencesConfig(), terminal: float | None = None,
+                 wall_gap: float | None = None) -> None:
+        band = settings.band
         terminal = band if terminal is None else terminal
         if not terminal > 0:
             raise ValueError(f"terminal: expected a positive multiple of r_max, got {terminal}")
@@ -378,10 +378,7 @@ class SequenceTracer:
         self.touch_wall = particles_touching_walls(state, wall_gap)
         self.detached = detached_particles(state, self.touch_wall)
         self.detached_index = np.flatnonzero(self.detached)
-        if not 0 <= rattler_weight < 1:
-            raise ValueError("rattler_weight: expected a share of the sliding mass's weight in "
-                             f"[0, 1), got {rattler_weight}")
-        self.rattler_weight = rattler_weight
+        self.rattler_weight = settings.rattler_weight
         self.rattler = np.flatnonzero(rattlers(state, wall_gap))
         ev = graph.edge_vertices
         c = graph.edge_contact
@@ -487,9 +484,8 @@ def detached_particles(state: ParticleState, anchored: np.ndarray) -> np.ndarray
 
 
 def trace_sequences(graph: VoidGraph, state: ParticleState, scene: Scene,
-                    surfaces: list[SlipSurface], band: float = 3.0,
-                    terminal: float | None = None,
-                    rattler_weight: float = 0.01) -> list[EdgeSequence]:
+                    surfaces: list[SlipSurface],
+                    settings: SequencesConfig = SequencesConfig()) -> list[EdgeSequence]:
     """Edge sequences of many trial surfaces on one packing (see the module docstring).
 
     Parameters
@@ -498,19 +494,14 @@ def trace_sequences(graph: VoidGraph, state: ParticleState, scene: Scene,
     state : the packing.
     scene : the slope (ground, facing).
     surfaces : trial surfaces.
-    band : search band half-width around each surface, in units of r_max.
-    terminal : radius of the terminal regions around the ground crossings, in r_max
-        (default `band`).
-    rattler_weight : largest share of a sliding mass's weight its rattlers may carry
-        (`SequenceTracer`).
+    settings : the study's ``sequences`` section (`SequencesConfig`, `SequenceTracer`).
 
     Returns
     -------
     list of EdgeSequence
         One per surface, in order; invalid ones carry the reason.
     """
-    tracer = SequenceTracer(graph, state, scene, band=band, terminal=terminal,
-                            rattler_weight=rattler_weight)
+    tracer = SequenceTracer(graph, state, scene, settings)
     out = []
     with progress_bar(len(surfaces), desc="edge sequences", unit="surface") as bar:
         for surface in surfaces:
@@ -520,6 +511,6 @@ def trace_sequences(graph: VoidGraph, state: ParticleState, scene: Scene,
 
 
 def trace_sequence(graph: VoidGraph, state: ParticleState, scene: Scene, surface: SlipSurface,
-                   band: float = 3.0, terminal: float | None = None) -> EdgeSequence:
+                   settings: SequencesConfig = SequencesConfig()) -> EdgeSequence:
     """The edge sequence of one trial surface (see `trace_sequences`)."""
-    return trace_sequences(graph, state, scene, [surface], band=band, terminal=terminal)[0]
+    return trace_sequences(graph, state, scene, [surface], settings)[0]

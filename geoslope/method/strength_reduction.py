@@ -80,6 +80,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from geoslope.method.settings import ReductionConfig
 from geoslope.model.edge_sequence import EdgeWeights
 from geoslope.roles.base import FailureCriterion, SofteningLaw
 from geoslope.runtime.progress import progress_bar
@@ -436,15 +437,6 @@ def ratio_table(laws: list[SofteningLaw] | SofteningLaw, ptr: np.ndarray) -> np.
     return table
 
 
-def _check_settings(impact_factor, start, step, stop, tolerance) -> None:
-    for name, value in (("impact_factor", impact_factor), ("start", start), ("step", step),
-                        ("tolerance", tolerance)):
-        if not (value > 0 and math.isfinite(value)):
-            raise ValueError(f"{name}: expected a finite number > 0, got {value}")
-    if not (stop >= start and math.isfinite(stop)):
-        raise ValueError(f"stop: expected a finite number >= start ({start}), got {stop}")
-
-
 class _Engine:
     """The flat state of one `reduce_strength` call: a 'lo' (last standing) and 'hi' state."""
 
@@ -506,9 +498,8 @@ class _Engine:
 
 
 def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
-                    laws: list[SofteningLaw] | SofteningLaw, impact_factor: float = 2.0,
-                    start: float = 0.5, step: float = 0.01, stop: float = 5.0,
-                    tolerance: float = 0.001, mode: str = "fixed-point",
+                    laws: list[SofteningLaw] | SofteningLaw,
+                    settings: ReductionConfig = ReductionConfig(), impact_factor: float = 2.0,
                     passing: str = "edge", criterion_label: str | None = None) -> ReductionResult:
     """Factor of safety of every sequence by progressive strength reduction.
 
@@ -524,19 +515,18 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
         Friction ratio after a break as a function of the sequence's broken fraction D;
         ``ratio`` is evaluated (vectorised) at every D = k / n a sequence of n edges can
         reach, so a law of any shape is honoured exactly (`ratio_table`).
+    settings : ReductionConfig
+        The study's ``reduction`` section: the coarse scan of trial factors
+        ``start + k * step <= stop``, the half-width ``tolerance`` of the final bisection
+        bracket and the ``mode``. "progressive" is the paper read literally
+        (docs/method.md §6): loads are passed edge by edge and kept, and the impact factor
+        multiplies only the load arriving in a sweep. "fixed-point" (default) recomputes
+        the loads from E1 for the broken set and applies the impact factor to all
+        received load; its result does not depend on the order of breaks, and FS
+        provably never falls when bonds or friction are raised (see the module
+        docstring).
     impact_factor : float
         Multiplier (> 0) on passed-on load for the breakage check (paper §4.2.1).
-    start, step, stop : float
-        Coarse scan of trial factors ``start + k * step <= stop``.
-    tolerance : float
-        Half-width of the final bisection bracket.
-    mode : {"progressive", "fixed-point"}
-        "progressive" is the paper read literally (docs/method.md §6): loads are passed edge by
-        edge and kept, and the impact factor multiplies only the load arriving in a
-        sweep. "fixed-point" (default) recomputes the loads from E1 for the broken set and
-        applies the impact factor to all received load; its result does not depend
-        on the order of breaks, and FS provably never falls when bonds or friction
-        are raised (see the module docstring).
     passing : {"edge", "run"}
         How a run of broken edges sheds load in "fixed-point" mode: "edge" (default)
         passes the sum of each broken edge's own overload; "run" treats the run as one
@@ -551,9 +541,9 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
     ReductionResult
         See the module docstring for the exact semantics.
     """
-    _check_settings(impact_factor, start, step, stop, tolerance)
-    if mode not in ("progressive", "fixed-point"):
-        raise ValueError(f"mode: expected 'progressive' or 'fixed-point', got {mode!r}")
+    if not (impact_factor > 0 and math.isfinite(impact_factor)):
+        raise ValueError(f"impact_factor: expected a finite number > 0, got {impact_factor}")
+    start, step, stop, mode = settings.start, settings.step, settings.stop, settings.mode
     if passing not in ("edge", "run"):
         raise ValueError(f"passing: expected 'edge' or 'run', got {passing!r}")
     if passing == "run" and mode != "fixed-point":
@@ -580,7 +570,7 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
             active = active[~slid]
             eng.keep(active, eng.hi, eng.lo)
             bar.update(1)
-    fs, below_start = _bisect(eng, fs_hi, start, step, tolerance)
+    fs, below_start = _bisect(eng, fs_hi, start, step, settings.tolerance)
     broken, load, cap = eng.hi
     return ReductionResult(fs=fs, slid=np.isfinite(fs_hi), below_start=below_start,
                            first_break_factor=eng.first_break, broken=broken.copy(),

@@ -10,23 +10,25 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydantic import ConfigDict, Field
+from pydantic.dataclasses import dataclass as settings_dataclass
 
 __all__ = ["Material", "Layer", "Scene", "slope_scene"]
 
 
-@dataclass(frozen=True)
+@settings_dataclass(frozen=True, config=ConfigDict(extra="forbid", allow_inf_nan=False))
 class Material:
-    """Macro soil parameters.
+    """Macro soil parameters, validated on construction (a study's ``material`` sections).
 
     unit_weight in N/m³, cohesion in Pa, friction_angle in degrees,
     young in Pa, poisson dimensionless.
     """
 
-    unit_weight: float = 18.5e3
-    cohesion: float = 20e3
-    friction_angle: float = 15.0
-    young: float = 20e6
-    poisson: float = 0.2
+    unit_weight: float = Field(18.5e3, gt=0, description="N/m³")
+    cohesion: float = Field(20e3, ge=0, description="Pa")
+    friction_angle: float = Field(15.0, ge=0, lt=90, description="degrees")
+    young: float = Field(20e6, gt=0, description="Pa")
+    poisson: float = Field(0.2, ge=0, lt=0.5)
 
     @property
     def tan_phi(self) -> float:

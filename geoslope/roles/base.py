@@ -23,8 +23,8 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
 
+from geoslope.model.settings import Settings
 from geoslope.roles.presets import DEFAULT_METHOD, METHODS
 
 if TYPE_CHECKING:
@@ -44,10 +44,8 @@ __all__ = [
 ]
 
 
-class PluginParams(BaseModel):
+class PluginParams(Settings):
     """Base of every plugin's config schema: unknown keys and non-finite numbers are errors."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Plugin:

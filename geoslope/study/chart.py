@@ -366,7 +366,7 @@ def _graph_runs(plans: dict, base: Study, options: ChartOptions) -> tuple[dict, 
 
                     seqs, times["sequences"] = _timed(
                         trace_sequences, res.graph, res.state, study.scene, surf,
-                        study.config.sequences.band)
+                        study.config.sequences)
                 for v in study.variants:
                     out, red[v.name] = _timed(analyse, v, res.state, study.scene, surf, seqs,
                                               res.graph.n_vertices, v.reduction)

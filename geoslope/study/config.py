@@ -20,7 +20,6 @@ import numpy as np
 import yaml
 from pydantic import (
     BaseModel,
-    ConfigDict,
     Field,
     ValidationError,
     create_model,
@@ -28,8 +27,10 @@ from pydantic import (
     model_validator,
 )
 
+from geoslope.method.settings import ReductionConfig, SequencesConfig
 from geoslope.model.paths import StudyPath
 from geoslope.model.scene import Layer, Material, Scene, slope_scene
+from geoslope.model.settings import Settings
 from geoslope.roles.base import ROLES, Plugin
 from geoslope.roles.presets import DEFAULT_METHOD, METHODS, with_method
 from geoslope.roles.registry import PluginError, PluginRegistry, get_registry
@@ -55,31 +56,16 @@ class StudyError(ValueError):
         super().__init__("\n".join(lines))
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-
-class MaterialConfig(_Strict):
-    unit_weight: float = Field(18.5e3, gt=0, description="N/m³")
-    cohesion: float = Field(20e3, ge=0, description="Pa")
-    friction_angle: float = Field(15.0, ge=0, lt=90, description="degrees")
-    young: float = Field(20e6, gt=0, description="Pa")
-    poisson: float = Field(0.2, ge=0, lt=0.5)
-
-    def build(self) -> Material:
-        return Material(**self.model_dump())
-
-
 Point = tuple[float, float]
 
 
-class LayerConfig(_Strict):
+class LayerConfig(Settings):
     name: str = "layer"
     top: list[Point] = Field(min_length=2, description="upper boundary polyline (m), x increasing")
-    material: MaterialConfig = MaterialConfig()
+    material: Material = Material()
 
 
-class WeakLayerConfig(_Strict):
+class WeakLayerConfig(Settings):
     """A thin weak seam across the slope (docs/method.md §1, "Layers"): straight and
     spanning the domain, given by its top's depth below the crest edge (at the crest's x)
     or its top's elevation at the toe's x, its dip and its thickness. It makes two layers
@@ -93,8 +79,8 @@ class WeakLayerConfig(_Strict):
     dip: float = Field(0.0, gt=-90, lt=90, description="degrees from horizontal; > 0 dips "
                        "toward the slope face (the seam descends in the direction the mass "
                        "slides, out of the slope), < 0 into the slope")
-    material: MaterialConfig = Field(description="the seam's soil")
-    below: MaterialConfig | None = Field(None, description="the soil under the seam; "
+    material: Material = Field(description="the seam's soil")
+    below: Material | None = Field(None, description="the soil under the seam; "
                                          "default: the scene's material")
     name: str = "seam"
 
@@ -132,7 +118,7 @@ class WeakLayerConfig(_Strict):
         return out
 
 
-class SceneConfig(_Strict):
+class SceneConfig(Settings):
     """The slope (m, degrees). ``ground`` overrides the parametric slope outline."""
 
     height: float = Field(6.0, gt=0)
@@ -142,7 +128,7 @@ class SceneConfig(_Strict):
     base: float = 0.0
     facing: Literal[-1, 1] = -1
     ground: list[Point] | None = Field(None, min_length=2)
-    material: MaterialConfig = MaterialConfig()
+    material: Material = Material()
     layers: list[LayerConfig] = Field(default_factory=list,
                                       description="layers below the top soil, top to bottom")
     weak_layer: WeakLayerConfig | None = Field(None, description="a thin weak seam: makes "
@@ -173,52 +159,27 @@ class SceneConfig(_Strict):
                      tension_crack_depth=self.tension_crack_depth,
                      tension_crack_water=self.tension_crack_water, gamma_water=self.gamma_water)
         scene = slope_scene(self.height, self.angle, self.toe, self.width, self.base,
-                            self.facing, self.material.build(), **extra)
+                            self.facing, self.material, **extra)
         if self.ground is not None:
             g = np.array(self.ground, float)
             scene = Scene(ground=g, base=self.base,
-                          layers=[Layer(self.material.build(), g, "soil")], facing=self.facing,
+                          layers=[Layer(self.material, g, "soil")], facing=self.facing,
                           toe=scene.toe, crest=scene.crest, **extra)
         return scene
 
     def build(self) -> Scene:
         scene = self._outline()
-        scene.layers.extend(Layer(lay.material.build(), np.array(lay.top, float), lay.name)
+        scene.layers.extend(Layer(lay.material, np.array(lay.top, float), lay.name)
                             for lay in self.layers)
         if self.weak_layer is not None:
             w = self.weak_layer
             top, bottom = w.tops(scene)
-            scene.layers += [Layer(w.material.build(), top, w.name),
-                             Layer((w.below or self.material).build(), bottom, "below")]
+            scene.layers += [Layer(w.material, top, w.name),
+                             Layer(w.below or self.material, bottom, "below")]
         return scene
 
 
-class SequencesConfig(_Strict):
-    band: float = Field(3.0, gt=0, description="search band half-width, in units of r_max")
-    rattler_weight: float = Field(
-        0.01, ge=0, lt=1, description="largest share of a sliding mass's weight that rattlers "
-        "(touching no particle or wall) may carry; no force carries their weight, so a "
-        "surface whose rattlers carry more is invalid")
-
-
-class ReductionConfig(_Strict):
-    start: float = Field(0.5, gt=0, description="first trial factor F0")
-    step: float = Field(0.01, gt=0, description="ΔF of the coarse scan")
-    stop: float = Field(5.0, gt=0, description="largest trial factor F_max")
-    tolerance: float = Field(0.001, gt=0, description="bisection tolerance on FS")
-    mode: Literal["progressive", "fixed-point"] = Field(
-        "fixed-point", description="load passing: recomputed from E1 for the broken set "
-        "(fixed-point: order-independent, FS monotone in the strengths), or edge by edge "
-        "and kept (progressive: path-dependent)")
-
-    @model_validator(mode="after")
-    def _order(self) -> ReductionConfig:
-        if self.stop <= self.start:
-            raise ValueError(f"stop ({self.stop}) must be larger than start ({self.start})")
-        return self
-
-
-class OutputsConfig(_Strict):
+class OutputsConfig(Settings):
     dir: StudyPath = Field(Path("results"), description="output folder")
     figures: bool = True
     dpi: int = Field(150, ge=30, le=1200)
@@ -228,7 +189,7 @@ class OutputsConfig(_Strict):
                                 "first listed reference that has one")
 
 
-class LimitsConfig(_Strict):
+class LimitsConfig(Settings):
     """Sizes above which a study is refused before any work; raise them to run bigger ones."""
 
     surfaces: int = Field(50_000, gt=0, description="largest number of trial surfaces")
@@ -236,7 +197,7 @@ class LimitsConfig(_Strict):
                            "a particle source may make")
 
 
-class SweepConfig(_Strict):
+class SweepConfig(Settings):
     """A study expanded into cases (docs/sweeps.md): every combination of the seeds, the
     value lists and the variants; each case is a full study run."""
 
@@ -266,7 +227,7 @@ class SweepConfig(_Strict):
         return self
 
 
-class PlannerConfig(_Strict):
+class PlannerConfig(Settings):
     """How ``resolution: auto`` plans (docs/planner.md)."""
 
     reference: str = Field("bishop", description="the scene-only reference method of the "
@@ -287,7 +248,7 @@ class PlannerConfig(_Strict):
         "study's (a source with `grading` in its params); 1: never graded")
 
 
-class _CoreSections(_Strict):
+class _CoreSections(Settings):
     """The core sections of a study; `StudyConfig` adds one plugin section per role."""
 
     seed: int = Field(1, ge=0)

@@ -352,10 +352,8 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
     status = np.full(len(surfaces), Status.INVALID, np.int64)
     broken = np.full(len(surfaces), np.nan)
     if valid:
-        red = reduce_strength(weights, variant.criterion, law,
+        red = reduce_strength(weights, variant.criterion, law, reduction,
                               impact_factor=variant.weights.impact_factor,
-                              start=reduction.start, step=reduction.step, stop=reduction.stop,
-                              tolerance=reduction.tolerance, mode=reduction.mode,
                               passing=variant.weights.load_passing,
                               criterion_label=plugin_label(variant.criterion,
                                                            section["criterion"]))
@@ -396,9 +394,7 @@ def _scorer(study: Study, graph: VoidGraph, state: ParticleState,
     its time to ``timings["sequences"]`` and ``["reduction"]`` (a planned search)."""
     from geoslope.method.path_search import SequenceTracer
 
-    cfg = study.config.sequences
-    tracer = SequenceTracer(graph, state, study.scene, band=cfg.band,
-                            rattler_weight=cfg.rattler_weight)
+    tracer = SequenceTracer(graph, state, study.scene, study.config.sequences)
     timings.update(sequences=0.0, reduction=0.0)
 
     def score(indices):
@@ -637,8 +633,7 @@ def run_study(study: Study, checkpoint: Path | None = None,
                 from geoslope.method.path_search import SequenceTracer
 
                 context = SearchContext(state, graph, study.variants[0].weights, SequenceTracer(
-                    graph, state, study.scene, band=cfg.sequences.band,
-                    rattler_weight=cfg.sequences.rattler_weight).trace)
+                    graph, state, study.scene, cfg.sequences).trace)
             with _stage(timings, "surfaces"):
                 surfaces = _generate(study.surfaces, study.scene, state, context=context)
             _done(timings, "surfaces", f"{len(surfaces)} trial surfaces")
@@ -658,8 +653,7 @@ def run_study(study: Study, checkpoint: Path | None = None,
 
             with _stage(timings, "sequences"):
                 sequences = trace_sequences(graph, state, study.scene, surfaces,
-                                            band=cfg.sequences.band,
-                                            rattler_weight=cfg.sequences.rattler_weight)
+                                            cfg.sequences)
             why = invalid_reasons(sequences)
             loose = rattlers(state)
             _done(timings, "sequences", f"{sum(q.valid for q in sequences)} of {len(surfaces)} "

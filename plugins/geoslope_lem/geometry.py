@@ -76,10 +76,6 @@ def pack_scene(scene: geoslope.Scene, scale_strength: float = 1.0) -> PackedScen
     tx[0, :len(g)], ty[0, :len(g)] = g[:, 0], g[:, 1]  # the top layer's top is the ground
     tn = np.array([len(g)] + [len(t) for t in tops[1:]], np.int64)
     mats = [layer.material for layer in scene.layers]
-    for k, m in enumerate(mats):
-        if m.unit_weight <= 0 or m.cohesion < 0 or not 0 <= m.friction_angle < 90:
-            raise ValueError(f"scene.layers[{k}].material: expected unit_weight > 0, "
-                             "cohesion >= 0, 0 <= friction_angle < 90")
     if scene.water_table is not None:
         w = _canonical(scene.water_table, mirror)
         if len(w) < 2 or np.any(np.diff(w[:, 0]) <= 0):

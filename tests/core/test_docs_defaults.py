@@ -12,9 +12,10 @@ from pathlib import Path
 import pytest
 from pydantic_core import PydanticUndefined
 
+from geoslope.method.settings import ReductionConfig
 from geoslope.roles.presets import DEFAULT_METHOD
 from geoslope.roles.registry import get_registry
-from geoslope.study.config import DEFAULT_PLUGINS, ReductionConfig
+from geoslope.study.config import DEFAULT_PLUGINS
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
 

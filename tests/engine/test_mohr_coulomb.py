@@ -10,10 +10,13 @@ from geoslope_weights.mohr_coulomb import (
 )
 
 import geoslope
+from geoslope.method.settings import ReductionConfig
 from geoslope.method.strength_reduction import reduce_strength
 from geoslope.roles.registry import get_registry
 
 from .conftest import CIRCLES, SCENE
+
+PROGRESSIVE = ReductionConfig(mode="progressive")
 
 LAW = geoslope.SofteningLaw()
 
@@ -124,7 +127,7 @@ def test_run_passing_needs_the_fixed_point_mode(weighed):
     state, surfaces, seqs = weighed
     w = [MohrCoulombWeights().weights(state, seqs[0], surfaces[0], SCENE)]
     with pytest.raises(ValueError, match="passing 'run' needs mode 'fixed-point'"):
-        reduce_strength(w, Never(), LAW, mode="progressive", passing="run")
+        reduce_strength(w, Never(), LAW, settings=PROGRESSIVE, passing="run")
 
 
 def test_weights_from_the_recorded_crossings_are_identical(weighed):

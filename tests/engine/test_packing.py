@@ -7,6 +7,7 @@ from geoslope_criteria.plugin import BrokenFraction
 from geoslope_weights.plugin import PaperWeights
 
 import geoslope
+from geoslope.method.settings import ReductionConfig
 from geoslope.method.strength_reduction import reduce_strength
 
 from .conftest import SCENE
@@ -46,7 +47,9 @@ def test_reduction_on_the_packing(weighed):
     weights = weighed[3]
     law = geoslope.SofteningLaw()
     for mode in ("progressive", "fixed-point"):
-        fs2 = reduce_strength(weights, BrokenFraction(), law, mode=mode).fs
-        fs1 = reduce_strength(weights, BrokenFraction(), law, impact_factor=1.0, mode=mode).fs
+        fs2 = reduce_strength(weights, BrokenFraction(), law,
+                              settings=ReductionConfig(mode=mode)).fs
+        fs1 = reduce_strength(weights, BrokenFraction(), law, impact_factor=1.0,
+                              settings=ReductionConfig(mode=mode)).fs
         assert np.nanmin(fs2) > 1.0
         assert np.nanmin(fs2) <= np.nanmin(fs1) + 0.002

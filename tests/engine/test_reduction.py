@@ -9,7 +9,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import geoslope
+from geoslope.method.settings import ReductionConfig
 from geoslope.method.strength_reduction import reduce_strength
+
+PROGRESSIVE = ReductionConfig(mode="progressive")
+FIXED_POINT = ReductionConfig(mode="fixed-point")
 
 TOL = 0.001
 NONE = geoslope.SofteningLaw()
@@ -37,8 +41,10 @@ SIX = w([1, 1, 6, 1, 1, 1], [8, 6, 6, 6, 8, 12], [0, 0, 0, 0, 0, 0])
 
 @pytest.mark.parametrize("mode", ["progressive", "fixed-point"])
 def test_impact_factor_one_vs_two_by_hand(mode):
-    r2 = reduce_strength([SIX], BrokenFraction(), NONE, impact_factor=2.0, mode=mode)
-    r1 = reduce_strength([SIX], BrokenFraction(), NONE, impact_factor=1.0, mode=mode)
+    r2 = reduce_strength([SIX], BrokenFraction(), NONE, impact_factor=2.0,
+                         settings=ReductionConfig(mode=mode))
+    r1 = reduce_strength([SIX], BrokenFraction(), NONE, impact_factor=1.0,
+                         settings=ReductionConfig(mode=mode))
     assert r2.fs[0] == pytest.approx(1.0, abs=TOL)
     assert r1.fs[0] == pytest.approx(1.6, abs=TOL)
     assert r1.fs[0] - r2.fs[0] == pytest.approx(0.6, abs=2 * TOL)
@@ -48,8 +54,8 @@ def test_impact_factor_one_vs_two_by_hand(mode):
 
 def test_broken_set_before_failure_by_hand():
     # impact 1 standing at F = 1.59 (see above): edges 1, 2, 3 broken, loads 5, 0, 0, 0, 5, 1
-    r = reduce_strength([SIX], BrokenFraction(), NONE, impact_factor=1.0, stop=1.59,
-                        mode="progressive")
+    r = reduce_strength([SIX], BrokenFraction(), NONE, impact_factor=1.0,
+                        settings=ReductionConfig(stop=1.59, mode="progressive"))
     assert np.isnan(r.fs[0]) and not r.slid[0]
     np.testing.assert_array_equal(r.broken, [False, True, True, True, False, False])
     np.testing.assert_allclose(r.load, [5, 0, 0, 0, 5, 1])
@@ -64,7 +70,7 @@ FIVE = w([1, 1, 1, 1, 1], [1, 2, 3, 4, 5], [5, 5, 5, 5, 5])
 def test_criterion_decides_by_hand():
     # broken fraction 0.6 = 3 of 5 load-carrying edges: edges 0, 1, 2 broken at F > 3
     r = reduce_strength([FIVE], BrokenFraction(BrokenFractionParams(threshold=0.6)), NONE,
-                        mode="progressive")
+                        settings=PROGRESSIVE)
     assert r.fs[0] == pytest.approx(3.0, abs=TOL)
     np.testing.assert_array_equal(r.broken, [True, True, True, False, False])
     np.testing.assert_allclose(r.load, 1.0)
@@ -74,14 +80,14 @@ def test_initially_unbonded_edges_count_as_broken():
     # edge 4 starts broken (E3 = 1): 3 of 5 broken needs only edges 0, 1 -> F > 2
     seq = w([1, 1, 1, 1, 1], [1, 2, 3, 4, 99], [5, 5, 5, 5, 5], [0, 0, 0, 0, 1])
     r = reduce_strength([seq], BrokenFraction(BrokenFractionParams(threshold=0.6)), NONE,
-                        mode="progressive")
+                        settings=PROGRESSIVE)
     assert r.fs[0] == pytest.approx(2.0, abs=TOL)
 
 
 @pytest.mark.parametrize("criterion", [BrokenFraction(), CutThrough(), MomentBalance()])
 def test_no_slide_up_to_f_max_is_nan(criterion):
     # 0.9 of 5 edges (or all of them) need F > 5 = stop; the friction never gives way
-    r = reduce_strength([FIVE, SIX], criterion, NONE, mode="progressive")
+    r = reduce_strength([FIVE, SIX], criterion, NONE, settings=PROGRESSIVE)
     assert np.isnan(r.fs[0]) and not r.slid[0] and not r.below_start[0]
     assert r.broken[r.edges(0)].sum() == 4  # edges 0..3 broken at F = 5
     assert r.fs[1] == pytest.approx(1.0, abs=TOL)  # the other sequence is unaffected
@@ -89,7 +95,7 @@ def test_no_slide_up_to_f_max_is_nan(criterion):
 
 def test_slides_at_start_is_flagged():
     seq = w([1, 1], [0.1, 0.1], [0, 0])
-    r = reduce_strength([seq], BrokenFraction(), NONE, mode="progressive")
+    r = reduce_strength([seq], BrokenFraction(), NONE, settings=PROGRESSIVE)
     assert r.slid[0] and r.below_start[0] and r.fs[0] == 0.5
 
 
@@ -108,7 +114,7 @@ MID = w([1, 1, 4, 1, 1], [8, 8, 4, 8, 8], [0, 0, 3.2, 0, 0])
 @pytest.mark.parametrize("rho", [1.0, 0.5])
 def test_progressive_transfer_with_friction_by_hand(rho):
     r = reduce_strength([MID], BrokenFraction(), geoslope.SofteningLaw(rho, rho),
-                        mode="progressive")
+                        settings=PROGRESSIVE)
     assert r.fs[0] == pytest.approx((8 + 1.6 * rho) / 3, abs=3 * TOL)
 
 
@@ -116,14 +122,14 @@ def test_exponential_softening_uses_broken_fraction_by_hand():
     # with only edge 2 broken the damage is D = 1/5: rho = 0.5 + 0.5 exp(-0.2/0.2)
     law = geoslope.SofteningLaw(peak=1.0, residual=0.5, decay=0.2)
     rho = 0.5 + 0.5 * math.exp(-1.0)
-    r = reduce_strength([MID], BrokenFraction(), law, mode="progressive")
+    r = reduce_strength([MID], BrokenFraction(), law, settings=PROGRESSIVE)
     assert r.fs[0] == pytest.approx((8 + 1.6 * rho) / 3, abs=3 * TOL)
 
 
 def test_fixed_point_mode_by_hand():
     # fixed-point: edges 1, 3 receive (4 - 3.2 rho/F)/2 each and the impact check uses
     # all of it: 1 + 2 (2 - 1.6 rho/F) > 8/F  ->  F* = (8 + 3.2 rho)/5 = 2.24 for rho = 1
-    r = reduce_strength([MID], BrokenFraction(), NONE, mode="fixed-point")
+    r = reduce_strength([MID], BrokenFraction(), NONE, settings=FIXED_POINT)
     assert r.fs[0] == pytest.approx(2.24, abs=TOL)
 
 
@@ -140,12 +146,12 @@ def three(a):
 
 
 def test_progressive_mode_is_not_monotone_in_bond_strength():
-    r = reduce_strength([three(5.0), three(15.0)], CutThrough(), NONE, mode="progressive")
+    r = reduce_strength([three(5.0), three(15.0)], CutThrough(), NONE, settings=PROGRESSIVE)
     np.testing.assert_allclose(r.fs, [2.0, 1.5], atol=TOL)
 
 
 def test_fixed_point_mode_is_monotone_on_the_same_example():
-    r = reduce_strength([three(5.0), three(15.0)], CutThrough(), NONE, mode="fixed-point")
+    r = reduce_strength([three(5.0), three(15.0)], CutThrough(), NONE, settings=FIXED_POINT)
     np.testing.assert_allclose(r.fs, [1.0, 1.5], atol=TOL)
 
 
@@ -178,7 +184,7 @@ def test_fs_never_falls_when_bonds_are_raised(seq, raise_by, impact, criterion):
     e1, pre, post, e3 = seq
     stronger = pre * np.array(raise_by[:len(e1)])
     r = reduce_strength([w(e1, pre, post, e3), w(e1, stronger, post, e3)], criterion, NONE,
-                        impact_factor=impact, mode="fixed-point")
+                        impact_factor=impact, settings=FIXED_POINT)
     weak, strong = _fs(r)
     assert strong >= weak - 2 * TOL
 
@@ -190,7 +196,7 @@ def test_fs_invariant_when_all_weights_scale_together(seq, scale, mode):
     # E1, E2pre, E2post in other units (powers of 2: exact in floating point)
     e1, pre, post, e3 = seq
     r = reduce_strength([w(e1, pre, post, e3), w(e1 * scale, pre * scale, post * scale, e3)],
-                        BrokenFraction(), NONE, mode=mode)
+                        BrokenFraction(), NONE, settings=ReductionConfig(mode=mode))
     np.testing.assert_array_equal(r.fs[0], r.fs[1])
     np.testing.assert_array_equal(r.broken[r.edges(0)], r.broken[r.edges(1)])
 
@@ -199,8 +205,8 @@ def test_many_sequences_match_one_at_a_time():
     rng = np.random.default_rng(3)
     seqs = [w(rng.uniform(0, 2, k), rng.uniform(0, 4, k), rng.uniform(0, 1, k))
             for k in rng.integers(3, 9, 20)]
-    together = reduce_strength(seqs, BrokenFraction(), NONE, mode="progressive")
-    alone = [reduce_strength([s], BrokenFraction(), NONE, mode="progressive").fs[0] for s in seqs]
+    together = reduce_strength(seqs, BrokenFraction(), NONE, settings=PROGRESSIVE)
+    alone = [reduce_strength([s], BrokenFraction(), NONE, settings=PROGRESSIVE).fs[0] for s in seqs]
     np.testing.assert_array_equal(together.fs, alone)
 
 
@@ -210,16 +216,19 @@ def test_many_sequences_match_one_at_a_time():
                                       ({"mode": "fast"}, "mode")])
 def test_bad_settings_name_the_parameter(kw, name):
     with pytest.raises(ValueError, match=name):
-        reduce_strength([SIX], BrokenFraction(), NONE, **kw)
+        if name == "impact_factor":
+            reduce_strength([SIX], BrokenFraction(), NONE, **kw)
+        else:
+            reduce_strength([SIX], BrokenFraction(), NONE, settings=ReductionConfig(**kw))
 
 
 def test_bad_inputs_are_clear_errors():
     with pytest.raises(ValueError, match=r"weights\[1\]: empty"):
-        reduce_strength([SIX, w([], [], [])], BrokenFraction(), NONE, mode="progressive")
+        reduce_strength([SIX, w([], [], [])], BrokenFraction(), NONE, settings=PROGRESSIVE)
     with pytest.raises(ValueError, match="laws"):
-        reduce_strength([SIX], BrokenFraction(), [NONE, NONE], mode="progressive")
+        reduce_strength([SIX], BrokenFraction(), [NONE, NONE], settings=PROGRESSIVE)
     with pytest.raises(ValueError, match="e2_pre"):
-        reduce_strength([w([1.0], [-1.0], [0.0])], BrokenFraction(), NONE, mode="progressive")
+        reduce_strength([w([1.0], [-1.0], [0.0])], BrokenFraction(), NONE, settings=PROGRESSIVE)
 
     class Wrong(geoslope.FailureCriterion):
         name = "wrong"
@@ -228,4 +237,4 @@ def test_bad_inputs_are_clear_errors():
             return np.zeros(len(ptr), bool)
 
     with pytest.raises(ValueError, match="shape"):
-        reduce_strength([SIX], Wrong(), NONE, mode="progressive")
+        reduce_strength([SIX], Wrong(), NONE, settings=PROGRESSIVE)

@@ -18,7 +18,11 @@ from hypothesis import strategies as st
 from pydantic import ValidationError
 
 import geoslope
+from geoslope.method.settings import ReductionConfig
 from geoslope.method.strength_reduction import reduce_strength
+
+PROGRESSIVE = ReductionConfig(mode="progressive")
+FIXED_POINT = ReductionConfig(mode="fixed-point")
 
 TAN_PHI = math.tan(math.radians(15.0))
 
@@ -43,9 +47,10 @@ def same(a, b):
 @pytest.mark.parametrize("mode", ["progressive", "fixed-point"])
 def test_residual_ratio_one_is_none(mode):
     seqs = random_sequences(0)
-    r_none = reduce_strength(seqs, BrokenFraction(), NoSoftening().law(TAN_PHI), mode=mode)
+    r_none = reduce_strength(seqs, BrokenFraction(), NoSoftening().law(TAN_PHI),
+                             settings=ReductionConfig(mode=mode))
     one = ResidualRatio(ResidualRatioParams(ratio=1.0)).law(TAN_PHI)
-    same(r_none, reduce_strength(seqs, BrokenFraction(), one, mode=mode))
+    same(r_none, reduce_strength(seqs, BrokenFraction(), one, settings=ReductionConfig(mode=mode)))
 
 
 @pytest.mark.parametrize("phi", [5.0, 15.0, 35.0])
@@ -56,9 +61,9 @@ def test_half_angle_is_residual_ratio_of_tan_half_phi(phi):
     assert half.ratio(0.3) == pytest.approx(r, rel=1e-12)
     assert tan_phi * half.ratio(1.0) == pytest.approx(math.tan(math.radians(phi / 2)))
     seqs = random_sequences(1)
-    same(reduce_strength(seqs, BrokenFraction(), half, mode="progressive"),
+    same(reduce_strength(seqs, BrokenFraction(), half, settings=PROGRESSIVE),
          reduce_strength(seqs, BrokenFraction(), ResidualRatio(ResidualRatioParams(ratio=r))
-                         .law(tan_phi), mode="progressive"))
+                         .law(tan_phi), settings=PROGRESSIVE))
 
 
 def test_half_angle_rejects_negative_friction():
@@ -90,7 +95,7 @@ def test_lowering_r_never_raises_fs(seed, r_hi, cut, impact):
     seqs = random_sequences(seed, n=15)
     r_lo = max(r_hi * cut, 1e-3)
     res = [reduce_strength(seqs, BrokenFraction(), ResidualRatio(ResidualRatioParams(ratio=r))
-                           .law(TAN_PHI), impact_factor=impact, mode="fixed-point")
+                           .law(TAN_PHI), impact_factor=impact, settings=FIXED_POINT)
            for r in (r_hi, r_lo)]
     fs_hi, fs_lo = (np.where(np.isnan(x.fs), np.inf, x.fs) for x in res)
     assert np.all(fs_lo <= fs_hi + 0.002)
@@ -101,7 +106,7 @@ def test_lowering_r_lowers_the_typical_fs_in_progressive_mode():
     # property holds for the bulk of sequences, not for every one
     seqs = random_sequences(7, n=200)
     fs = [reduce_strength(seqs, BrokenFraction(), geoslope.SofteningLaw(r, r),
-                          mode="progressive").fs
+                          settings=PROGRESSIVE).fs
           for r in (1.0, 0.5)]
     fs_hi, fs_lo = (np.where(np.isnan(x), np.inf, x) for x in fs)
     assert np.mean(fs_lo <= fs_hi + 0.002) > 0.95

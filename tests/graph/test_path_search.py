@@ -9,7 +9,12 @@ import pytest
 from geoslope_graph.plugin import VoidCells
 
 import geoslope
-from geoslope.method.path_search import SequenceTracer, trace_sequence, trace_sequences
+from geoslope.method.path_search import (
+    SequencesConfig,
+    SequenceTracer,
+    trace_sequence,
+    trace_sequences,
+)
 
 from .packings import equilibrium_forces, slope_lattice, state_from_pairs
 
@@ -143,7 +148,7 @@ def test_a_gap_across_the_slope_leaves_no_path_in_the_band(lattice):
 def test_tracer_rejects_bad_input(lattice):
     state, scene, graph = lattice
     with pytest.raises(ValueError, match="band"):
-        SequenceTracer(graph, state, scene, band=0.0)
+        SequenceTracer(graph, state, scene, settings=SequencesConfig(band=0.0))
     with pytest.raises(ValueError, match="contact_edge"):
         SequenceTracer(graph, state.subset_contacts(np.arange(10)), scene)
 
@@ -272,9 +277,11 @@ def test_rattlers_in_the_sliding_mass_are_counted_and_past_the_tolerance_not_sco
     share = holed.mass[patch].sum() / holed.mass[intact.in_mass].sum()  # patch in the mass
     assert 0.01 < share < 0.2
     graph = VoidCells().build(holed)
-    strict = trace_sequences(graph, holed, scene, [surface], rattler_weight=share / 2)[0]
+    strict = trace_sequences(graph, holed, scene, [surface],
+                             settings=SequencesConfig(rattler_weight=share / 2))[0]
     assert not strict.valid and "rattlers" in strict.reason
-    loose = trace_sequences(graph, holed, scene, [surface], rattler_weight=2 * share)[0]
+    loose = trace_sequences(graph, holed, scene, [surface],
+                            settings=SequencesConfig(rattler_weight=2 * share))[0]
     # no contact joins a rattler to the mass: the flood fill leaves it out, and with it
     # its weight, which no crossed contact carries
     assert loose.valid and not loose.in_mass[patch].any()

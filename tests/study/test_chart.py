@@ -118,3 +118,33 @@ def test_output_that_is_a_file_is_refused_before_work(small_study, tmp_path, cap
     blocker.write_text("")
     assert main(["-q", "chart", str(small_study), "-o", str(blocker)]) == 1
     assert f"-o {blocker}" in capsys.readouterr().err
+
+
+def test_chart_honours_every_sequences_key(tmp_path, monkeypatch):
+    """The chart's graph runs, at full and at reduced surface density, trace the sequences
+    with the study's whole ``sequences`` section (it once passed the band alone)."""
+    import geoslope.method.path_search as path_search
+    from geoslope.method.settings import SequencesConfig
+
+    path = tmp_path / "small.yaml"
+    path.write_text(SMALL.replace("  - {plugin: dem-strength-reduction, steps: 3000, "
+                                  "precision: 0.2}\n", "")
+                    + "sequences: {band: 2.5, rattler_weight: 0.3}\n")
+    wanted = SequencesConfig(band=2.5, rattler_weight=0.3)
+    assert set(SequencesConfig.model_fields) == {"band", "rattler_weight"}, \
+        "a new sequences key: give it a value other than its default above"
+    seen = []
+    real = path_search.trace_sequences
+
+    def spy(graph, state, scene, surfaces, settings=SequencesConfig()):
+        seen.append((len(surfaces), settings))
+        return real(graph, state, scene, surfaces, settings)
+
+    monkeypatch.setattr(path_search, "trace_sequences", spy)
+    assert main(["-q", "chart", str(path), "--seeds", "1", "--sizes", "study",
+                 "--densities", "1", "0.5", "--lem-grids", "3", "--reference-grid", "3",
+                 "-o", str(tmp_path / "chart")]) == 0
+    counts = sorted({n for n, _ in seen})
+    assert len(counts) == 2 and counts[0] == round(counts[1] / 2)  # all and half the surfaces
+    for _, settings in seen:
+        assert settings == wanted

@@ -218,7 +218,12 @@ def test_rattlers_and_a_detached_cluster_are_refused_and_counted_never_scored():
     from tests/data) has rattlers and a cluster floating in the sliding masses: every
     surface holding the cluster, or rattlers past `rattler_weight`, is invalid with its
     reason, counted, without an FS; the surfaces left are scored."""
-    from geoslope.method.path_search import detached_particles, particles_touching_walls, rattlers
+    from geoslope.method.path_search import (
+        SequencesConfig,
+        detached_particles,
+        particles_touching_walls,
+        rattlers,
+    )
     from geoslope.model.outcome import invalid_reasons
     from geoslope.model.status import Status
 
@@ -260,7 +265,8 @@ def test_rattlers_and_a_detached_cluster_are_refused_and_counted_never_scored():
     # surface: the flood fill, which follows contacts, never reaches it
     from geoslope.method.path_search import SequenceTracer
 
-    tracer = SequenceTracer(res.graph, res.state, scene, rattler_weight=0.5)
+    tracer = SequenceTracer(res.graph, res.state, scene,
+                            settings=SequencesConfig(rattler_weight=0.5))
     holding = [s for s in res.surfaces
                if (s.signed_distance(saved.xy[cluster]) < 0).all()]
     assert len(holding) > 10
