@@ -8,7 +8,8 @@ Three modes, chosen by `configure` (the command line) or ``GEOSLOPE_PROGRESS``:
   (stderr redirected, CI, nohup, cluster jobs);
 - ``quiet``: nothing (``-q``, or ``GEOSLOPE_PROGRESS=0``).
 
-Stage lines (`note`) are printed in the ``bars`` and ``lines`` modes.
+Stage lines (`note`; a run's stages through `stage` and `stage_done`) are printed in the
+``bars`` and ``lines`` modes.
 """
 
 from __future__ import annotations
@@ -16,11 +17,13 @@ from __future__ import annotations
 import os
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Literal
 
 from tqdm.auto import tqdm
 
-__all__ = ["progress_bar", "note", "configure", "mode"]
+__all__ = ["progress_bar", "note", "stage", "stage_done", "configure", "mode"]
 
 Mode = Literal["bars", "lines", "quiet"]
 _forced: Mode | None = None
@@ -48,6 +51,21 @@ def note(message: str) -> None:
     """One stage line on stderr (``[HH:MM:SS] message``), unless quiet."""
     if mode() != "quiet":
         print(f"[{time.strftime('%H:%M:%S')}] {message}", file=sys.stderr, flush=True)
+
+
+@contextmanager
+def stage(timings: dict[str, float], name: str) -> Iterator[None]:
+    """Time stage `name` of a run into ``timings[name]`` (s, only if it ends without error);
+    its line says when it starts, `stage_done` what it gave."""
+    note(f"{name} ...")
+    t0 = time.perf_counter()
+    yield
+    timings[name] = time.perf_counter() - t0
+
+
+def stage_done(timings: dict[str, float], name: str, summary: str) -> None:
+    """The line that ends stage `name`: its time (``timings[name]``, s) and `summary`."""
+    note(f"{name} done in {timings[name]:.1f} s: {summary}")
 
 
 class LineProgress:

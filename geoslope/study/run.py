@@ -9,7 +9,6 @@ from __future__ import annotations
 import logging
 import os
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -22,26 +21,13 @@ from geoslope.model.state import ParticleState
 from geoslope.model.status import Status, slid
 from geoslope.model.void_graph import VoidGraph
 from geoslope.roles.base import ReferenceResult, SearchContext, SofteningLaw
-from geoslope.runtime.progress import note, progress_bar
+from geoslope.runtime.progress import note, progress_bar, stage, stage_done
 from geoslope.study.config import Study, Variant
 
 __all__ = ["run_study", "analyse", "preflight", "scene_references", "output_dir_problem",
            "estimate_particles", "side_by_side"]
 
 log = logging.getLogger("geoslope")
-
-@contextmanager
-def _stage(timings: dict, name: str):
-    """Time a stage; the stage line says when it starts and what it gave (`_done`)."""
-    note(f"{name} ...")
-    t0 = time.perf_counter()
-    yield
-    timings[name] = time.perf_counter() - t0
-
-
-def _done(timings: dict, name: str, summary: str) -> None:
-    note(f"{name} done in {timings[name]:.1f} s: {summary}")
-
 
 # pre-run checks: a slope must be this many largest radii high (5 diameters), and the
 # foundation below the toe this many (2 diameters) deep
@@ -413,7 +399,7 @@ def _scorer(study: Study, graph: VoidGraph, state: ParticleState,
 
 def _reference_done(timings: dict, name: str, result: ReferenceResult) -> None:
     fs = result.fs_min
-    _done(timings, f"reference:{name}", f"FS {fs:.3f}" if np.isfinite(fs) else
+    stage_done(timings, f"reference:{name}", f"FS {fs:.3f}" if np.isfinite(fs) else
           f"no FS ({result.notes or 'the method gave none'})")
 
 
@@ -563,7 +549,7 @@ def _references(study: Study, surfaces: list[SlipSurface], state: ParticleState 
     try:
         for k, ref in enumerate(study.references):
             if apart is None or k not in apart.indices:
-                with _stage(timings, f"reference:{ref.name}"):
+                with stage(timings, f"reference:{ref.name}"):
                     out[k] = _evaluate(ref, f"references.{k}", study.scene, surfaces, state,
                                        seed)
                 _reference_done(timings, ref.name, out[k])
@@ -596,13 +582,13 @@ def run_study(study: Study, checkpoint: Path | None = None,
     if surfaces is None:
         surfaces = preflight(study)
     if study.source is not None:
-        with _stage(timings, "source"):
+        with stage(timings, "source"):
             state = _returned(study.source, "source", "load()",
                               _call(study.source, "source", "load", study.scene, cfg.seed),
                               ParticleState)
         _check_writes(study.source, "source", "load", state)
-        _done(timings, "source", f"{state.n_particles} particles, {state.n_contacts} contacts, "
-              f"{int(state.bonded.sum())} bonded")
+        stage_done(timings, "source", f"{state.n_particles} particles, {state.n_contacts} "
+                   f"contacts, {int(state.bonded.sum())} bonded")
         if checkpoint is not None:
             from geoslope.io.results import atomic_h5
             from geoslope.model.state import write_state
@@ -622,11 +608,11 @@ def run_study(study: Study, checkpoint: Path | None = None,
              and search is None and side_by_side(study) else None)
     try:
         if state is not None and study.graph is not None:
-            with _stage(timings, "graph"):
+            with stage(timings, "graph"):
                 graph = _returned(study.graph, "graph", "build()",
                                   _call(study.graph, "graph", "build", state), VoidGraph)
             _check_writes(study.graph, "graph", "build", graph)
-            _done(timings, "graph", f"{graph.n_vertices} vertices, {graph.n_edges} edges")
+            stage_done(timings, "graph", f"{graph.n_vertices} vertices, {graph.n_edges} edges")
         if surfaces is None:
             context = None
             if study.surfaces.needs_analysis:
@@ -634,9 +620,9 @@ def run_study(study: Study, checkpoint: Path | None = None,
 
                 context = SearchContext(state, graph, study.variants[0].weights, SequenceTracer(
                     graph, state, study.scene, cfg.sequences).trace)
-            with _stage(timings, "surfaces"):
+            with stage(timings, "surfaces"):
                 surfaces = _generate(study.surfaces, study.scene, state, context=context)
-            _done(timings, "surfaces", f"{len(surfaces)} trial surfaces")
+            stage_done(timings, "surfaces", f"{len(surfaces)} trial surfaces")
         if not surfaces:
             raise ValueError("surfaces: the generator produced no valid trial surface; widen the "
                              "centre grid or radii so that circles enter and leave the ground")
@@ -651,25 +637,26 @@ def run_study(study: Study, checkpoint: Path | None = None,
         elif graph is not None:
             from geoslope.method.path_search import rattlers, trace_sequences
 
-            with _stage(timings, "sequences"):
+            with stage(timings, "sequences"):
                 sequences = trace_sequences(graph, state, study.scene, surfaces,
                                             cfg.sequences)
             why = invalid_reasons(sequences)
             loose = rattlers(state)
-            _done(timings, "sequences", f"{sum(q.valid for q in sequences)} of {len(surfaces)} "
-                  "trial surfaces have a valid edge sequence" + "".join(
+            stage_done(timings, "sequences", f"{sum(q.valid for q in sequences)} of "
+                  f"{len(surfaces)} trial surfaces have a valid edge sequence" + "".join(
                       f"; {n} invalid: {reason}" for reason, n in list(why.items())[:3])
                   + (f"; the packing has {loose.sum()} rattlers (touching no particle or wall; "
                      f"{100 * state.mass[loose].sum() / state.mass.sum():.2f} % of its weight)"
                      if loose.any() else ""))
-            with _stage(timings, "reduction"):
+            with stage(timings, "reduction"):
                 bar = progress_bar(len(study.variants), "variants", "variant")
                 for variant in study.variants:
                     variants.append(analyse(variant, state, study.scene, surfaces, sequences,
                                             graph.n_vertices, variant.reduction))
                     bar.update()
                 bar.close()
-            _done(timings, "reduction", "; ".join(f"{v.name}: {v.fs_label()}" for v in variants))
+            stage_done(timings, "reduction", "; ".join(f"{v.name}: {v.fs_label()}"
+                                                       for v in variants))
         refs = _references(study, surfaces, state, timings, apart)
     finally:
         if apart is not None:
