@@ -46,7 +46,7 @@ def _fs(value: float, why: str) -> str:
 
 
 def cmd_validate(args) -> int:
-    from geoslope.study.run import preflight
+    from geoslope.study.checks import preflight
 
     study = _load(args)
     preflight(study, *_output(args, study))
@@ -65,7 +65,8 @@ def cmd_validate(args) -> int:
 def cmd_run(args) -> int:
     from geoslope.io.output import prepare_output_dir, summary_table, write_outputs
     from geoslope.runtime.progress import note
-    from geoslope.study.run import preflight, run_study
+    from geoslope.study.checks import preflight
+    from geoslope.study.run import run_study
 
     study = _load(args)
     if study.config.seeds is not None or study.config.sweep is not None:
@@ -168,7 +169,7 @@ def cmd_chart(args) -> int:
     from dataclasses import replace
 
     from geoslope.study import chart as sa
-    from geoslope.study.run import output_dir_problem
+    from geoslope.study.checks import output_dir_problem
 
     options = sa.QUICK if args.quick else sa.ChartOptions()
     given = {k: tuple(v) if isinstance(v, list) else v for k, v in (

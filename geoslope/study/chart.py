@@ -36,8 +36,9 @@ import numpy as np
 from geoslope.io.tables import text_table
 from geoslope.roles.registry import get_registry
 from geoslope.runtime.progress import note
+from geoslope.study.checks import preflight
 from geoslope.study.config import Study, StudyError, load_study
-from geoslope.study.run import analyse, preflight, run_study
+from geoslope.study.run import analyse, run_study
 
 __all__ = ["ChartOptions", "QUICK", "ChartRow", "Chart", "pareto_front", "speed_accuracy",
            "write_chart", "format_table", "radius_overrides"]

@@ -534,7 +534,7 @@ def make_plan(study: Study, outdir: Path | None = None,
     small for any plan).
     """
     from geoslope.study.chart import radius_overrides
-    from geoslope.study.run import (
+    from geoslope.study.checks import (
         MIN_HEIGHT_RMAX,
         estimate_particles,
         output_dir_problem,
@@ -759,7 +759,7 @@ def wall_seconds(times: dict[str, float], study: Study, overlapped: bool = False
     side (`geoslope.study.run.side_by_side`) counted by the longest; `overlapped`: those
     started right after the source (a run without a search, its surfaces made before the
     packing), so the stages after the source count only if longer."""
-    from geoslope.study.run import side_by_side
+    from geoslope.study.workers import side_by_side
 
     together = {f"reference:{name}" for name in side_by_side(study)}
     longest = max((t for k, t in times.items() if k in together), default=0.0)

@@ -185,7 +185,7 @@ def make_packing(text: str, path: Path, overrides: tuple[str, ...], dest: Path) 
     """Run the source stage of a case and save the packing to `dest` (atomically)."""
     from geoslope.io.results import atomic_h5
     from geoslope.model.state import write_state
-    from geoslope.study.run import preflight
+    from geoslope.study.checks import preflight
 
     progress.configure("quiet")
     study = parse_study(text, path, overrides)
@@ -245,7 +245,8 @@ def run_case(text: str, path: Path, case: Case, case_dir: Path,
     An error is caught and recorded (status ``failed``), never raised.
     """
     from geoslope.io.output import prepare_output_dir, write_outputs
-    from geoslope.study.run import preflight, run_study
+    from geoslope.study.checks import preflight
+    from geoslope.study.run import run_study
 
     progress.configure("quiet")
     t0 = time.perf_counter()

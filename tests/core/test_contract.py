@@ -18,8 +18,9 @@ from geoslope.roles import hookspecs
 from geoslope.roles.base import ROLES
 from geoslope.roles.presets import DEFAULT_METHOD, METHODS
 from geoslope.roles.registry import HOOKS, PluginError, PluginRegistry
+from geoslope.study.checks import preflight
 from geoslope.study.config import DEFAULT_PLUGINS, StudyConfig, StudyError, parse_study
-from geoslope.study.run import preflight, run_study
+from geoslope.study.run import run_study
 from geoslope.testing import PluginContractError, check_plugin, private_imports
 
 from ..small_study import small_study
@@ -204,8 +205,8 @@ def test_needs_state_without_a_source_is_refused_at_validation():
 
 
 def test_the_builtin_studies_meet_their_reads(tmp_path):
+    from geoslope.study.checks import contract_errors
     from geoslope.study.config import load_study
-    from geoslope.study.run import contract_errors
 
     configs = Path(__file__).resolve().parents[2] / "configs"
     for path in sorted(configs.glob("*.yaml")):

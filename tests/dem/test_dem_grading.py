@@ -53,7 +53,7 @@ def test_a_band_outside_the_soil_is_refused_before_any_dem_work(small_scene):
             "surfaces: {plugin: circular, centers: {x: [0.5, 2.0, 0.5], y: [3.0, 4.0, 0.5]},\n"
             "           radii: {through_toe: true, extra: 2, step: 0.3}}\n")
     with pytest.raises(StudyError, match="grading.band: the polygon covers none"):
-        from geoslope.study.run import preflight
+        from geoslope.study.checks import preflight
         preflight(parse_study(text))
 
 

@@ -21,8 +21,9 @@ from geoslope_surfaces.ratio_path import Dag, min_ratio_path
 
 import geoslope
 from geoslope.model.status import Status
+from geoslope.study.checks import preflight
 from geoslope.study.config import parse_study
-from geoslope.study.run import preflight, run_study
+from geoslope.study.run import run_study
 from geoslope.testing import check_plugin, private_imports
 
 from ..small_study import SMALL

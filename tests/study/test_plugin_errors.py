@@ -244,7 +244,7 @@ def test_good_plugins_still_score():
 
 @pytest.mark.parametrize("method, warned", [("paper", True), ("mohr-coulomb", False)])
 def test_weights_that_leave_the_scenes_water_out_are_warned_about(method, warned, caplog):
-    from geoslope.study.run import preflight
+    from geoslope.study.checks import preflight
 
     text = small_study(f"method: {method}\n").replace(
         "width: 9.0}", "width: 9.0, tension_crack_depth: 0.3, tension_crack_water: 1.0, "

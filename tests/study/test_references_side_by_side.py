@@ -49,7 +49,7 @@ def test_side_by_side_gives_the_sequential_answers(capfd):
 def test_not_side_by_side_in_a_daemon_or_alone(monkeypatch):
     import multiprocessing
 
-    from geoslope.study.run import side_by_side
+    from geoslope.study.workers import side_by_side
 
     study = parse_study(STUDY)
     assert side_by_side(study) == ["dem-strength-reduction", "dem-gravity-increase"]
