@@ -36,7 +36,7 @@ class _Variant(Protocol):
 class VariantArrays:
     """What the comparison needs of a variant, e.g. read back from a results file.
 
-    fs, status : (S,) per trial surface (`geoslope.study.run.STATUS`); vertex_fs : (V,), +inf
+    fs, status : (S,) per trial surface (`geoslope.model.status.Status`); vertex_fs : (V,), +inf
     where no sequence through the vertex slid, NaN where none passes; settings : the
     variant's plugins and parameters.
     """

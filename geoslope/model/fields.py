@@ -10,7 +10,7 @@ in ``writes``. The checks built on the catalogue:
 - at registration, and in `geoslope.testing.check_plugin`: every name is in the
   catalogue, a plugin writes only at its role's location (`geoslope.Plugin.writes_at`)
   (`declaration_problems`);
-- before a study runs (`geoslope.study.run.preflight`): every field a stage reads is provided
+- before a study runs (`geoslope.study.checks.preflight`): every field a stage reads is provided
   by the core, or by a plugin of an earlier stage that writes it (`unmet_reads`);
 - while it runs: an output that carries an optional field its plugin did not declare is
   refused (`undeclared_writes`). The test is cheap: an attribute's length or ``np.any``.

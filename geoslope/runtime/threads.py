@@ -1,7 +1,7 @@
 """The Numba threads a kernel may use now (`thread_budget`).
 
 In a plain process that is Numba's setting, ``numba.get_num_threads()``. In a worker process
-of the study runner's side-by-side references (`geoslope.study.run.side_by_side`) it is the
+of the study runner's side-by-side references (`geoslope.study.workers.side_by_side`) it is the
 worker's share of the threads the study had, and the share grows as the other workers
 finish: a kernel that asks before each chunk of its work takes up the cores they free. Only
 kernels whose results do not depend on the thread count should follow it (numba-dem's do).
