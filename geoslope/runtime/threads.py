@@ -28,6 +28,6 @@ def thread_budget() -> int:
 
 def share(running, total: int) -> None:
     """Make this process a side-by-side worker: `running` (a shared ``multiprocessing.Value``
-    of the workers still running) of the `total` threads (set by `geoslope.study.run`)."""
+    of the workers still running) of the `total` threads (set by `geoslope.study.workers`)."""
     global _shared
     _shared = (running, int(total))
