@@ -26,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 from geoslope_lem.methods import slice_table
+from geoslope_weights.crossed_contacts import crossed_contacts
 from geoslope_weights.mohr_coulomb import band_average, surface_lengths
-from geoslope_weights.plugin import crossed_contacts
 
 from geoslope.analysis.agreement import agreement, subsample_min_drift
 from geoslope.method.path_search import trace_sequences

@@ -1,1 +1,1 @@
-"""The paper's weight model: E1, E2 before and after the bond breaks, E3."""
+"""Weight models: the paper's (E1, E2 before and after the bond breaks, E3) and Mohr–Coulomb."""

@@ -2,7 +2,7 @@
 contact forces against the material's macro strength along the surface.
 
 For the contact k crossed by a sequence, with Fc the force the bed exerts on the
-mass (`geoslope_weights.plugin.crossed_contacts`), S′, N′ and the arm from
+mass (`geoslope_weights.crossed_contacts`), S′, N′ and the arm from
 ``surface.frame`` (arm = |p − O| for circles, 1 for polylines), c and tanφ the
 macro strength of the layer at the contact point and ℓ_k the length of surface the
 contact stands for:
@@ -56,7 +56,7 @@ import numpy as np
 from pydantic import Field
 
 import geoslope
-from geoslope_weights.plugin import crossed_contacts
+from geoslope_weights.crossed_contacts import crossed_contacts
 
 
 class MohrCoulombParams(geoslope.PluginParams):

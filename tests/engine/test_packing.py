@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 from geoslope_criteria.plugin import BrokenFraction
-from geoslope_weights.plugin import PaperWeights
+from geoslope_weights.paper import PaperWeights
 
 import geoslope
 from geoslope.method.settings import ReductionConfig

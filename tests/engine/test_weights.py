@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from geoslope_weights.plugin import PaperWeights, PaperWeightsParams
+from geoslope_weights.paper import PaperWeights, PaperWeightsParams
 from pydantic import ValidationError
 
 import geoslope
@@ -99,7 +99,7 @@ def test_mass_particle_must_belong_to_contact():
 
 
 def test_force_convention_is_the_states():
-    from geoslope_weights.plugin import bed_on_mass_force
+    from geoslope_weights.crossed_contacts import bed_on_mass_force
 
     c = np.arange(3)
     np.testing.assert_array_equal(bed_on_mass_force(STATE, c, STATE.j[c]),
