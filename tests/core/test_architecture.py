@@ -152,8 +152,8 @@ def layer_problems(root: Path = ROOT) -> tuple[list[str], dict[tuple[str, str], 
 
 
 def import_cycles(root: Path = ROOT) -> list[str]:
-    """One line per import cycle among the tree's modules: the modules round the shortest cycle
-    through the first of them, and where each import is."""
+    """One line per import cycle among the tree's modules, the shortest through each module:
+    the modules round it and where each import is."""
     known = modules(root)
     edges: dict[str, dict[str, Import]] = {m: {} for m in known}
     for module in known:
@@ -162,8 +162,6 @@ def import_cycles(root: Path = ROOT) -> list[str]:
                 edges[module].setdefault(imp.target, imp)
     cycles, seen = [], set()
     for start in sorted(known):
-        if start in seen:
-            continue
         paths = {target: [imp] for target, imp in edges[start].items()}
         queue = list(paths)
         while queue and start not in paths:  # breadth first: the shortest way back
@@ -172,9 +170,10 @@ def import_cycles(root: Path = ROOT) -> list[str]:
                 if target not in paths:
                     paths[target] = [*paths[here], imp]
                     queue.append(target)
-        if start in paths:
-            ring = paths[start]
-            seen.update(imp.source for imp in ring)
+        ring = paths.get(start, [])
+        members = frozenset(imp.source for imp in ring)
+        if ring and members not in seen:
+            seen.add(members)
             cycles.append(" -> ".join([start] + [imp.target for imp in ring])
                           + " (" + ", ".join(imp.where for imp in ring) + ")")
     return cycles

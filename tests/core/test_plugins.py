@@ -1,19 +1,18 @@
-"""Plugin discovery through entry points, failure isolation, and the core/plugin boundary."""
+"""Plugin discovery through entry points, failure isolation, a light import, a state round trip.
+
+The core/plugin boundary is one row of the layer table (test_architecture.py).
+"""
 
 from __future__ import annotations
 
-import ast
 import subprocess
 import sys
-from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
 
 from .conftest import run_cli
-
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_third_party_plugin_is_listed_and_selectable(third_party, tmp_path):
@@ -50,33 +49,6 @@ def test_did_you_mean(third_party, tmp_path):
     out = run_cli(["validate", str(study)], site=third_party)
     assert out.returncode == 2
     assert "toy-circle" in out.stderr and "Did you mean" in out.stderr
-
-
-def _imports(path: Path) -> set[str]:
-    tree = ast.parse(path.read_text())
-    names = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            names.update(a.name.split(".")[0] for a in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names.add(node.module.split(".")[0])
-    return names
-
-
-def test_core_imports_no_plugin():
-    plugin_packages = {p.name for p in (ROOT / "plugins").iterdir() if p.is_dir()}
-    assert plugin_packages, "no plugin packages found"
-    for path in (ROOT / "geoslope").rglob("*.py"):
-        bad = _imports(path) & plugin_packages
-        assert not bad, f"{path.relative_to(ROOT)} imports plugin package(s) {bad}"
-
-
-def test_plugins_import_only_public_api():
-    plugin_packages = {p.name for p in (ROOT / "plugins").iterdir() if p.is_dir()}
-    for pkg in plugin_packages:
-        for path in (ROOT / "plugins" / pkg).rglob("*.py"):
-            others = (_imports(path) & plugin_packages) - {pkg}
-            assert not others, f"{path.relative_to(ROOT)} imports other plugins {others}"
 
 
 def test_import_is_light():
