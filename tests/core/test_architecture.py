@@ -127,8 +127,8 @@ def layer_of(module: str, families: set[str]) -> str | None:
 def layer_problems(root: Path = ROOT) -> tuple[list[str], dict[tuple[str, str], str]]:
     """(what breaks the table, the upward imports of core modules: (importer, imported) -> where).
 
-    Broken: a core module with no layer, an import of a plugin by the core, a plugin's import
-    of a core module other than `PLUGIN_IMPORTS` or of another family."""
+    Broken: a core module in no layer, a core module's import of a plugin, a plugin's import of
+    a core module other than `PLUGIN_IMPORTS` or of another family."""
     known = modules(root)
     families = {m for m in known if "." not in m and m.startswith("geoslope_")}
     broken, upward = [], {}
@@ -146,6 +146,9 @@ def layer_problems(root: Path = ROOT) -> tuple[list[str], dict[tuple[str, str], 
                         imp.target not in PLUGIN_IMPORTS):
                     broken.append(f"{imp.where}: {module} imports {imp.target}; a plugin "
                                   f"imports only {', '.join(PLUGIN_IMPORTS)} and its family")
+            elif target == PLUGINS:
+                broken.append(f"{imp.where}: {module} imports the plugin module {imp.target}; "
+                              "the core imports no plugin")
             elif LAYERS[target] > LAYERS[own]:
                 upward.setdefault((module, imp.target), imp.where)
     return broken, upward
@@ -264,6 +267,7 @@ def doc_tree(text: str) -> set[str]:
 
 
 def _tree(tmp_path: Path, files: dict[str, str]) -> Path:
+    """A throwaway project root under `tmp_path`: path -> source of each file."""
     for name, source in files.items():
         path = tmp_path / name
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -311,11 +315,10 @@ def test_the_layer_check_sees_lazy_and_type_checking_imports(tmp_path):
         "plugins/geoslope_y/__init__.py": "",
     })
     broken, upward = layer_problems(root)
-    assert set(upward) == {("geoslope.model.a", "geoslope.study.run"),
-                           ("geoslope.model.a", "geoslope_x.plugin")}
-    assert upward["geoslope.model.a", "geoslope.study.run"] == "geoslope/model/a.py:4"
+    assert upward == {("geoslope.model.a", "geoslope.study.run"): "geoslope/model/a.py:4"}
     assert [b.split(": ", 1)[1].split(";")[0] for b in broken] == [
         "in no layer of the table",
+        "geoslope.model.a imports the plugin module geoslope_x.plugin",
         "geoslope_x.other imports geoslope_y",
         "geoslope_x.plugin imports geoslope.model.a",
     ]
