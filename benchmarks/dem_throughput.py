@@ -45,11 +45,11 @@ from pathlib import Path
 
 import numba
 import numpy as np
-from geoslope_dem.contacts import build_lists
-from geoslope_dem.forces import pair_forces, wall_forces
-from geoslope_dem.integrate import _advance
-from geoslope_dem.model import DemModel, Physics, dem_threads
-from geoslope_dem.packing import expand, polygon_walls, random_disks
+from geoslope_dem.engine.contacts import build_lists
+from geoslope_dem.engine.forces import pair_forces, wall_forces
+from geoslope_dem.engine.integrate import _advance
+from geoslope_dem.engine.model import DemModel, Physics, dem_threads
+from geoslope_dem.engine.packing import expand, polygon_walls, random_disks
 from geoslope_dem.slope import SlopeRun, build_slope
 
 import geoslope

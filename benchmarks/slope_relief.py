@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from geoslope_dem.oedometer import oedometer_moduli, relief_scale
+from geoslope_dem.lab.oedometer import oedometer_moduli, relief_scale
 
 from geoslope.study.config import load_study
 

@@ -85,7 +85,7 @@ def all_bonded_ratio(res, k: int) -> tuple[float, np.ndarray]:
     layers counted as bonded, its cohesive crossings' shares (3,) unbonded by kind).
 
     The kinds, from the state: a broken bond keeps its strength (``nbs > 0``, not bonded;
-    `geoslope_dem.forces`), so (0) *broke*: a bond that broke after bonding (when the face
+    `geoslope_dem.engine.forces`), so (0) *broke*: a bond that broke after bonding (when the face
     walls went); (1) *seam pair*: a pair with a particle of a c = 0 layer (strength 0,
     never bonded); (2) *never bonded*: a contact of two cohesive particles with no bond
     record (not touching at bonding time; or a broken bond whose disks parted and touched

@@ -17,7 +17,7 @@ import geoslope
 if TYPE_CHECKING:
     from pathlib import Path
 
-    from geoslope_dem.model import Physics
+    from geoslope_dem.engine.model import Physics
     from geoslope_dem.slope import SlopeRun
 
 
@@ -170,7 +170,7 @@ class DemParams(geoslope.PluginParams):
         return self
 
     def physics(self) -> Physics:
-        from geoslope_dem.model import Physics
+        from geoslope_dem.engine.model import Physics
 
         return Physics(kn=self.kn, ks=self.ks, friction=self.friction, wall_kn=self.wall_kn,
                        wall_ks=self.wall_ks, wall_friction=self.wall_friction,
@@ -203,14 +203,14 @@ class NumbaDem(geoslope.ParticleSource):
               "fixed", "fn", "fs", "bonded", "nbs", "sbs", "walls.segments", "walls.force")
 
     def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
-        from geoslope_dem.model import dem_threads
+        from geoslope_dem.engine.model import dem_threads
         from geoslope_dem.slope import build_slope
 
         self.check(scene)
         with dem_threads(self.params.threads):
             if not self.params.calibrate:
                 return build_slope(scene, seed, self.params.run(scene))
-            from geoslope_dem.calibration import calibrated_slope
+            from geoslope_dem.lab.calibration import calibrated_slope
 
             return calibrated_slope(scene, seed, self.params.run(scene),
                                     self.params.calibration)
@@ -247,13 +247,13 @@ class NumbaDem(geoslope.ParticleSource):
         """``calibration.png`` if the state carries a calibration (docs/calibration.md)."""
         if "calibration" not in state.extras:
             return []
-        from geoslope_dem.calibration import calibration_figure
+        from geoslope_dem.lab.calibration import calibration_figure
 
         return [calibration_figure(state.extras["calibration"], outdir, dpi)]
 
 
 class ReductionParams(geoslope.PluginParams):
-    """Search for the factor F at which the DEM slope slides (see `geoslope_dem.reduction`)."""
+    """The factor F at which the DEM slope slides (`geoslope_dem.reference.reduction`)."""
 
     start: float = Field(1.0, gt=0, description="first trial factor F")
     step: float = Field(0.25, gt=0, description="bracketing step of F")
@@ -287,7 +287,7 @@ class ReductionParams(geoslope.PluginParams):
 
     def physics(self, provenance: dict) -> Physics:
         """Micro parameters: given here, else those recorded by the source, else the defaults."""
-        from geoslope_dem.model import Physics
+        from geoslope_dem.engine.model import Physics
 
         def pick(name: str, default: float) -> float:
             value = getattr(self, name)
@@ -318,7 +318,7 @@ class _DemReference(geoslope.ReferenceMethod):
     the scene has a water table or a tension crack, which the dry, whole packing does not
     model (the notes say "not modelled").
     ``critical`` is the slip surface the packing forms at the slid trial of smallest F,
-    run on `surface_steps` longer (a polyline, `geoslope_dem.failure_surface`;
+    run on `surface_steps` longer (a polyline, `geoslope_dem.reference.failure_surface`;
     docs/validation.md "Where the DEM itself fails"); None if nothing slid.
 
     ``arrays``: every trial's ``factor``, ``slid`` and ``displacement`` (mean above the
@@ -344,8 +344,8 @@ class _DemReference(geoslope.ReferenceMethod):
             return geoslope.ReferenceResult(fs=np.full(n, np.nan), flags=np.ones(n, np.int64),
                                             fs_min=float("nan"),
                                             notes=f"{self.name}: not modelled: {dry}")
-        from geoslope_dem.failure_surface import extract_failure_surface
-        from geoslope_dem.reduction import Reduction, extend, reduction_factor
+        from geoslope_dem.reference.failure_surface import extract_failure_surface
+        from geoslope_dem.reference.reduction import Reduction, extend, reduction_factor
 
         p = self.params
         own = [k for k in ("friction", "rolling_friction") if getattr(p, k) is not None]

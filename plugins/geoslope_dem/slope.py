@@ -30,8 +30,8 @@ import numpy as np
 
 import geoslope
 from geoslope import inside_polygon, polygon_area
-from geoslope_dem.model import DemModel, Physics
-from geoslope_dem.packing import expand, polygon_walls, random_disks
+from geoslope_dem.engine.model import DemModel, Physics
+from geoslope_dem.engine.packing import expand, polygon_walls, random_disks
 
 log = logging.getLogger("geoslope")
 

@@ -4,8 +4,8 @@ import json
 
 import numpy as np
 import pytest
-from geoslope_dem import calibration as cal
-from geoslope_dem.biaxial import biaxial, specimens
+from geoslope_dem.lab import calibration as cal
+from geoslope_dem.lab.biaxial import biaxial, specimens
 from geoslope_dem.plugin import CalibrationParams, DemParams
 
 import geoslope

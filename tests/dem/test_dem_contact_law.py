@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from geoslope_dem.model import DemModel, Physics, UnstableError
+from geoslope_dem.engine.model import DemModel, Physics, UnstableError
 
 R = 0.075
 NO_WALLS = np.zeros((0, 2, 2))

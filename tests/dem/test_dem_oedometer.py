@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from geoslope_dem.model import DemModel, Physics
-from geoslope_dem.oedometer import BOX_WALLS, box_moduli
-from geoslope_dem.packing import polygon_walls
+from geoslope_dem.engine.model import DemModel, Physics
+from geoslope_dem.engine.packing import polygon_walls
+from geoslope_dem.lab.oedometer import BOX_WALLS, box_moduli
 
 
 def triangular_lattice(r: float, n: int, rows: int) -> tuple[np.ndarray, float, float]:

@@ -53,8 +53,8 @@ def test_gravity_increase_exceeds_one_and_needs_a_state(slope):
 
 
 def test_strength_reduction_divides_every_strength(slope):
-    from geoslope_dem.forces import BOND_MU, MU_WALL
-    from geoslope_dem.model import DemModel, Physics
+    from geoslope_dem.engine.forces import BOND_MU, MU_WALL
+    from geoslope_dem.engine.model import DemModel, Physics
 
     _, state = slope
     physics = Physics(friction=0.3, wall_friction=0.2, bond_friction=0.5, rolling_friction=0.1)
@@ -84,7 +84,7 @@ def test_dem_references_refuse_water_and_cracks_they_do_not_model(slope):
 
 
 def test_trials_that_slide_end_early_with_the_full_runs_verdict(slope):
-    from geoslope_dem.reduction import Reduction, trial
+    from geoslope_dem.reference.reduction import Reduction, trial
 
     scene, state = slope
     red = Reduction(mode="strength", physics=ReductionParams().physics(state.provenance),
@@ -105,7 +105,7 @@ def test_trials_that_slide_end_early_with_the_full_runs_verdict(slope):
 
 
 def test_a_kept_trial_runs_on_to_the_rerun_from_the_start(slope):
-    from geoslope_dem.reduction import Reduction, extend, trial
+    from geoslope_dem.reference.reduction import Reduction, extend, trial
 
     scene, state = slope
     red = Reduction(mode="strength", physics=ReductionParams().physics(state.provenance),

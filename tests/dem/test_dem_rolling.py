@@ -1,4 +1,4 @@
-"""Rolling resistance of the numba-dem contact law (`geoslope_dem.forces`).
+"""Rolling resistance of the numba-dem contact law (`geoslope_dem.engine.forces`).
 
 Moments counter-clockwise positive; R̄ = r_a r_b / (r_a + r_b); the moment on a disk is
 capped at μ_r R̄ Fn. Beds are fixed disks of radius `BED` (m) ≫ r, so that R̄ → r.
@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from geoslope_dem.model import DemModel, Physics
+from geoslope_dem.engine.model import DemModel, Physics
 
 R = 0.05
 BED = 100.0

@@ -4,9 +4,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from geoslope_dem.model import DemModel, Physics
-from geoslope_dem.oedometer import Moduli, relief_scale
-from geoslope_dem.packing import expand, polygon_walls, random_disks
+from geoslope_dem.engine.model import DemModel, Physics
+from geoslope_dem.engine.packing import expand, polygon_walls, random_disks
+from geoslope_dem.lab.oedometer import Moduli, relief_scale
 from geoslope_dem.plugin import DemParams, NumbaDem
 
 from geoslope.roles.registry import get_registry

@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from geoslope_dem import model as dem_model
-from geoslope_dem.model import DemModel, Physics
+from geoslope_dem.engine import model as dem_model
+from geoslope_dem.engine.model import DemModel, Physics
 
 import geoslope
 
@@ -38,7 +38,7 @@ def _chunks(choice, budget: int, seconds_per_work: dict[int, float], n: int) -> 
 
 
 def test_thread_choice_follows_the_measured_speed(monkeypatch):
-    from geoslope_dem import threads
+    from geoslope_dem.engine import threads
 
     monkeypatch.setattr(threads, "_settled", None)
     choice = threads.ThreadChoice(probe=10)
@@ -57,7 +57,7 @@ def test_thread_choice_follows_the_measured_speed(monkeypatch):
 
 
 def test_a_chunk_without_a_choice_is_not_timed(monkeypatch):
-    from geoslope_dem import threads
+    from geoslope_dem.engine import threads
 
     monkeypatch.setattr(threads, "_settled", None)
     choice = threads.ThreadChoice()

@@ -144,7 +144,7 @@ def test_an_error_in_a_worker_is_raised_here():
 def test_a_workers_thread_budget_grows_as_the_others_finish(monkeypatch):
     import multiprocessing
 
-    from geoslope_dem.model import auto_threads
+    from geoslope_dem.engine.model import auto_threads
 
     from geoslope.runtime import threads
     assert geoslope.thread_budget() == numba.get_num_threads()  # a plain process

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geoslope_dem.model import DemModel, Physics
-from geoslope_dem.packing import expand, polygon_walls, random_disks
+from geoslope_dem.engine.model import DemModel, Physics
+from geoslope_dem.engine.packing import expand, polygon_walls, random_disks
 from geoslope_dem.slope import SlopeRun
 
 BOX_WALLS = ["base", "right", "lid", "left"]

@@ -15,7 +15,7 @@ import numpy as np
 
 import geoslope
 from geoslope import inside_polygon, polygon_area
-from geoslope_dem.model import DemModel
+from geoslope_dem.engine.model import DemModel
 
 
 def polygon_walls(poly: np.ndarray) -> np.ndarray:

@@ -1,6 +1,6 @@
 """Virtual direct-shear test of a bonded packing.
 
-A `length` × `height` box of the run's micro parameters (`geoslope_dem.lab`) is split
+A `length` × `height` box of the run's micro parameters (`geoslope_dem.lab.box`) is split
 at mid-height into a lower and an upper half box. The lid is servo-controlled to the
 normal stress σn, every touching pair is bonded, and the lower box (base, its two side
 walls and the rim on top of its left wall) then moves in +x at a constant speed while
@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geoslope_dem.lab import MohrCoulomb, check_converged, fit_shear, packed_box, servo_speed
-from geoslope_dem.model import DemModel
+from geoslope_dem.engine.model import DemModel
+from geoslope_dem.lab.box import MohrCoulomb, check_converged, fit_shear, packed_box, servo_speed
 from geoslope_dem.slope import SlopeRun
 
 LOWER = ("base", "lower_left", "lower_right", "lower_rim")

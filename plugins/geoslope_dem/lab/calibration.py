@@ -46,7 +46,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import geoslope
-from geoslope_dem.biaxial import Biaxial, biaxial, specimens
+from geoslope_dem.lab.biaxial import Biaxial, biaxial, specimens
 from geoslope_dem.slope import SlopeRun, build_slope
 
 if TYPE_CHECKING:
@@ -70,7 +70,7 @@ class LabSettings:
     """Specimen and iteration settings of the calibration.
 
     pressures : confining pressures σ3 (Pa). width, height : specimen (m). seed : packing.
-    inertial_number, max_strain : biaxial loading (see `geoslope_dem.biaxial`).
+    inertial_number, max_strain : biaxial loading (see `geoslope_dem.lab.biaxial`).
     tolerance : relative tolerance on c, φ (degrees) and E. phi_tolerance : φ passes
         within max(tolerance φ, phi_tolerance) (degrees). max_iterations : cap.
     reconsolidate : once the targets are met, consolidate the specimen again with the

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 import numpy as np
 
 import geoslope
-from geoslope_dem.lab import BOX_WALLS, box_stresses, check_converged, fitted_strain, packed_box
-from geoslope_dem.model import DemModel
-from geoslope_dem.packing import polygon_walls
+from geoslope_dem.engine.model import DemModel
+from geoslope_dem.engine.packing import polygon_walls
+from geoslope_dem.lab.box import BOX_WALLS, box_stresses, check_converged, fitted_strain, packed_box
 from geoslope_dem.slope import SlopeRun
 
 __all__ = ["BOX_WALLS", "Moduli", "box_moduli", "oedometer_moduli", "relief_scale"]

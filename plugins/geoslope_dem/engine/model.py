@@ -3,11 +3,11 @@
 Python only loops over chunks of steps; every step runs inside `run_steps`. The model's
 arrays (``x``, ``v``, ``pi`` ...) are in the order the particles were given (external
 ids) and may be read and changed between chunks. The kernels run on copies in Morton
-order of the particles' cells (`geoslope_dem.contacts`), taken at the start of each
+order of the particles' cells (`geoslope_dem.engine.contacts`), taken at the start of each
 chunk and written back at its end; the order is renewed when the list is rebuilt from
 Python and when particles have moved more than a cell since it was set.
 
-Every step forks and joins the kernel threads twice (`geoslope_dem.integrate`), so the
+Every step forks and joins the kernel threads twice (`geoslope_dem.engine.integrate`), so the
 threading layer's fork-join cost decides whether a second thread pays: on a 5,000-disk pile
 two threads ran 2.0 × one thread with OpenMP and 1.0 × with TBB (docs/performance.md). This
 module therefore asks Numba to prefer OpenMP, unless the user chose a layer
@@ -28,8 +28,8 @@ import numba
 import numpy as np
 
 import geoslope
-from geoslope_dem.contacts import build_lists, carry_history, cell_order
-from geoslope_dem.forces import (
+from geoslope_dem.engine.contacts import build_lists, carry_history, cell_order
+from geoslope_dem.engine.forces import (
     BOND_MU,
     DAMP,
     DT,
@@ -42,8 +42,8 @@ from geoslope_dem.forces import (
     MU_WALL,
     N_PRM,
 )
-from geoslope_dem.integrate import critical_dt, diagnostics, run_steps
-from geoslope_dem.threads import ThreadChoice
+from geoslope_dem.engine.integrate import critical_dt, diagnostics, run_steps
+from geoslope_dem.engine.threads import ThreadChoice
 
 if not {"NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY"} & set(os.environ):
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
@@ -73,7 +73,7 @@ def dem_threads(threads: int | None):
 def auto_threads() -> int:
     """The most threads the kernels may use now (`geoslope.thread_budget`: Numba's setting,
     or a side-by-side worker's share, which grows as the other workers finish); each model
-    then takes that many or one, whichever it measures faster (`geoslope_dem.threads`)."""
+    then takes that many or one, whichever it measures faster (`geoslope_dem.engine.threads`)."""
     return geoslope.thread_budget()
 
 
@@ -82,7 +82,7 @@ class Physics:
     """Micro parameters. Stiffnesses are particle stiffnesses (N/m); contacts use them in series.
 
     `rolling_friction` μ_r (-): rolling resistance of particle pairs, moment capped at
-    μ_r R̄ Fn (`geoslope_dem.forces`); 0 (default) = none. `friction` and
+    μ_r R̄ Fn (`geoslope_dem.engine.forces`); 0 (default) = none. `friction` and
     `rolling_friction` are every particle's at the start; a model may then give each
     particle its own (`DemModel.set_particle_friction`).
     """
@@ -121,7 +121,7 @@ class DemModel:
     gravity : (2,) m/s². thickness : out-of-plane thickness (m); mass = ρ π r² thickness.
     skin : Verlet skin (m), default 0.2 × the smallest radius. threads : kernel threads
     (None: as set around the run by `dem_threads`, else up to `auto_threads`, as many as
-    its chunks run fastest on, `geoslope_dem.threads`), at most one per `GRAIN` particles;
+    its chunks run fastest on, `geoslope_dem.engine.threads`), at most one per `GRAIN` particles;
     results do not depend on it.
     """
 
@@ -218,7 +218,7 @@ class DemModel:
     def set_particle_friction(self, friction: float | np.ndarray,
                               rolling_friction: float | np.ndarray) -> None:
         """Particle friction μp and rolling friction μ_r, one for all or (N,) per particle;
-        a pair uses the smaller of its two particles' (`geoslope_dem.forces`)."""
+        a pair uses the smaller of its two particles' (`geoslope_dem.engine.forces`)."""
         self.mu = np.ascontiguousarray(np.broadcast_to(friction, len(self.x)), np.float64).copy()
         self.mur = np.ascontiguousarray(np.broadcast_to(rolling_friction, len(self.x)),
                                         np.float64).copy()

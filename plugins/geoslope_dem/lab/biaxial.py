@@ -1,6 +1,6 @@
 """Virtual biaxial test: plane-strain compression of a bonded packing.
 
-A `width` × `height` box of the run's micro parameters (`geoslope_dem.lab`) is
+A `width` × `height` box of the run's micro parameters (`geoslope_dem.lab.box`) is
 consolidated isotropically to the confining pressure σ3 by servo-controlled walls,
 every touching pair is bonded, and the platens (base and lid) then approach at a
 constant axial strain per step while the side walls hold σxx = σ3 by servo. Compression
@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geoslope_dem.lab import (
+from geoslope_dem.engine.model import DemModel, Physics
+from geoslope_dem.lab.box import (
     BOX_WALLS,
     MohrCoulomb,
     box_segments,
@@ -38,7 +39,6 @@ from geoslope_dem.lab import (
     packed_box,
     servo_speed,
 )
-from geoslope_dem.model import DemModel, Physics
 from geoslope_dem.slope import SlopeRun
 
 

@@ -30,7 +30,7 @@ local damping of the integrator; particle–wall contacts have none. ``mu_r = 0`
 
 Parallel and race-free: `pair_forces` updates each contact alone (``prange`` over
 contacts) and stores its force, as `wall_forces` (serial: few pairs) does; `gather` then
-sums a particle's contacts in the order of the lists (`geoslope_dem.contacts`), the
+sums a particle's contacts in the order of the lists (`geoslope_dem.engine.contacts`), the
 order the serial loop used, so that results are bit-identical for any number of threads.
 """
 
@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from geoslope_dem.contacts import to_segment
+from geoslope_dem.engine.contacts import to_segment
 
 # layout of the physics parameter vector `prm` shared by the kernels; the particle and
 # rolling friction are per particle (`pair_forces`), not in it

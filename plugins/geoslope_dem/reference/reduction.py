@@ -16,7 +16,7 @@ The search brackets F upward from `start` in `step`s, then bisects to `precision
 
 Every trial keeps its displacement field and the bonds it broke, so that the
 failure surface can be read off the first trial that slid
-(`geoslope_dem.failure_surface`); the slid trial of smallest F also keeps its running
+(`geoslope_dem.reference.failure_surface`); the slid trial of smallest F also keeps its running
 model, so that `extend` runs it on instead of from the start.
 """
 
@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 import geoslope
-from geoslope_dem.model import DemModel, Physics
+from geoslope_dem.engine.model import DemModel, Physics
 
 
 @dataclass(frozen=True)

@@ -6,9 +6,9 @@ the last build exceeds skin/2; forces at the new positions; velocities
 ``v += (F - damp |F| sign(v)) / m dt`` with F including gravity (same for spins).
 Forces are therefore always those of the current positions.
 
-Each step is two parallel sweeps: one over the contacts (`geoslope_dem.forces`), one
+Each step is two parallel sweeps: one over the contacts (`geoslope_dem.engine.forces`), one
 over the particles that gathers their forces, accelerates them and drifts them for the
-next step. The arrays are those of `geoslope_dem.contacts` (internal order).
+next step. The arrays are those of `geoslope_dem.engine.contacts` (internal order).
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from geoslope_dem.contacts import build_lists
-from geoslope_dem.forces import (
+from geoslope_dem.engine.contacts import build_lists
+from geoslope_dem.engine.forces import (
     DAMP,
     DT,
     GX,
@@ -103,7 +103,7 @@ def _advance(x, v, w, rad, mass, inertia, free, x_build, pairs, csr, walls, cf, 
 @njit(cache=True)
 def run_steps(nsteps, x, v, w, rad, mass, inertia, free, mu, mur, ext, x_build, seg_build,
               skin, pairs, csr, walls, cf, seg, wvel, fsw, fwall, prm, f, mom):
-    """Advance `nsteps` steps in place (internal order, `geoslope_dem.contacts`).
+    """Advance `nsteps` steps in place (internal order, `geoslope_dem.engine.contacts`).
 
     Parameters
     ----------
