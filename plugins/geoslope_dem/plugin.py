@@ -1,5 +1,6 @@
 """geoslope plugins of the Numba DEM: the `numba-dem` particle source and the DEM
-reference methods `dem-strength-reduction` and `dem-gravity-increase`.
+reference methods `dem-strength-reduction` and `dem-gravity-increase` (their parameters:
+`geoslope_dem.params`).
 
 Importing this module compiles nothing and imports no numba: the kernels are
 imported when a plugin first runs.
@@ -7,192 +8,15 @@ imported when a plugin first runs.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import numpy as np
-from pydantic import Field, model_validator
 
 import geoslope
+from geoslope_dem.params import DemParams, ReductionParams
 
 if TYPE_CHECKING:
     from pathlib import Path
-
-    from geoslope_dem.engine.model import Physics
-    from geoslope_dem.slope import SlopeRun
-
-
-class CalibrationParams(geoslope.PluginParams):
-    """Virtual biaxial calibration of kn, μp and NBS = SBS (docs/calibration.md)."""
-
-    pressures: list[float] = Field(
-        [0.25, 0.5, 1.0, 1.5], min_length=3, description="confining pressures σ3 as "
-        "multiples of the scene's γH/2 (at least 3)")
-    width: float = Field(30.0, gt=0, description="specimen width in rmax")
-    height: float = Field(2.0, gt=0, description="specimen height over width")
-    seed: int = Field(1, description="seed of the specimen packing")
-    inertial_number: float = Field(1e-4, gt=0, le=1e-2,
-                                   description="loading rate of each test as inertial number")
-    max_strain: float = Field(0.05, gt=0, lt=0.5, description="axial strain of each test")
-    tolerance: float = Field(0.05, gt=0, lt=1,
-                             description="relative tolerance on c, φ (degrees) and E")
-    phi_tolerance: float = Field(
-        0.5, ge=0, description="φ also passes within this many degrees (small φ: 5 % of "
-        "5° is finer than a specimen's scatter)")
-    max_iterations: int = Field(12, gt=0, description="iteration cap")
-    on_miss: Literal["fail", "closest"] = Field(
-        "fail", description="targets not met after max_iterations: 'fail' stops the study; "
-        "'closest' builds the slope with the iterate closest to them, marked met = false")
-    reconsolidate: bool = Field(
-        False, description="once met, consolidate the specimen again with the found kn, μp "
-        "if they moved > 10 % and iterate on (does not settle on the paper case)")
-    cache_dir: str | None = Field(
-        None, description="cache folder; None: $XDG_CACHE_HOME or ~/.cache, /geoslope/"
-        "calibration")
-
-    @model_validator(mode="after")
-    def _check(self) -> CalibrationParams:
-        if not all(p > 0 for p in self.pressures):
-            raise ValueError(f"pressures: every multiple must be > 0, got {self.pressures}")
-        return self
-
-
-class LayerParams(geoslope.PluginParams):
-    """Micro parameters of one soil layer of the scene, where they differ from the source's
-    (docs/method.md §1, "Layers"); left out: the source's."""
-
-    friction: float | None = Field(None, ge=0, description="particle friction μp")
-    rolling_friction: float | None = Field(None, ge=0, description="rolling friction μ_r")
-    bond_factor: float | None = Field(
-        None, gt=0, description="bond_rule 'cohesion': strength = bond_factor · c_layer · "
-        "thickness · ℓ")
-
-
-class GradingParams(geoslope.PluginParams):
-    """A graded packing (`geoslope.RadiusField`, docs/method.md §1 "Graded packings"): the
-    source's rmin–rmax inside `band`, radii × `coarse_factor` in the far field."""
-
-    band: list[tuple[float, float]] = Field(
-        ..., min_length=3, description="closed polygon [[x, y], ...] (m) where the particles "
-        "are fine (the source's rmin–rmax): where the candidate critical surfaces run")
-    coarse_factor: float = Field(2.0, ge=1.0, le=4.0,
-                                 description="far-field radii over the fine ones")
-    transition: float = Field(
-        4.0, gt=0, description="width of the smooth rise from fine to coarse outside the "
-        "band, in fine mean diameters (rmin + rmax)")
-
-    @model_validator(mode="after")
-    def _check(self) -> GradingParams:
-        self.field(1.0)  # a band with no area is refused here, naming the key
-        return self
-
-    def field(self, diameter: float) -> geoslope.RadiusField:
-        """The radius field, `diameter` (m) the fine mean diameter."""
-        return geoslope.RadiusField(np.array(self.band, float), self.coarse_factor,
-                                    self.transition * diameter)
-
-
-class DemParams(geoslope.PluginParams):
-    """Micro parameters (the paper's, docs/validation.md) and run control of the Numba DEM."""
-
-    rmin: float = Field(0.05, gt=0, description="smallest radius (m)")
-    rmax: float = Field(0.1, gt=0, description="largest radius (m); radii uniform in [rmin, rmax]")
-    density: float = Field(2170.0, gt=0, description="particle density (kg/m³)")
-    kn: float = Field(2e7, gt=0, description="particle normal stiffness (N/m); contacts in series")
-    ks: float = Field(0.4e7, gt=0, description="particle shear stiffness (N/m)")
-    friction: float = Field(0.1, ge=0, description="particle friction coefficient μp")
-    damping: float = Field(0.7, ge=0, lt=1, description="local non-viscous damping")
-    porosity: float = Field(0.18, gt=0, lt=1, description="target porosity of the expansion")
-    overfill: float = Field(
-        0.1, ge=0, lt=1, description="pack up to ground + overfill·(ground − base), settle, "
-        "then trim back to the ground (covers the settlement under gravity)")
-    wall_kn: float = Field(2e7, gt=0, description="wall normal stiffness (N/m)")
-    wall_ks: float = Field(0.4e7, gt=0, description="wall shear stiffness (N/m)")
-    wall_friction: float = Field(0.1, ge=0, description="particle-wall friction coefficient")
-    bond_rule: Literal["cohesion", "given", "none"] = Field(
-        "cohesion", description="NBS = SBS = c·thickness·ℓ ('cohesion'), nbs/sbs ('given'), none")
-    bond_factor: float = Field(
-        1.0, gt=0, description="bond_rule 'cohesion': strength = bond_factor · c · thickness · ℓ")
-    bond_friction: float = Field(
-        0.0, ge=0, description="bond shear strength = SBS + bond_friction · max(fn, 0); "
-        "0 = plain PFC contact bond")
-    rolling_friction: float = Field(
-        0.0, ge=0, description="rolling resistance μ_r of particle pairs: moment ≤ μ_r R̄ Fn, "
-        "R̄ = r_i r_j / (r_i + r_j); 0 = none (docs/calibration.md, Rolling resistance)")
-    match_unit_weight: bool = Field(
-        True, description="scale the settled packing's masses so its bulk unit weight is the "
-        "scene's (per layer); false: the masses follow `density` alone")
-    nbs: float = Field(0.0, ge=0, description="normal bond strength (N) for bond_rule 'given'")
-    sbs: float = Field(0.0, ge=0, description="shear bond strength (N) for bond_rule 'given'")
-    tolerance: float = Field(1e-4, gt=0, description="final mean unbalanced-force ratio")
-    settle_tolerance: float = Field(1e-3, gt=0, description="ratio ending the gravity settling")
-    max_steps: int = Field(200_000, gt=0, description="step cap of each stage")
-    dt_safety: float = Field(0.3, gt=0, description="dt = dt_safety · sqrt(m_min / k_max)")
-    calibrate: bool = Field(
-        False, description="find kn (ks/kn kept), friction and NBS = SBS by virtual biaxial "
-        "tests so that the packing's c, φ, E match the scene's material; kn, ks, friction "
-        "are the starting point")
-    calibration: CalibrationParams = Field(default_factory=CalibrationParams,
-                                           description="settings of `calibrate`")
-    layers: dict[str, LayerParams] = Field(
-        default_factory=dict, description="scene layer name -> its own friction, "
-        "rolling_friction, bond_factor (bonds and friction per layer, docs/method.md §1); "
-        "every layer's bonds follow its own c by the bond rule. With calibrate: true only "
-        "the friction and rolling_friction of layers with c = 0, which it does not "
-        "calibrate (docs/calibration.md, \"Layers\")")
-    grading: GradingParams | None = Field(
-        None, description="graded packing: fine radii (rmin–rmax) in grading.band, "
-        "coarse_factor × them in the far field; bonds scale with the size (docs/method.md "
-        "§1); null: one radius range everywhere")
-    threads: int | None = Field(
-        None, gt=0, exclude=True, description="threads of the DEM kernels (packing and "
-        "calibration); None: all cores. Results do not depend on it, so it is left out of "
-        "the resolved config (docs/method.md §1)")
-
-    @model_validator(mode="after")
-    def _check(self) -> DemParams:
-        if self.rmax < self.rmin:
-            raise ValueError(f"rmax ({self.rmax}) must be >= rmin ({self.rmin})")
-        clash = {"bond_rule", "bond_factor", "nbs", "sbs"} & self.model_fields_set
-        if self.calibrate and clash:
-            raise ValueError(f"calibrate: true finds the bond strengths itself; remove "
-                             f"{', '.join(sorted(clash))}")
-        if self.calibrate:
-            for name, lay in self.layers.items():
-                if lay.bond_factor is not None:
-                    raise ValueError(f"layers.{name}.bond_factor: calibrate: true finds the "
-                                     "bond strengths itself (a c = 0 layer has none); "
-                                     "remove it")
-        if self.layers and self.bond_rule != "cohesion" and any(
-                lay.bond_factor is not None for lay in self.layers.values()):
-            raise ValueError("layers: bond_factor needs bond_rule 'cohesion'")
-        if self.bond_rule == "given" and (self.nbs <= 0 or self.sbs <= 0):
-            raise ValueError("bond_rule 'given' needs nbs > 0 and sbs > 0 (N)")
-        return self
-
-    def physics(self) -> Physics:
-        from geoslope_dem.engine.model import Physics
-
-        return Physics(kn=self.kn, ks=self.ks, friction=self.friction, wall_kn=self.wall_kn,
-                       wall_ks=self.wall_ks, wall_friction=self.wall_friction,
-                       damping=self.damping, dt_safety=self.dt_safety, density=self.density,
-                       bond_friction=self.bond_friction, rolling_friction=self.rolling_friction)
-
-    def run(self, scene: geoslope.Scene | None = None) -> SlopeRun:
-        """The run settings; with `scene`, its layers' own micro parameters (`layers`)."""
-        from geoslope_dem.slope import LayerMicro, SlopeRun
-
-        layers = () if scene is None or not self.layers else tuple(
-            LayerMicro(**self.layers[lay.name].model_dump()) if lay.name in self.layers
-            else LayerMicro() for lay in scene.layers)
-        return SlopeRun(rmin=self.rmin, rmax=self.rmax, porosity=self.porosity, layers=layers,
-                        overfill=self.overfill,
-                        physics=self.physics(), bond_rule=self.bond_rule,
-                        bond_factor=self.bond_factor, nbs=self.nbs,
-                        sbs=self.sbs, tolerance=self.tolerance,
-                        match_unit_weight=self.match_unit_weight,
-                        settle_tolerance=self.settle_tolerance, max_steps=self.max_steps,
-                        grading=None if self.grading is None
-                        else self.grading.field(self.rmin + self.rmax))
 
 
 class NumbaDem(geoslope.ParticleSource):
@@ -252,53 +76,6 @@ class NumbaDem(geoslope.ParticleSource):
         return [calibration_figure(state.extras["calibration"], outdir, dpi)]
 
 
-class ReductionParams(geoslope.PluginParams):
-    """The factor F at which the DEM slope slides (`geoslope_dem.reference.reduction`)."""
-
-    start: float = Field(1.0, gt=0, description="first trial factor F")
-    step: float = Field(0.25, gt=0, description="bracketing step of F")
-    max_factor: float = Field(4.0, gt=0, description="largest F tried")
-    precision: float = Field(0.01, gt=0, description="bisection stops at this bracket width")
-    steps: int = Field(20_000, gt=0, description="DEM steps per trial")
-    slide_displacement: float = Field(
-        0.1, gt=0, description="slid when the mean displacement above the toe exceeds (m)")
-    tolerance: float = Field(1e-4, gt=0, description="stands when the ratio falls below")
-    stop_when_slid: bool = Field(
-        True, description="end a trial once its mean displacement passes "
-        "slide_displacement (it has slid: same verdict, fewer steps); the failure surface "
-        "comes from that trial run on to its full length either way")
-    friction: float | None = Field(
-        None, ge=0, description="particle and wall friction μ of the restart; None: the "
-        "state's provenance (numba-dem records it; a layered packing's particles keep "
-        "their own), else 0.1")
-    kn: float | None = Field(None, gt=0, description="particle normal stiffness (N/m); None: "
-                             "from the state's provenance, else 2e7")
-    ks: float | None = Field(None, gt=0, description="particle shear stiffness (N/m); None: "
-                             "from the state's provenance, else 0.4e7")
-    rolling_friction: float | None = Field(
-        None, ge=0, description="rolling resistance μ_r of the restart; None: from the "
-        "state's provenance, else 0")
-    damping: float = Field(0.7, ge=0, lt=1, description="local damping")
-    dt_safety: float = Field(0.3, gt=0, description="time-step safety factor")
-    surface_steps: int = Field(
-        20_000, ge=0, description="the slid trial of smallest F runs on this many more "
-        "steps, so the sliding mass moves clear of the bed, before its failure surface is "
-        "read; 0: read it from the trial as it ran")
-
-    def physics(self, provenance: dict) -> Physics:
-        """Micro parameters: given here, else those recorded by the source, else the defaults."""
-        from geoslope_dem.engine.model import Physics
-
-        def pick(name: str, default: float) -> float:
-            value = getattr(self, name)
-            return float(provenance.get(name, default) if value is None else value)
-
-        kn, ks, mu = pick("kn", 2e7), pick("ks", 0.4e7), pick("friction", 0.1)
-        return Physics(kn=kn, ks=ks, friction=mu, wall_kn=kn, wall_ks=ks, wall_friction=mu,
-                       damping=self.damping, dt_safety=self.dt_safety,
-                       rolling_friction=pick("rolling_friction", 0.0))
-
-
 def _not_modelled(scene: geoslope.Scene) -> str | None:
     """What of `scene` the DEM packing does not model (None: nothing)."""
     missing = [what for what, present in (
@@ -344,56 +121,9 @@ class _DemReference(geoslope.ReferenceMethod):
             return geoslope.ReferenceResult(fs=np.full(n, np.nan), flags=np.ones(n, np.int64),
                                             fs_min=float("nan"),
                                             notes=f"{self.name}: not modelled: {dry}")
-        from geoslope_dem.reference.failure_surface import extract_failure_surface
-        from geoslope_dem.reference.reduction import Reduction, extend, reduction_factor
+        from geoslope_dem.reference.run import run_reference
 
-        p = self.params
-        own = [k for k in ("friction", "rolling_friction") if getattr(p, k) is not None]
-        if own and "particle_friction" in state.extras:
-            raise ValueError(f"{self.name}: {', '.join(own)} given, but the packing's particles "
-                             "carry their own (layers, extras['particle_friction']); leave "
-                             f"{' and '.join(own)} out")
-        red = Reduction(mode=self.mode, physics=p.physics(state.provenance), steps=p.steps,
-                        slide_displacement=p.slide_displacement, tolerance=p.tolerance,
-                        toe_level=float(scene.toe[1]), stop_when_slid=p.stop_when_slid)
-        fs, trials = reduction_factor(state, red, p.start, p.step, p.max_factor, p.precision)
-        arrays = {"factor": np.array([t.factor for t in trials]),
-                  "slid": np.array([t.slid for t in trials]),
-                  "displacement": np.array([t.mean_displacement for t in trials])}
-        notes = (f"{self.name}: slid = mean displacement of the particles above the toe "
-                 f"exceeds {p.slide_displacement} m, or the ratio stays above "
-                 f"{p.tolerance} after {p.steps} steps; {len(trials)} trials "
-                 f"({sum(t.steps for t in trials)} steps"
-                 + (", each ended once slid); " if p.stop_when_slid else "); ")
-                 + (f"FS = {fs:.3f}" if np.isfinite(fs) else f"no slide up to F = {p.max_factor}"))
-        critical = None
-        slid = [t for t in trials if t.slid]
-        if slid:
-            first = min(slid, key=lambda t: t.factor)
-            if p.surface_steps or first.steps < red.steps:
-                first = extend(state, red, first, red.steps + p.surface_steps)
-            try:
-                surf = extract_failure_surface(state, first.displacement, first.broken, scene)
-            except ValueError as err:
-                notes += f"; failure surface at F = {first.factor:.3f}: {err}"
-            else:
-                critical = surf.polyline
-                arrays.update(surface_factor=np.float64(first.factor),
-                              particle_displacement=first.displacement, moved=surf.moved,
-                              broken=first.broken, band_points=surf.points,
-                              circle_fit=surf.circle.params)
-                notes += (f"; failure surface after {red.steps + p.surface_steps} steps at "
-                          f"F = {first.factor:.3f}: "
-                          f"{surf.moved.sum()} particles moved more than "
-                          f"{surf.threshold * 1e3:.1f} mm, {len(surf.points)} band contacts"
-                          + (f" (on the walls {', '.join(surf.walls)})" if surf.walls else "")
-                          + f", {surf.band_broken:.0%} of the band's bonds broken, "
-                          f"{surf.broken_near:.0%} of all {first.broken.sum()} broken bonds "
-                          f"within {surf.half_width:.2f} m of the surface")
-        n = len(surfaces)
-        return geoslope.ReferenceResult(fs=np.full(n, np.nan), flags=np.ones(n, np.int64),
-                                        fs_min=fs, critical=critical, arrays=arrays,
-                                        notes=notes)
+        return run_reference(self.name, self.mode, self.params, scene, state, len(surfaces))
 
 
 class DemStrengthReduction(_DemReference):

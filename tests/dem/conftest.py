@@ -1,7 +1,8 @@
 """Shared small bonded slope for the numba-dem tests (about 400 disks, a few seconds)."""
 
 import pytest
-from geoslope_dem.plugin import DemParams, NumbaDem
+from geoslope_dem.params import DemParams
+from geoslope_dem.plugin import NumbaDem
 
 import geoslope
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from geoslope_dem.lab import calibration as cal
 from geoslope_dem.lab.biaxial import biaxial, specimens
-from geoslope_dem.plugin import CalibrationParams, DemParams
+from geoslope_dem.params import CalibrationParams, DemParams
 
 import geoslope
 

@@ -4,7 +4,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from geoslope_dem.plugin import DemStrengthReduction, ReductionParams
+from geoslope_dem.params import ReductionParams
+from geoslope_dem.plugin import DemStrengthReduction
 from geoslope_dem.reference.failure_surface import extract_failure_surface, otsu_threshold
 
 import geoslope

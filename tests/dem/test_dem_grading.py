@@ -3,7 +3,8 @@ bonds scaled with the size, a slope that stands and carries its weight on its wa
 
 import numpy as np
 import pytest
-from geoslope_dem.plugin import DemParams, NumbaDem
+from geoslope_dem.params import DemParams
+from geoslope_dem.plugin import NumbaDem
 
 import geoslope
 from geoslope.study.config import StudyError, parse_study

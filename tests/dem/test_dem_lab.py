@@ -5,7 +5,7 @@ import pytest
 from geoslope_dem.lab.biaxial import _elastic, biaxial, biaxial_test, specimens
 from geoslope_dem.lab.box import fit_principal, fit_shear
 from geoslope_dem.lab.direct_shear import direct_shear
-from geoslope_dem.plugin import DemParams
+from geoslope_dem.params import DemParams
 
 PRESSURES = [20e3, 40e3, 60e3]  # Pa
 SIZE = (1.5, 3.0)  # m: about 200 disks of the paper's radii

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from geoslope_dem.engine.model import DemModel, Physics
 from geoslope_dem.lab import calibration as cal
-from geoslope_dem.plugin import DemParams, DemStrengthReduction, NumbaDem, ReductionParams
+from geoslope_dem.params import DemParams, ReductionParams
+from geoslope_dem.plugin import DemStrengthReduction, NumbaDem
 from geoslope_dem.slope import LayerMicro, build_slope, layer_thickness, thin_layers
 
 import geoslope

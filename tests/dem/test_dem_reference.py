@@ -4,11 +4,8 @@ import dataclasses
 
 import numpy as np
 import pytest
-from geoslope_dem.plugin import (
-    DemGravityIncrease,
-    DemStrengthReduction,
-    ReductionParams,
-)
+from geoslope_dem.params import ReductionParams
+from geoslope_dem.plugin import DemGravityIncrease, DemStrengthReduction
 
 
 @pytest.fixture(scope="module")

@@ -153,7 +153,7 @@ def test_rolling_moments_survive_a_state_round_trip():
 
 
 def test_rolling_friction_reaches_the_source_and_the_dem_references():
-    from geoslope_dem.plugin import DemParams, ReductionParams
+    from geoslope_dem.params import DemParams, ReductionParams
 
     assert DemParams(rolling_friction=0.2).physics().rolling_friction == 0.2
     assert DemParams().physics().rolling_friction == 0.0

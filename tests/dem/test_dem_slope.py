@@ -7,7 +7,8 @@ import pytest
 from geoslope_dem.engine.model import DemModel, Physics
 from geoslope_dem.engine.packing import expand, polygon_walls, random_disks
 from geoslope_dem.lab.oedometer import Moduli, relief_scale
-from geoslope_dem.plugin import DemParams, NumbaDem
+from geoslope_dem.params import DemParams
+from geoslope_dem.plugin import NumbaDem
 
 from geoslope.roles.registry import get_registry
 from geoslope.study.config import load_study

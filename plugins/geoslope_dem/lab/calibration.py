@@ -50,7 +50,7 @@ from geoslope_dem.lab.biaxial import Biaxial, biaxial, specimens
 from geoslope_dem.slope import SlopeRun, build_slope
 
 if TYPE_CHECKING:
-    from geoslope_dem.plugin import CalibrationParams
+    from geoslope_dem.params import CalibrationParams
 
 log = logging.getLogger("geoslope")
 
