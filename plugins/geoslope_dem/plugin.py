@@ -34,7 +34,7 @@ class NumbaDem(geoslope.ParticleSource):
         with dem_threads(self.params.threads):
             if not self.params.calibrate:
                 return build_slope(scene, seed, self.params.run(scene))
-            from geoslope_dem.lab.calibration import calibrated_slope
+            from geoslope_dem.calibrated_slope import calibrated_slope
 
             return calibrated_slope(scene, seed, self.params.run(scene),
                                     self.params.calibration)
@@ -71,7 +71,7 @@ class NumbaDem(geoslope.ParticleSource):
         """``calibration.png`` if the state carries a calibration (docs/calibration.md)."""
         if "calibration" not in state.extras:
             return []
-        from geoslope_dem.lab.calibration import calibration_figure
+        from geoslope_dem.lab.calibration_figure import calibration_figure
 
         return [calibration_figure(state.extras["calibration"], outdir, dpi)]
 

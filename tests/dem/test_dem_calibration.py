@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from geoslope_dem.lab import calibration as cal
 from geoslope_dem.lab.biaxial import biaxial, specimens
+from geoslope_dem.lab.calibration_figure import calibration_figure
 from geoslope_dem.params import CalibrationParams, DemParams
 
 import geoslope
@@ -74,7 +75,7 @@ def test_calibration_group_round_trips_and_plots(calibrated, tmp_path):
         assert back.attrs[name] == pytest.approx(group.attrs[name]), name
     np.testing.assert_array_equal(back.arrays["sigma1_0"], res.curves["sigma1_0"])
     assert back.units["sigma1_0"] == "Pa"
-    assert cal.calibration_figure(back, tmp_path, dpi=50).is_file()
+    assert calibration_figure(back, tmp_path, dpi=50).is_file()
     with pytest.raises(ValueError, match="reserved"):
         geoslope.ParticleState(xy=np.zeros((1, 2)), radius=np.ones(1), mass=np.ones(1),
                                extras={"contacts": group})

@@ -6,6 +6,7 @@ import logging
 
 import numpy as np
 import pytest
+from geoslope_dem import calibrated_slope
 from geoslope_dem.engine.model import DemModel, Physics
 from geoslope_dem.lab import calibration as cal
 from geoslope_dem.params import DemParams, ReductionParams
@@ -198,7 +199,7 @@ def stand_in_calibration(monkeypatch) -> list[dict]:
             confining=list(lab.pressures), n_particles=1, targets=dict(targets), history=[],
             curves={}, seconds=0.0, key=f"k{c:g}")
 
-    monkeypatch.setattr(cal, "calibrate", fake)
+    monkeypatch.setattr(calibrated_slope, "calibrate", fake)
     return calls
 
 

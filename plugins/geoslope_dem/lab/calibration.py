@@ -41,16 +41,12 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 import geoslope
 from geoslope_dem.lab.biaxial import Biaxial, biaxial, specimens
-from geoslope_dem.slope import SlopeRun, build_slope
-
-if TYPE_CHECKING:
-    from geoslope_dem.params import CalibrationParams
+from geoslope_dem.slope import SlopeRun
 
 log = logging.getLogger("geoslope")
 
@@ -60,9 +56,9 @@ CACHE_VERSION = 3
 PRIOR = np.array([[0.9, 0.0, 0.0], [0.0, 0.6, 0.3], [0.0, 0.0, 1.2]])
 """Prior Jacobian d ln (E, t_ref, tan φ) / d ln (kn, S, μp)."""
 RIDGE = 0.02
+"""Weight of `PRIOR` against the iterations in the fitted Jacobian (ln units squared)."""
 CURVE_POINTS = 500
 """At most this many records of each test's curves are kept (every k-th)."""
-"""Weight of `PRIOR` against the iterations in the fitted Jacobian (ln units squared)."""
 
 
 @dataclass(frozen=True)
@@ -214,19 +210,7 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
     key = cache_key(run, lab, targets)
     path = (default_cache_dir() if cache_dir is None else Path(cache_dir)) / f"{key}.json"
     if path.is_file():
-        cached = Calibration.from_json(json.loads(path.read_text()))
-        if not cached.met and lab.on_miss == "closest":
-            log.warning("calibration: the cached calibration %s missed its targets; its "
-                        "closest iterate is used (on_miss: closest): c %.4g Pa, φ %.3g°, E "
-                        "%.4g Pa for targets c %g Pa, φ %g°, E %g Pa", path, cached.cohesion,
-                        cached.friction_angle, cached.young, targets["cohesion"],
-                        targets["friction_angle"], targets["young"])
-        if cached.met or lab.on_miss == "closest":
-            return cached
-        raise ValueError(f"calibration: the cached calibration {path} missed its targets "
-                         f"(c {cached.cohesion:.4g} Pa, φ {cached.friction_angle:.3g}°, E "
-                         f"{cached.young:.4g} Pa); set calibration.on_miss: closest to use "
-                         "it, or change the starting micro parameters")
+        return _cached(path, targets, lab)
     t0 = time.perf_counter()
     s_ref = 1.5 * float(np.mean(lab.pressures))
     goal = _macro(targets["young"], targets["cohesion"], targets["friction_angle"], s_ref)
@@ -273,6 +257,32 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
         step = np.linalg.solve(_jacobian(np.array(xs), np.array(ys)), np.log(goal) - ys[-1])
         cap = np.log(4.0 if len(history) == 1 else 1.5)
         x = x + np.clip(step, -cap, cap)
+    return _missed(run, targets, lab, history, best, t0, key, path)
+
+
+def _cached(path: Path, targets: dict, lab: LabSettings) -> Calibration:
+    """The calibration cached at `path`; one that missed its targets only with
+    ``lab.on_miss = "closest"`` (logged), else ValueError."""
+    cached = Calibration.from_json(json.loads(path.read_text()))
+    if not cached.met and lab.on_miss == "closest":
+        log.warning("calibration: the cached calibration %s missed its targets; its "
+                    "closest iterate is used (on_miss: closest): c %.4g Pa, φ %.3g°, E "
+                    "%.4g Pa for targets c %g Pa, φ %g°, E %g Pa", path, cached.cohesion,
+                    cached.friction_angle, cached.young, targets["cohesion"],
+                    targets["friction_angle"], targets["young"])
+    if cached.met or lab.on_miss == "closest":
+        return cached
+    raise ValueError(f"calibration: the cached calibration {path} missed its targets "
+                     f"(c {cached.cohesion:.4g} Pa, φ {cached.friction_angle:.3g}°, E "
+                     f"{cached.young:.4g} Pa); set calibration.on_miss: closest to use "
+                     "it, or change the starting micro parameters")
+
+
+def _missed(run: SlopeRun, targets: dict, lab: LabSettings, history: list[dict],
+            best: tuple, t0: float, key: str, path: Path) -> Calibration:
+    """After `lab.max_iterations` without meeting the targets: the `best` iterate
+    (misfit, kn, μp, S, biaxial result), ``met = False``, cached at `path` and logged
+    (``lab.on_miss = "closest"``), else ValueError naming the last iterate of `history`."""
     last = history[-1]
     if lab.on_miss == "closest":
         score, kn, mu, bond, res = best
@@ -325,19 +335,6 @@ def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targ
         targets=dict(targets), history=history, curves=curves, seconds=seconds, key=key)
 
 
-def lab_settings(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams) -> LabSettings:
-    """`LabSettings` of a scene from the source's `CalibrationParams`: σ3 = multiples of the
-    scene's γH/2 (Pa), specimen width in rmax and height over width."""
-    level = 0.5 * scene.material.unit_weight * scene.height
-    width = params.width * run.rmax
-    return LabSettings(pressures=tuple(m * level for m in params.pressures), width=width,
-                       height=params.height * width, seed=params.seed,
-                       inertial_number=params.inertial_number, max_strain=params.max_strain,
-                       tolerance=params.tolerance, phi_tolerance=params.phi_tolerance,
-                       max_iterations=params.max_iterations, on_miss=params.on_miss,
-                       reconsolidate=params.reconsolidate)
-
-
 def extra_group(cal: Calibration, lab: LabSettings) -> geoslope.ExtraGroup:
     """The ``/calibration`` group of the results file (docs/results-format.md)."""
     attrs = {"c": cal.cohesion, "phi": cal.friction_angle, "E": cal.young, "nu": cal.poisson,
@@ -354,143 +351,3 @@ def extra_group(cal: Calibration, lab: LabSettings) -> geoslope.ExtraGroup:
     arrays = {"confining": np.asarray(cal.confining), **cal.curves}
     units = {k: "Pa" for k in arrays if k.startswith(("sigma", "confining"))}
     return geoslope.ExtraGroup(attrs=attrs, arrays=arrays, units=units)
-
-
-def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
-                     params: CalibrationParams) -> geoslope.ParticleState:
-    """`build_slope` with the micro parameters `calibrate` finds for the scene's material
-    (`params`: the source's `CalibrationParams`). Provenance says ``bond_rule:
-    calibrated`` and holds the calibration's summary; ``extras["calibration"]`` its group.
-
-    Layers: each distinct material (c, φ, E) with c > 0 is calibrated on its own, from the
-    same starting point and specimen (so each pays once, cached); its layer's bonds get its
-    NBS = SBS and its particles its μp, μ_r. A layer with c = 0 gets no bonds and, not
-    calibrated (a warning says so), the μp, μ_r of its `run.layers` entry where given, else
-    the source's. The whole packing takes the kn, ks of the first calibrated layer:
-    stiffness is one for all (docs/calibration.md, "Layers").
-    """
-    from geoslope_dem.slope import LayerMicro
-
-    lab = lab_settings(scene, run, params)
-    cache = None if params.cache_dir is None else Path(params.cache_dir)
-    given = run.layers or (LayerMicro(),) * len(scene.layers)
-    run = dataclasses.replace(run, layers=())  # the specimen has no layers
-    found: dict[tuple, Calibration] = {}
-    per_layer: list[Calibration | None] = []
-    uncalibrated: list[LayerMicro] = []  # each layer's micro parameters if c = 0
-    for layer, own in zip(scene.layers, given, strict=True):
-        m = layer.material
-        key = (m.cohesion, m.friction_angle, m.young)
-        mu = run.physics.friction if own.friction is None else own.friction
-        mur = run.physics.rolling_friction if own.rolling_friction is None \
-            else own.rolling_friction
-        uncalibrated.append(LayerMicro(bond=0.0, friction=mu, rolling_friction=mur))
-        if m.cohesion <= 0.0 and len(scene.layers) > 1:
-            log.warning("calibration: layer %r has c = 0: no bonds, and particle friction %g "
-                        "and rolling friction %g (%s), not calibrated", layer.name, mu, mur,
-                        "its layers entry" if own.friction is not None
-                        or own.rolling_friction is not None else "the source's")
-            per_layer.append(None)
-            continue
-        if key not in found:
-            targets = {"cohesion": m.cohesion, "friction_angle": m.friction_angle,
-                       "young": m.young}
-            found[key] = calibrate(run, targets, lab, cache)
-        per_layer.append(found[key])
-    cal = next((c for c in per_layer if c is not None), None)
-    if cal is None:
-        raise ValueError("calibrate: every layer has c = 0; nothing to calibrate (use "
-                         "bond_rule: none with the particle friction given)")
-    for layer, c in zip(scene.layers, per_layer, strict=True):
-        if c is not None and abs(c.kn / cal.kn - 1.0) > lab.tolerance:
-            log.warning("calibration: layer %r calibrated kn = %.4g N/m, but the packing "
-                        "uses the first calibrated layer's %.4g N/m for every particle; its "
-                        "E is off by about that ratio (c, φ hardly depend on kn)", layer.name,
-                        c.kn, cal.kn)
-    slope = with_micro(run, cal.kn, cal.friction, cal.bond)
-    if len(scene.layers) > 1:
-        slope = dataclasses.replace(slope, layers=tuple(
-            u if c is None else
-            LayerMicro(bond=c.bond, friction=c.friction, rolling_friction=c.rolling_friction)
-            for c, u in zip(per_layer, uncalibrated, strict=True)))
-    state = build_slope(scene, seed, slope)
-    group = extra_group(cal, lab)
-    if len(scene.layers) > 1:
-        group.attrs.update(layer_attrs(scene, per_layer, slope))
-    state.provenance.update(
-        bond_rule="calibrated", calibration={k: v for k, v in group.attrs.items()
-                                             if k not in ("history",)})
-    state.extras["calibration"] = group
-    return state
-
-
-def layer_attrs(scene: geoslope.Scene, per_layer: list[Calibration | None],
-                run: SlopeRun) -> dict:
-    """Per-layer attrs of ``/calibration`` (lists over the layers, top to bottom): names,
-    calibrated (False: c = 0, no bonds, not calibrated), met, cache keys, the micro
-    parameters found (`run`: the slope's run, whose `layers` hold each layer's friction)
-    and the macro values reached (docs/results-format.md)."""
-
-    def each(get, default):
-        return [default if c is None else get(c) for c in per_layer]
-
-    p = run.physics
-    return {"layers": [lay.name for lay in scene.layers],
-            "layer_calibrated": [c is not None for c in per_layer],
-            "layer_met": each(lambda c: c.met, True),
-            "layer_key": each(lambda c: c.key, ""),
-            "layer_kn": each(lambda c: c.kn, p.kn), "layer_ks": each(lambda c: c.ks, p.ks),
-            "layer_friction": [m.friction for m in run.layers],
-            "layer_rolling_friction": [m.rolling_friction for m in run.layers],
-            "layer_nbs": each(lambda c: c.bond, 0.0), "layer_sbs": each(lambda c: c.bond, 0.0),
-            "layer_c": each(lambda c: c.cohesion, 0.0),
-            "layer_phi": each(lambda c: c.friction_angle, None),
-            "layer_E": each(lambda c: c.young, None),
-            "layer_target_c": [lay.material.cohesion for lay in scene.layers],
-            "layer_target_phi": [lay.material.friction_angle for lay in scene.layers],
-            "layer_target_E": [lay.material.young for lay in scene.layers]}
-
-
-def calibration_figure(group: geoslope.ExtraGroup, outdir: Path | str, dpi: int) -> Path:
-    """``calibration.png``: stress–strain and volumetric curves of the biaxial tests, and
-    their peak Mohr–Coulomb envelope against the target's. Returns the path."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    a, arr = group.attrs, group.arrays
-    fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(15, 4.5))
-    n = len(arr["confining"])
-    for k in range(n):
-        q = (arr[f"sigma1_{k}"] - arr[f"sigma3_{k}"]) / 1e3
-        label = f"σ3 = {arr['confining'][k] / 1e3:.1f} kPa"
-        ax1.plot(100 * arr[f"strain_{k}"], q, lw=1, label=label)
-        ax2.plot(100 * arr[f"strain_{k}"], 100 * arr[f"volumetric_{k}"], lw=1, label=label)
-        s3, s1 = arr[f"sigma3_{k}"], arr[f"sigma1_{k}"]
-        kp = int(np.argmax(s1 - s3))
-        centre, radius = 0.5 * (s1[kp] + s3[kp]) / 1e3, 0.5 * (s1[kp] - s3[kp]) / 1e3
-        t = np.linspace(0, np.pi, 100)
-        ax3.plot(centre + radius * np.cos(t), radius * np.sin(t), lw=1)
-    ax1.set(xlabel="axial strain εa (%)", ylabel="deviator σ1 − σ3 (kPa)",
-            title="biaxial tests (compression > 0)")
-    ax2.set(xlabel="axial strain εa (%)", ylabel="volumetric strain εv (%)",
-            title="volume change (dilation < 0)")
-    ax1.legend(fontsize=8)
-    top = ax3.get_xlim()[1]
-    sig = np.linspace(0, top, 50)
-    for c, phi, style, name in ((a["c"], a["phi"], "k-", "calibrated"),
-                                (a["target_c"], a["target_phi"], "r--", "target")):
-        ax3.plot(sig, c / 1e3 + sig * np.tan(np.radians(phi)), style,
-                 label=f"{name}: c = {c / 1e3:.1f} kPa, φ = {phi:.1f}°")
-    ax3.set(xlabel="σ (kPa)", ylabel="τ (kPa)", aspect="equal", xlim=(0, top), ylim=(0, None),
-            title=f"peak envelope; E = {a['E'] / 1e6:.1f} MPa (target "
-                  f"{a['target_E'] / 1e6:.1f}), ν = {a['nu']:.2f}")
-    ax3.legend(fontsize=8, loc="upper left")
-    fig.tight_layout()
-    path = Path(outdir) / "calibration.png"
-    tmp = path.with_name(path.name + ".partial.png")
-    fig.savefig(tmp, dpi=dpi)
-    plt.close(fig)
-    os.replace(tmp, path)
-    return path

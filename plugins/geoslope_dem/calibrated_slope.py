@@ -1,0 +1,128 @@
+"""A slope packed with calibrated micro parameters: each soil material's kn, μp and
+NBS = SBS found by `geoslope_dem.lab.calibration`, then `geoslope_dem.slope.build_slope`,
+and the record of it (the ``/calibration`` group, docs/results-format.md)."""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from pathlib import Path
+
+import geoslope
+from geoslope_dem.lab.calibration import (
+    Calibration,
+    LabSettings,
+    calibrate,
+    extra_group,
+    with_micro,
+)
+from geoslope_dem.params import CalibrationParams
+from geoslope_dem.slope import LayerMicro, SlopeRun, build_slope
+
+log = logging.getLogger("geoslope")
+
+
+def lab_settings(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams) -> LabSettings:
+    """`LabSettings` of a scene from the source's `CalibrationParams`: σ3 = multiples of the
+    scene's γH/2 (Pa), specimen width in rmax and height over width."""
+    level = 0.5 * scene.material.unit_weight * scene.height
+    width = params.width * run.rmax
+    return LabSettings(pressures=tuple(m * level for m in params.pressures), width=width,
+                       height=params.height * width, seed=params.seed,
+                       inertial_number=params.inertial_number, max_strain=params.max_strain,
+                       tolerance=params.tolerance, phi_tolerance=params.phi_tolerance,
+                       max_iterations=params.max_iterations, on_miss=params.on_miss,
+                       reconsolidate=params.reconsolidate)
+
+
+def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
+                     params: CalibrationParams) -> geoslope.ParticleState:
+    """`build_slope` with the micro parameters `calibrate` finds for the scene's material
+    (`params`: the source's `CalibrationParams`). Provenance says ``bond_rule:
+    calibrated`` and holds the calibration's summary; ``extras["calibration"]`` its group.
+
+    Layers: each distinct material (c, φ, E) with c > 0 is calibrated on its own, from the
+    same starting point and specimen (so each pays once, cached); its layer's bonds get its
+    NBS = SBS and its particles its μp, μ_r. A layer with c = 0 gets no bonds and, not
+    calibrated (a warning says so), the μp, μ_r of its `run.layers` entry where given, else
+    the source's. The whole packing takes the kn, ks of the first calibrated layer:
+    stiffness is one for all (docs/calibration.md, "Layers").
+    """
+    lab = lab_settings(scene, run, params)
+    cache = None if params.cache_dir is None else Path(params.cache_dir)
+    given = run.layers or (LayerMicro(),) * len(scene.layers)
+    run = dataclasses.replace(run, layers=())  # the specimen has no layers
+    found: dict[tuple, Calibration] = {}
+    per_layer: list[Calibration | None] = []
+    uncalibrated: list[LayerMicro] = []  # each layer's micro parameters if c = 0
+    for layer, own in zip(scene.layers, given, strict=True):
+        m = layer.material
+        key = (m.cohesion, m.friction_angle, m.young)
+        mu = run.physics.friction if own.friction is None else own.friction
+        mur = run.physics.rolling_friction if own.rolling_friction is None \
+            else own.rolling_friction
+        uncalibrated.append(LayerMicro(bond=0.0, friction=mu, rolling_friction=mur))
+        if m.cohesion <= 0.0 and len(scene.layers) > 1:
+            log.warning("calibration: layer %r has c = 0: no bonds, and particle friction %g "
+                        "and rolling friction %g (%s), not calibrated", layer.name, mu, mur,
+                        "its layers entry" if own.friction is not None
+                        or own.rolling_friction is not None else "the source's")
+            per_layer.append(None)
+            continue
+        if key not in found:
+            targets = {"cohesion": m.cohesion, "friction_angle": m.friction_angle,
+                       "young": m.young}
+            found[key] = calibrate(run, targets, lab, cache)
+        per_layer.append(found[key])
+    cal = next((c for c in per_layer if c is not None), None)
+    if cal is None:
+        raise ValueError("calibrate: every layer has c = 0; nothing to calibrate (use "
+                         "bond_rule: none with the particle friction given)")
+    for layer, c in zip(scene.layers, per_layer, strict=True):
+        if c is not None and abs(c.kn / cal.kn - 1.0) > lab.tolerance:
+            log.warning("calibration: layer %r calibrated kn = %.4g N/m, but the packing "
+                        "uses the first calibrated layer's %.4g N/m for every particle; its "
+                        "E is off by about that ratio (c, φ hardly depend on kn)", layer.name,
+                        c.kn, cal.kn)
+    slope = with_micro(run, cal.kn, cal.friction, cal.bond)
+    if len(scene.layers) > 1:
+        slope = dataclasses.replace(slope, layers=tuple(
+            u if c is None else
+            LayerMicro(bond=c.bond, friction=c.friction, rolling_friction=c.rolling_friction)
+            for c, u in zip(per_layer, uncalibrated, strict=True)))
+    state = build_slope(scene, seed, slope)
+    group = extra_group(cal, lab)
+    if len(scene.layers) > 1:
+        group.attrs.update(layer_attrs(scene, per_layer, slope))
+    state.provenance.update(
+        bond_rule="calibrated", calibration={k: v for k, v in group.attrs.items()
+                                             if k not in ("history",)})
+    state.extras["calibration"] = group
+    return state
+
+
+def layer_attrs(scene: geoslope.Scene, per_layer: list[Calibration | None],
+                run: SlopeRun) -> dict:
+    """Per-layer attrs of ``/calibration`` (lists over the layers, top to bottom): names,
+    calibrated (False: c = 0, no bonds, not calibrated), met, cache keys, the micro
+    parameters found (`run`: the slope's run, whose `layers` hold each layer's friction)
+    and the macro values reached (docs/results-format.md)."""
+
+    def each(get, default):
+        return [default if c is None else get(c) for c in per_layer]
+
+    p = run.physics
+    return {"layers": [lay.name for lay in scene.layers],
+            "layer_calibrated": [c is not None for c in per_layer],
+            "layer_met": each(lambda c: c.met, True),
+            "layer_key": each(lambda c: c.key, ""),
+            "layer_kn": each(lambda c: c.kn, p.kn), "layer_ks": each(lambda c: c.ks, p.ks),
+            "layer_friction": [m.friction for m in run.layers],
+            "layer_rolling_friction": [m.rolling_friction for m in run.layers],
+            "layer_nbs": each(lambda c: c.bond, 0.0), "layer_sbs": each(lambda c: c.bond, 0.0),
+            "layer_c": each(lambda c: c.cohesion, 0.0),
+            "layer_phi": each(lambda c: c.friction_angle, None),
+            "layer_E": each(lambda c: c.young, None),
+            "layer_target_c": [lay.material.cohesion for lay in scene.layers],
+            "layer_target_phi": [lay.material.friction_angle for lay in scene.layers],
+            "layer_target_E": [lay.material.young for lay in scene.layers]}
