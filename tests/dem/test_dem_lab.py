@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 from geoslope_dem.lab.biaxial import _elastic, biaxial, biaxial_test, specimens
-from geoslope_dem.lab.box import fit_principal, fit_shear
 from geoslope_dem.lab.direct_shear import direct_shear
+from geoslope_dem.lab.envelope import fit_principal, fit_shear
 from geoslope_dem.params import DemParams
 
 PRESSURES = [20e3, 40e3, 60e3]  # Pa

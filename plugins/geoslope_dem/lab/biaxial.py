@@ -28,17 +28,16 @@ import numpy as np
 from geoslope_dem.engine.model import DemModel, Physics
 from geoslope_dem.lab.box import (
     BOX_WALLS,
-    MohrCoulomb,
     box_segments,
     box_size,
     box_stresses,
     check_converged,
-    fit_principal,
     fitted_strain,
     lab_physics,
     packed_box,
     servo_speed,
 )
+from geoslope_dem.lab.envelope import MohrCoulomb, fit_principal
 from geoslope_dem.slope import SlopeRun
 
 

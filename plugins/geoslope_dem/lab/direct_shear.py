@@ -20,7 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from geoslope_dem.engine.model import DemModel
-from geoslope_dem.lab.box import MohrCoulomb, check_converged, fit_shear, packed_box, servo_speed
+from geoslope_dem.lab.box import check_converged, packed_box, servo_speed
+from geoslope_dem.lab.envelope import MohrCoulomb, fit_shear
 from geoslope_dem.slope import SlopeRun
 
 LOWER = ("base", "lower_left", "lower_right", "lower_rim")
