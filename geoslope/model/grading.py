@@ -1,7 +1,8 @@
-"""A graded packing's radius field: fine particles in a band, coarser ones in the far field.
+"""A graded packing's radius field: fine particles in a fine region, coarser ones in the far
+field.
 
 `RadiusField` gives each point a size factor s(x) >= 1 (dimensionless): 1 inside the
-``band`` polygon (where the candidate critical surfaces run, docs/planner.md item 4),
+``fine_region`` polygon (where the candidate critical surfaces run, docs/planner.md item 4),
 rising smoothly (3t² − 2t³, t = distance / ``transition``) to ``coarse_factor`` at
 ``transition`` m outside it, so that no wall of large particles meets small ones. A source
 draws a particle's radius as s(centre) × its fine radius and its centres at a density
@@ -19,39 +20,39 @@ from geoslope.model.polygon import inside_polygon, polygon_area
 
 __all__ = ["RadiusField"]
 
-_CHUNK = 20_000  # points per distance evaluation (chunk × band edges floats in memory)
+_CHUNK = 20_000  # points per distance evaluation (chunk × region edges floats in memory)
 
 
 @dataclass(frozen=True)
 class RadiusField:
     """Size factor s(x) of a graded packing (module docstring).
 
-    band : (P, 2) m, a closed polygon (P >= 3, either orientation): s = 1 inside.
+    fine_region : (P, 2) m, a closed polygon (P >= 3, either orientation): s = 1 inside.
     coarse_factor : s of the far field (>= 1). transition : m, the width of the smooth
-    rise from 1 at the band's edge to `coarse_factor`.
+    rise from 1 at the fine region's edge to `coarse_factor`.
     """
 
-    band: np.ndarray
+    fine_region: np.ndarray
     coarse_factor: float
     transition: float
 
     def __post_init__(self) -> None:
-        band = np.asarray(self.band, float)
-        if band.ndim != 2 or band.shape[1] != 2 or len(band) < 3:
-            raise ValueError(f"band: expected a polygon of at least 3 [x, y] points, got "
-                             f"shape {band.shape}")
-        if not polygon_area(band) > 0:
-            raise ValueError("band: the polygon has no area")
+        region = np.asarray(self.fine_region, float)
+        if region.ndim != 2 or region.shape[1] != 2 or len(region) < 3:
+            raise ValueError(f"fine_region: expected a polygon of at least 3 [x, y] points, "
+                             f"got shape {region.shape}")
+        if not polygon_area(region) > 0:
+            raise ValueError("fine_region: the polygon has no area")
         if not self.coarse_factor >= 1.0:
             raise ValueError(f"coarse_factor: expected >= 1, got {self.coarse_factor}")
         if not self.transition > 0.0:
             raise ValueError(f"transition: expected > 0 m, got {self.transition}")
-        object.__setattr__(self, "band", band)
+        object.__setattr__(self, "fine_region", region)
 
     def distance(self, xy: np.ndarray) -> np.ndarray:
-        """(N,) m from each point of `xy` (N, 2) to the band, 0 inside it."""
+        """(N,) m from each point of `xy` (N, 2) to the fine region, 0 inside it."""
         xy = np.asarray(xy, float).reshape(-1, 2)
-        a = self.band
+        a = self.fine_region
         ab = np.roll(a, -1, axis=0) - a
         ab2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
         out = np.empty(len(xy))

@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import AliasChoices, Field, model_validator
 
 import geoslope
 
@@ -68,25 +68,27 @@ class LayerParams(geoslope.PluginParams):
 
 class GradingParams(geoslope.PluginParams):
     """A graded packing (`geoslope.RadiusField`, docs/method.md §1 "Graded packings"): the
-    source's rmin–rmax inside `band`, radii × `coarse_factor` in the far field."""
+    source's rmin–rmax inside `fine_region`, radii × `coarse_factor` in the far field."""
 
-    band: list[tuple[float, float]] = Field(
-        ..., min_length=3, description="closed polygon [[x, y], ...] (m) where the particles "
-        "are fine (the source's rmin–rmax): where the candidate critical surfaces run")
+    fine_region: list[tuple[float, float]] = Field(
+        ..., min_length=3, validation_alias=AliasChoices("fine_region", "band"),
+        description="closed polygon [[x, y], ...] (m) where the particles are fine (the "
+        "source's rmin–rmax): where the candidate critical surfaces run; also read as `band` "
+        "(its former name)")
     coarse_factor: float = Field(2.0, ge=1.0, le=4.0,
                                  description="far-field radii over the fine ones")
     transition: float = Field(
         4.0, gt=0, description="width of the smooth rise from fine to coarse outside the "
-        "band, in fine mean diameters (rmin + rmax)")
+        "fine region, in fine mean diameters (rmin + rmax)")
 
     @model_validator(mode="after")
     def _check(self) -> GradingParams:
-        self.field(1.0)  # a band with no area is refused here, naming the key
+        self.field(1.0)  # a fine region with no area is refused here, naming the key
         return self
 
     def field(self, diameter: float) -> geoslope.RadiusField:
         """The radius field, `diameter` (m) the fine mean diameter."""
-        return geoslope.RadiusField(np.array(self.band, float), self.coarse_factor,
+        return geoslope.RadiusField(np.array(self.fine_region, float), self.coarse_factor,
                                     self.transition * diameter)
 
 
@@ -139,7 +141,7 @@ class DemParams(geoslope.PluginParams):
         "the friction and rolling_friction of layers with c = 0, which it does not "
         "calibrate (docs/calibration.md, \"Layers\")")
     grading: GradingParams | None = Field(
-        None, description="graded packing: fine radii (rmin–rmax) in grading.band, "
+        None, description="graded packing: fine radii (rmin–rmax) in grading.fine_region, "
         "coarse_factor × them in the far field; bonds scale with the size (docs/method.md "
         "§1); null: one radius range everywhere")
     threads: int | None = Field(

@@ -41,7 +41,7 @@ class NumbaDem(geoslope.ParticleSource):
 
     def check(self, scene: geoslope.Scene) -> None:
         """`layers` names layers of the scene (with `calibrate`, only layers of c = 0);
-        `grading.band` covers some of its soil."""
+        `grading.fine_region` covers some of its soil."""
         names = [lay.name for lay in scene.layers]
         if len(set(names)) != len(names) and self.params.layers:
             raise ValueError(f"layers: the scene's layer names repeat ({', '.join(names)}); "
@@ -64,8 +64,8 @@ class NumbaDem(geoslope.ParticleSource):
         if g is not None:
             field = g.field(self.params.rmin + self.params.rmax)
             if not field.fine_area(scene.polygon(), self.params.rmax) > 0.0:
-                raise ValueError("grading.band: the polygon covers none of the scene's soil; "
-                                 "expected the region where the critical surfaces run")
+                raise ValueError("grading.fine_region: the polygon covers none of the scene's "
+                                 "soil; expected the region where the critical surfaces run")
 
     def figures(self, state: geoslope.ParticleState, outdir: Path, dpi: int) -> list[Path]:
         """``calibration.png`` if the state carries a calibration (docs/calibration.md)."""

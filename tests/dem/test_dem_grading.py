@@ -1,5 +1,5 @@
-"""Graded packings (source.grading, geoslope.RadiusField): fine in the band, coarse outside,
-bonds scaled with the size, a slope that stands and carries its weight on its walls."""
+"""Graded packings (source.grading, geoslope.RadiusField): fine in the fine region, coarse
+outside, bonds scaled with the size, a slope that stands and carries its weight on its walls."""
 
 import numpy as np
 import pytest
@@ -10,10 +10,10 @@ import geoslope
 from geoslope.study.config import StudyError, parse_study
 from tests.dem.conftest import SMALL
 
-BAND = [[0.6, 0.5], [3.2, 0.5], [3.2, 2.6], [0.6, 2.6]]
-GRADING = {"band": BAND, "coarse_factor": 2.0, "transition": 3.0}
+FINE = [[0.6, 0.5], [3.2, 0.5], [3.2, 2.6], [0.6, 2.6]]
+GRADING = {"fine_region": FINE, "coarse_factor": 2.0, "transition": 3.0}
 CORE = geoslope.RadiusField(np.array([[0.8, 0.7], [3.0, 0.7], [3.0, 2.4], [0.8, 2.4]]), 2, 1)
-"""The band less 0.2 m, more than a particle moves while the packing settles."""
+"""The fine region less 0.2 m, more than a particle moves while the packing settles."""
 
 
 @pytest.fixture(scope="module")
@@ -22,45 +22,54 @@ def graded(small_scene) -> geoslope.ParticleState:
 
 
 def test_radius_field_is_fine_inside_coarse_outside_and_smooth():
-    field = geoslope.RadiusField(np.array(BAND), 2.0, 0.4)
+    field = geoslope.RadiusField(np.array(FINE), 2.0, 0.4)
     pts = np.array([[1.0, 1.0], [3.2 + 0.2, 1.0], [3.2 + 0.4, 1.0], [4.5, 1.0], [1.0, 0.5]])
     np.testing.assert_allclose(field.scale(pts), [1.0, 1.5, 2.0, 2.0, 1.0])
     x = np.linspace(3.0, 4.0, 201)
     s = field.scale(np.c_[x, np.full_like(x, 1.0)])
     assert np.all(np.diff(s) >= 0) and np.max(np.abs(np.diff(s, 2))) < 1e-3
-    # ∫ s⁻² dA: the band's area plus the far field's over s² (a square around the band)
+    # ∫ s⁻² dA: the fine region's area plus the far field's over s² (a square around it)
     square = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]])
-    sharp = geoslope.RadiusField(np.array(BAND), 2.0, 1e-6)
+    sharp = geoslope.RadiusField(np.array(FINE), 2.0, 1e-6)
     inner, outer = 2.6 * 2.1, 12.0 - 2.6 * 2.1
     assert sharp.inverse_square_area(square, 0.01) == pytest.approx(inner + outer / 4, rel=1e-2)
     assert sharp.fine_area(square, 0.01) == pytest.approx(inner, rel=1e-2)
 
 
 @pytest.mark.parametrize(("grading", "message"), [
-    ({"band": [[0, 0], [1, 1]]}, "band"),
-    ({"band": [[0, 0], [1, 1], [2, 2]]}, "band: the polygon has no area"),
-    ({"band": BAND, "coarse_factor": 0.5}, "coarse_factor"),
-    ({"band": BAND, "transition": 0}, "transition"),
+    ({"fine_region": [[0, 0], [1, 1]]}, "fine_region"),
+    ({"fine_region": [[0, 0], [1, 1], [2, 2]]}, "fine_region: the polygon has no area"),
+    ({"fine_region": FINE, "coarse_factor": 0.5}, "coarse_factor"),
+    ({"fine_region": FINE, "transition": 0}, "transition"),
 ])
 def test_bad_grading_is_refused_naming_the_key(grading, message):
     with pytest.raises(ValueError, match=message):
         DemParams(grading=grading)
 
 
-def test_a_band_outside_the_soil_is_refused_before_any_dem_work(small_scene):
+def test_the_former_key_band_is_read_as_fine_region():
+    old = DemParams(grading={"band": FINE, "coarse_factor": 2.0, "transition": 3.0})
+    assert old == DemParams(grading=GRADING)
+    assert old.model_dump()["grading"]["fine_region"] == [tuple(p) for p in FINE]
+    with pytest.raises(ValueError, match=r"grading\.band\s+Extra inputs are not permitted"):
+        DemParams(grading={**GRADING, "band": FINE})
+
+
+@pytest.mark.parametrize("key", ["fine_region", "band"])
+def test_a_fine_region_outside_the_soil_is_refused_before_any_dem_work(small_scene, key):
     text = ("scene: {height: 1.5, angle: 60, toe: [1.0, 0.8], width: 5.0, base: 0.0,\n"
             "        material: {unit_weight: 18.5e3, cohesion: 20e3, friction_angle: 15}}\n"
-            "source: {plugin: numba-dem, grading: {band: [[10, 10], [11, 10], [11, 11]]}}\n"
+            f"source: {{plugin: numba-dem, grading: {{{key}: [[10, 10], [11, 10], [11, 11]]}}}}\n"
             "surfaces: {plugin: circular, centers: {x: [0.5, 2.0, 0.5], y: [3.0, 4.0, 0.5]},\n"
             "           radii: {through_toe: true, extra: 2, step: 0.3}}\n")
-    with pytest.raises(StudyError, match="grading.band: the polygon covers none"):
+    with pytest.raises(StudyError, match="grading.fine_region: the polygon covers none"):
         from geoslope.study.checks import preflight
         preflight(parse_study(text))
 
 
-def test_graded_packing_is_fine_in_the_band_and_coarse_outside(graded, small_scene):
+def test_graded_packing_is_fine_in_its_fine_region_and_coarse_outside(graded, small_scene):
     s, prov = graded, graded.provenance["grading"]
-    field = geoslope.RadiusField(np.array(BAND), 2.0, 3.0 * 0.15)
+    field = geoslope.RadiusField(np.array(FINE), 2.0, 3.0 * 0.15)
     d = field.distance(s.xy)
     scale = graded.provenance["radius_scale"]  # the expansion's common shrink (<= 1)
     inner = CORE.distance(s.xy) == 0.0
@@ -78,7 +87,7 @@ def test_graded_packing_is_fine_in_the_band_and_coarse_outside(graded, small_sce
 
 def test_graded_bonds_scale_with_the_size_and_keep_the_fine_length_per_contact(graded, bonded):
     s = graded
-    field = geoslope.RadiusField(np.array(BAND), 2.0, 3.0 * 0.15)
+    field = geoslope.RadiusField(np.array(FINE), 2.0, 3.0 * 0.15)
     d = field.distance(s.xy)
     core = CORE.distance(s.xy) == 0.0
     both_in = core[s.i] & core[s.j] & s.bonded
