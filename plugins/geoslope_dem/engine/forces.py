@@ -136,7 +136,7 @@ def wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm):
     ----------
     seg : (W, 2, 2) wall end points (m). wvel : (W, 2) wall velocities (m/s), for the
         sliding velocity. wp, wq : (Q,) candidate particle–wall pairs
-        (`geoslope_dem.contacts.wall_pairs`). fsw : (N, W) shear force on each particle
+        (`geoslope_dem.engine.contacts.wall_pairs`). fsw : (N, W) shear force on each particle
         from each wall along t = (-n_y, n_x), n from the particle to the wall (N), updated.
     fwall : (N, W, 2) force each wall exerts on each particle (N), overwritten for the
         listed pairs. Other arrays as in `pair_forces`.
@@ -169,7 +169,7 @@ def wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm):
 def gather(a, rad, fs, mr, cf, ptr, idx, sign, wq, wptr, fsw, fwall, rolling):
     """Force (fx, fy) (N) and moment (N m) on particle a from its pairs and walls.
 
-    ptr, idx, sign : its contacts (`geoslope_dem.contacts.contact_csr`). rolling : add the
+    ptr, idx, sign : its contacts (`geoslope_dem.engine.contacts.contact_csr`). rolling : add the
     rolling moments ``mr``. Other arrays as in `pair_forces` and `wall_forces`.
     """
     fx = 0.0

@@ -4,13 +4,13 @@ Numba DEM found by virtual biaxial tests (docs/calibration.md).
 The unknowns are the contact-bond strength S = NBS = SBS (N), the particle friction μp
 and the particle normal stiffness kn (ks / kn kept as given; the walls' stiffnesses are
 scaled with kn). The specimen is packed and consolidated with the starting micro
-parameters (`geoslope_dem.biaxial.specimens`) and kept, so that every iteration bonds the
+parameters (`geoslope_dem.lab.biaxial.specimens`) and kept, so that every iteration bonds the
 same contact network (re-consolidating at every trial makes the macro values chaotic:
 a 1e-4 change of kn moved φ by 4°). With ``reconsolidate``, once the targets are met
 and kn or μp differ by more than 10 % from those of the consolidation, the specimen is
 consolidated again with them and the iteration goes on (on the paper case this does not
 settle: each new consolidation moves c, φ, E by 10–25 %, docs/calibration.md). Each
-iteration runs `geoslope_dem.biaxial.biaxial` on the specimen and takes a Newton step
+iteration runs `geoslope_dem.lab.biaxial.biaxial` on the specimen and takes a Newton step
 on log scales, from x = ln (kn, S, μp) to y = ln (E, t_ref, tan φ), with
 t_ref = c cos φ + s_ref sin φ the envelope's strength at s_ref = 1.5 × the mean σ3 (near
 the middle of the tested stresses: unlike c, it does not trade off against φ).
