@@ -13,7 +13,7 @@ two threads ran 2.0 × one thread with OpenMP and 1.0 × with TBB (docs/performa
 module therefore asks Numba to prefer OpenMP, unless the user chose a layer
 (``NUMBA_THREADING_LAYER`` or ``NUMBA_THREADING_LAYER_PRIORITY``); it takes effect if no
 parallel kernel has run yet in the process. GNU OpenMP does not survive a fork: worker
-processes are spawned (`geoslope.study.run.side_by_side`).
+processes are spawned (`geoslope.study.workers.side_by_side`).
 """
 
 from __future__ import annotations
