@@ -6,9 +6,11 @@ import logging
 
 import numpy as np
 import pytest
-from geoslope_dem import calibration as cal
-from geoslope_dem.model import DemModel, Physics
-from geoslope_dem.plugin import DemParams, DemStrengthReduction, NumbaDem, ReductionParams
+from geoslope_dem import calibrated_slope
+from geoslope_dem.engine.model import DemModel, Physics
+from geoslope_dem.lab import calibration as cal
+from geoslope_dem.params import DemParams, ReductionParams
+from geoslope_dem.plugin import DemStrengthReduction, NumbaDem
 from geoslope_dem.slope import LayerMicro, build_slope, layer_thickness, thin_layers
 
 import geoslope
@@ -197,7 +199,7 @@ def stand_in_calibration(monkeypatch) -> list[dict]:
             confining=list(lab.pressures), n_particles=1, targets=dict(targets), history=[],
             curves={}, seconds=0.0, key=f"k{c:g}")
 
-    monkeypatch.setattr(cal, "calibrate", fake)
+    monkeypatch.setattr(calibrated_slope, "calibrate", fake)
     return calls
 
 

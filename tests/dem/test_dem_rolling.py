@@ -1,4 +1,4 @@
-"""Rolling resistance of the numba-dem contact law (`geoslope_dem.forces`).
+"""Rolling resistance of the numba-dem contact law (`geoslope_dem.engine.forces`).
 
 Moments counter-clockwise positive; R̄ = r_a r_b / (r_a + r_b); the moment on a disk is
 capped at μ_r R̄ Fn. Beds are fixed disks of radius `BED` (m) ≫ r, so that R̄ → r.
@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from geoslope_dem.model import DemModel, Physics
+from geoslope_dem.engine.model import DemModel, Physics
 
 R = 0.05
 BED = 100.0
@@ -153,7 +153,7 @@ def test_rolling_moments_survive_a_state_round_trip():
 
 
 def test_rolling_friction_reaches_the_source_and_the_dem_references():
-    from geoslope_dem.plugin import DemParams, ReductionParams
+    from geoslope_dem.params import DemParams, ReductionParams
 
     assert DemParams(rolling_friction=0.2).physics().rolling_friction == 0.2
     assert DemParams().physics().rolling_friction == 0.0

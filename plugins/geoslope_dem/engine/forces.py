@@ -30,7 +30,7 @@ local damping of the integrator; particle–wall contacts have none. ``mu_r = 0`
 
 Parallel and race-free: `pair_forces` updates each contact alone (``prange`` over
 contacts) and stores its force, as `wall_forces` (serial: few pairs) does; `gather` then
-sums a particle's contacts in the order of the lists (`geoslope_dem.contacts`), the
+sums a particle's contacts in the order of the lists (`geoslope_dem.engine.contacts`), the
 order the serial loop used, so that results are bit-identical for any number of threads.
 """
 
@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from geoslope_dem.contacts import to_segment
+from geoslope_dem.engine.contacts import to_segment
 
 # layout of the physics parameter vector `prm` shared by the kernels; the particle and
 # rolling friction are per particle (`pair_forces`), not in it
@@ -136,7 +136,7 @@ def wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm):
     ----------
     seg : (W, 2, 2) wall end points (m). wvel : (W, 2) wall velocities (m/s), for the
         sliding velocity. wp, wq : (Q,) candidate particle–wall pairs
-        (`geoslope_dem.contacts.wall_pairs`). fsw : (N, W) shear force on each particle
+        (`geoslope_dem.engine.contacts.wall_pairs`). fsw : (N, W) shear force on each particle
         from each wall along t = (-n_y, n_x), n from the particle to the wall (N), updated.
     fwall : (N, W, 2) force each wall exerts on each particle (N), overwritten for the
         listed pairs. Other arrays as in `pair_forces`.
@@ -169,7 +169,7 @@ def wall_forces(x, v, w, rad, seg, wvel, wp, wq, fsw, fwall, prm):
 def gather(a, rad, fs, mr, cf, ptr, idx, sign, wq, wptr, fsw, fwall, rolling):
     """Force (fx, fy) (N) and moment (N m) on particle a from its pairs and walls.
 
-    ptr, idx, sign : its contacts (`geoslope_dem.contacts.contact_csr`). rolling : add the
+    ptr, idx, sign : its contacts (`geoslope_dem.engine.contacts.contact_csr`). rolling : add the
     rolling moments ``mr``. Other arrays as in `pair_forces` and `wall_forces`.
     """
     fx = 0.0
