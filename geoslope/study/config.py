@@ -12,6 +12,7 @@ from __future__ import annotations
 import difflib
 import re
 import typing
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -232,8 +233,9 @@ class PlannerConfig(Settings):
 
     reference: str = Field("bishop", description="the scene-only reference method of the "
                            "pre-search: it scores every trial surface of the study")
-    band: float = Field(0.1, gt=0, description="candidate surfaces: pre-search FS within "
-                        "this fraction of its minimum; the planned domain holds them")
+    fs_window: float = Field(0.1, gt=0, description="candidate surfaces: pre-search FS "
+                             "within this fraction of its minimum; the planned domain holds "
+                             "them")
     margin: float = Field(0.1, ge=0, description="domain margin beyond the candidates' "
                           "reach, in slope heights, added to the sequences' band")
     starts: int = Field(3, ge=1, description="surface search: the best coarse surfaces "
@@ -246,6 +248,21 @@ class PlannerConfig(Settings):
     coarse_factor: float = Field(
         2.0, ge=1.0, le=4.0, description="graded packing: far-field radii over the "
         "study's (a source with `grading` in its params); 1: never graded")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _band_renamed(cls, data: Any) -> Any:
+        """``band``, the old name of ``fs_window``: still read, with a note naming the new key."""
+        if not isinstance(data, dict) or "band" not in data:
+            return data
+        if "fs_window" in data:
+            raise ValueError("band and fs_window: both given; band is the old name of "
+                             "fs_window, keep fs_window")
+        # FutureWarning, not DeprecationWarning: the note is for the study's author, and
+        # Python shows DeprecationWarning only to code run as __main__
+        warnings.warn("planner.band is now planner.fs_window (the same setting); write "
+                      "fs_window", FutureWarning, stacklevel=2)
+        return {("fs_window" if k == "band" else k): v for k, v in data.items()}
 
 
 class _CoreSections(Settings):

@@ -3,8 +3,8 @@
 From the study, before any DEM work (docs/planner.md has the why of each step):
 
 1. **Pre-search.** The scene-only reference ``planner.reference`` (default Bishop) scores
-   every trial surface of the study; the candidates are those within ``planner.band`` of its
-   minimum FS_0: where the critical surfaces of the other methods can run.
+   every trial surface of the study; the candidates are those within ``planner.fs_window``
+   of its minimum FS_0: where the critical surfaces of the other methods can run.
 2. **Domain.** The ground is cut to the candidates' reach in x plus a margin of
    ``planner.margin`` slope heights and the sequences' search band (``sequences.band``
    r_max); the base is kept. A study with a reference that runs the packing (a DEM
@@ -173,6 +173,7 @@ def _merge(parts: list):
 class Plan:
     """A planned study and what it was planned from (module docstring).
 
+    fs_window: the candidates' pre-search FS within this fraction of its minimum.
     domain, study_domain: (x_min, x_max, base) m. radii, study_radii: (rmin, rmax) m or None.
     grading: the proposed ``source.grading`` (None: none), graded: whether it is planned,
     graded_ratio: its particles over the uniform packing's, grading_note: why.
@@ -188,7 +189,7 @@ class Plan:
     reference: str
     fs_presearch: float
     fs_reference: dict[str, float]
-    band: float
+    fs_window: float
     surfaces_total: int
     candidates: int
     domain: tuple[float, float, float]
@@ -233,7 +234,7 @@ class Plan:
     def record(self) -> dict:
         """The plan as plain data, for the results file's ``/plan`` (docs/results-format.md)."""
         out = {k: getattr(self, k) for k in (
-            "target_error", "share", "reference", "fs_presearch", "fs_reference", "band",
+            "target_error", "share", "reference", "fs_presearch", "fs_reference", "fs_window",
             "surfaces_total", "candidates", "domain", "study_domain", "radii", "study_radii",
             "particles", "study_particles", "grading", "graded", "graded_ratio",
             "grading_note",
@@ -559,9 +560,9 @@ def make_plan(study: Study, outdir: Path | None = None,
         raise study.error([(("surfaces",), f"too small for any plan: the pre-search "
                             f"({ref.name}) finds no admissible trial surface")])
     fs_min = float(np.nanmin(fs0))
-    band = cfg.planner.band
-    cand = [s for s, f in zip(all_surfaces, fs0, strict=True) if f <= fs_min * (1 + band)]
-    cand_fs = fs0[fs0 <= fs_min * (1 + band)]
+    window = cfg.planner.fs_window
+    cand = [s for s, f in zip(all_surfaces, fs0, strict=True) if f <= fs_min * (1 + window)]
+    cand_fs = fs0[fs0 <= fs_min * (1 + window)]
     rows, full, graded = _measurements(study)
     notes: list[str] = []
 
@@ -745,7 +746,7 @@ def make_plan(study: Study, outdir: Path | None = None,
     notes.append("the source's equilibrium ratio is the study's (not planned: on the paper "
                  "case the graph FS moved by up to 1.6 %, not monotonically, between 1e-4 and "
                  "3e-3, for under 10 % of the source's steps; docs/planner.md item 6)")
-    return Plan(str(study.path or "<study>"), target, share, ref.name, fs_min, fs_ref, band,
+    return Plan(str(study.path or "<study>"), target, share, ref.name, fs_min, fs_ref, window,
                 len(all_surfaces), len(cand), domain, study_domain, radii, study_radii,
                 particles, study_particles, size_note,
                 grading, graded_chosen, graded_ratio, grading_note,
@@ -787,7 +788,7 @@ def format_plan(plan: Plan) -> str:
            else "")
     lines.append(f"  pre-search: {plan.reference} on the study's {plan.surfaces_total:,} trial "
                  f"surfaces: minimum FS {plan.fs_presearch:.4f}{ref}")
-    lines.append(f"  candidates: {plan.candidates} surfaces within {plan.band:.0%} of it")
+    lines.append(f"  candidates: {plan.candidates} surfaces within {plan.fs_window:.0%} of it")
     lines.append(f"  domain: x {x0:.2f}–{x1:.2f} m, base y {b:.2f} m (the study's: x "
                  f"{sx0:g}–{sx1:g} m, base {sb:g} m); ground area {_area(plan.domain, scene):.1f}"
                  f" of {_area(plan.study_domain, scene):.1f} m²")

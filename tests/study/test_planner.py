@@ -10,7 +10,7 @@ import pytest
 
 from geoslope import load_results
 from geoslope.cli import main
-from geoslope.study.planner import SurfaceSearch
+from geoslope.study.planner import SurfaceSearch, format_plan
 
 SMALL = """
 title: small planner scene
@@ -71,6 +71,15 @@ def test_planned_run_meets_its_target_against_the_full_run(small, tmp_path, caps
         errors = json.loads(plan["expected_error"])
         assert max(errors.values()) <= target
         assert json.loads(plan["domain"])[1] < 9.0  # the far field is cut
+        assert plan["fs_window"] == 0.1
+    old = tmp_path / "old.h5"  # as written before the FS window had its name
+    old.write_bytes((planned / "results.h5").read_bytes())
+    with h5py.File(old, "r+") as h5:
+        h5["plan"].attrs["band"] = h5["plan"].attrs["fs_window"]
+        del h5["plan"].attrs["fs_window"]
+    capsys.readouterr()
+    assert main(["show", str(old)]) == 0
+    assert f"{old}: small planner scene" in capsys.readouterr().out
 
 
 def test_plan_prints_its_parts_and_runs_no_dem(small, capsys, monkeypatch):
@@ -184,6 +193,25 @@ def test_particle_size_is_the_coarsest_measured_within_the_share(small, tmp_path
     else:
         assert f"H/r̄ {size}, the coarsest measured size" in line
         assert f"(H/r̄ {size}):" in line  # the radii planned
+
+
+def test_planner_band_is_read_as_fs_window_with_a_note(small, capsys):
+    """``planner.band``, the FS window's old name, still plans the same, with a note."""
+    from geoslope.study.config import StudyError, load_study
+    from geoslope.study.planner import make_plan
+
+    with pytest.warns(FutureWarning, match=r"planner\.band is now planner\.fs_window"):
+        old = load_study(small, ["planner.band=0.05"])
+    new = load_study(small, ["planner.fs_window=0.05"])
+    assert old.config.planner == new.config.planner and new.config.planner.fs_window == 0.05
+    with pytest.warns(FutureWarning):  # the planned study is derived from it
+        a = make_plan(old)
+    b = make_plan(new)
+    assert a.candidates == b.candidates < make_plan(load_study(small)).candidates
+    assert "within 5% of it" in format_plan(a)
+    with pytest.raises(StudyError, match="keep fs_window") as info:
+        load_study(small, ["planner.band=0.05", "planner.fs_window=0.05"])
+    assert [where for where, _ in info.value.errors] == ["planner"]
 
 
 def test_auto_resolution_is_refused_in_a_sweep(small, capsys):
