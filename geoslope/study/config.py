@@ -9,7 +9,10 @@ reported together.
 
 from __future__ import annotations
 
+import copy
 import difflib
+import itertools
+import json
 import re
 import typing
 import warnings
@@ -36,7 +39,8 @@ from geoslope.roles.base import ROLES, Plugin
 from geoslope.roles.presets import DEFAULT_METHOD, METHODS, with_method
 from geoslope.roles.registry import PluginError, PluginRegistry, get_registry
 
-__all__ = ["StudyError", "Study", "StudyConfig", "load_study", "parse_study", "apply_overrides"]
+__all__ = ["StudyError", "Study", "StudyConfig", "load_study", "parse_study", "apply_overrides",
+           "set_item"]
 
 DEFAULT_PLUGINS: dict[str, str | None] = {role: cls.default for role, cls in ROLES.items()
                                            if not cls.many}
@@ -349,7 +353,11 @@ class Variant:
 
 @dataclass
 class Study:
-    """A validated study: core config plus instantiated plugins."""
+    """A validated study: core config plus instantiated plugins.
+
+    text, path: the study file; overrides: its ``--set`` items; changes: the (key path,
+    value) pairs applied after them (`derive`); registry: the plugins it was checked against.
+    """
 
     config: StudyConfig
     text: str
@@ -361,10 +369,21 @@ class Study:
     variants: list[Variant]
     references: list[Plugin] = field(default_factory=list)
     overrides: list[str] = field(default_factory=list)
+    changes: list[tuple[str, Any]] = field(default_factory=list)
+    registry: PluginRegistry | None = field(default=None, repr=False, compare=False)
 
     @property
     def is_comparison(self) -> bool:
         return bool(self.config.variants)
+
+    def derive(self, changes: dict[str, Any]) -> Study:
+        """A new, fully validated study: this one with `changes` (key path -> Python value,
+        e.g. ``{"scene.ground": [[0, 3], [4, 3]], "source.rmin": 0.04}``) applied after its
+        own overrides and changes, as the equivalent ``--set`` items would be. Its path is
+        this one's (relative paths resolve as before); this study is not modified. Raises
+        `StudyError` naming the key path of a bad value."""
+        return parse_study(self.text, self.path, self.overrides, self.registry,
+                           [*self.changes, *copy.deepcopy(list(changes.items()))])
 
     def input_files(self) -> set[Path]:
         """Every file path in the plugins' parameters (files the study reads)."""
@@ -394,8 +413,7 @@ class Study:
 
     def error(self, errors: list[tuple[tuple, str]]) -> StudyError:
         """A `StudyError` for (key path, message) pairs, each located by line or ``--set``."""
-        lines, _ = _compose(self.text)
-        where = _Locator(lines, _override_paths(self.overrides))
+        where = _Locator(_compose(self.text)[0], _set_paths(self.overrides, self.changes))
         return StudyError(self.source_name, [(where(p), m) for p, m in errors])
 
 
@@ -428,13 +446,9 @@ def _compose(text: str) -> tuple[dict[tuple, int], list[tuple[tuple, int, int]]]
     return lines, duplicates
 
 
-def _override_paths(overrides: list[str]) -> dict[tuple, str]:
-    """Key path -> the ``--set`` item that set it."""
-    out: dict[tuple, str] = {}
-    for item in overrides:
-        key = item.split("=", 1)[0].strip()
-        out[tuple(int(p) if p.isdigit() else p for p in key.split("."))] = item
-    return out
+def _key_path(key: str) -> tuple:
+    """``references.0.plugin`` as ``("references", 0, "plugin")``."""
+    return tuple(int(p) if p.isdigit() else p for p in key.split("."))
 
 
 class _Locator:
@@ -495,82 +509,92 @@ def _pydantic_errors(exc: ValidationError, prefix: tuple,
     return out
 
 
+def set_item(key: str, value: Any) -> str:
+    """The ``--set`` item ``key=value`` of a typed change, its value as JSON (a YAML flow
+    value); for display only: plans, sweep cases, where an error is."""
+    return f"{key}={json.dumps(value, default=str)}"
+
+
+def _set_paths(overrides: list[str], changes: list[tuple[str, Any]]) -> dict[tuple, str]:
+    """Key path -> the ``--set`` item that set it (a change's as `set_item` shows it)."""
+    items = [(item, item.split("=", 1)[0].strip()) for item in overrides]
+    items += [(set_item(key, value), key) for key, value in changes]
+    return {_key_path(key): item for item, key in items}
+
+
+def _parsed(item: str, source: str) -> tuple[str, str, Any]:
+    """(item, key path, value parsed as YAML) of a ``--set`` item; StudyError naming a bad one."""
+    def fail(msg: str) -> StudyError:
+        return StudyError(source, [(f"--set {item}", msg)])
+
+    if "=" not in item:
+        raise fail("expected key.path=value")
+    key, raw = (x.strip() for x in item.split("=", 1))
+    try:
+        return item, key, yaml.safe_load(raw)
+    except yaml.YAMLError as exc:
+        raise fail(f"the value {raw!r} is not valid YAML: "
+                   f"{getattr(exc, 'problem', None) or exc}") from None
+
+
+def _put(data: dict, key: str, value: Any) -> str | None:
+    """Set the dotted `key` of the raw study dict `data` to `value` (in place), making the
+    sections on the way: list items by index, the index one past the end appending one.
+    Returns what keeps it from being set, None once it is."""
+    parts = key.split(".")
+    if not all(parts):
+        return f"expected a dotted key path like scene.height, got {key!r}"
+    node: Any = data
+    for n, p in enumerate(parts):
+        here = ".".join(parts[:n]) or "the study"
+        last = n == len(parts) - 1
+        if isinstance(node, list):
+            if not re.fullmatch(r"\d+", p) or int(p) > len(node):
+                return (f"{here} is a list of {len(node)} item(s): expected an index "
+                        f"0..{len(node)} ({len(node)} appends), got {p!r}")
+            k = int(p)
+            if k == len(node):
+                node.append(value if last else {})
+            elif last:
+                node[k] = value
+            node = node[k]
+        elif isinstance(node, dict):
+            if last:
+                node[p] = value
+            elif not isinstance(node.get(p), dict | list):
+                if node.get(p) is not None:
+                    return f"{'.'.join(parts[:n + 1])} is {node[p]!r}, not a section"
+                node[p] = [] if parts[n + 1].isdigit() else {}
+            node = node[p]
+        else:
+            return f"{here} is {node!r}, not a section"
+    return None
+
+
+def _apply(data: dict, overrides: list[str], changes: list[tuple[str, Any]],
+           source: str) -> dict:
+    """`data` (changed in place) with the ``--set`` `overrides`, then the (key path, value)
+    `changes`, set in order; the first that cannot be raises `StudyError` naming it."""
+    items = itertools.chain((_parsed(item, source) for item in overrides),
+                            ((set_item(k, v), k, copy.deepcopy(v)) for k, v in changes))
+    for item, key, value in items:
+        problem = _put(data, key, value)
+        if problem:
+            raise StudyError(source, [(f"--set {item}", problem)])
+    return data
+
+
 def apply_overrides(data: dict, overrides: list[str], source: str = "<study>") -> dict:
     """Apply ``key.path=value`` overrides (value parsed as YAML) to the raw study dict.
 
     List items are addressed by index (``references.0.plugin=bishop``); the index one
     past the end appends an item. Bad items raise `StudyError` naming the item.
     """
-    for item in overrides:
-        def fail(msg: str, item: str = item) -> StudyError:
-            return StudyError(source, [(f"--set {item}", msg)])
-
-        if "=" not in item:
-            raise fail("expected key.path=value")
-        key, raw = (x.strip() for x in item.split("=", 1))
-        try:
-            value = yaml.safe_load(raw)
-        except yaml.YAMLError as exc:
-            raise fail(f"the value {raw!r} is not valid YAML: "
-                       f"{getattr(exc, 'problem', None) or exc}") from None
-        parts = key.split(".")
-        if not all(parts):
-            raise fail(f"expected a dotted key path like scene.height, got {key!r}")
-        node: Any = data
-        for n, p in enumerate(parts):
-            here = ".".join(parts[:n]) or "the study"
-            last = n == len(parts) - 1
-            if isinstance(node, list):
-                if not re.fullmatch(r"\d+", p) or int(p) > len(node):
-                    raise fail(f"{here} is a list of {len(node)} item(s): expected an index "
-                               f"0..{len(node)} ({len(node)} appends), got {p!r}")
-                k = int(p)
-                if k == len(node):
-                    node.append(value if last else {})
-                elif last:
-                    node[k] = value
-                node = node[k]
-            elif isinstance(node, dict):
-                if last:
-                    node[p] = value
-                elif not isinstance(node.get(p), dict | list):
-                    if node.get(p) is not None:
-                        raise fail(f"{'.'.join(parts[:n + 1])} is {node[p]!r}, not a section")
-                    node[p] = [] if parts[n + 1].isdigit() else {}
-                node = node[p]
-            else:
-                raise fail(f"{here} is {node!r}, not a section")
-    return data
+    return _apply(data, list(overrides), [], source)
 
 
-def _plugin(registry: PluginRegistry, role: str, section: dict | None, path: tuple,
-            errors: list, base_dir: Path | None, default: str | None) -> Plugin | None:
-    if section is None:
-        section = {"plugin": default} if default else None
-    if section is None:
-        return None
-    section = dict(section)
-    name = section.pop("plugin", default)
-    if name is None:
-        errors.append((path + ("plugin",), f"missing: which {role} plugin to use"))
-        return None
-    try:
-        cls = registry.get(role, name)
-    except PluginError as exc:
-        errors.append((path + ("plugin",), str(exc)))
-        return None
-    try:
-        params = cls.Params.model_validate(section, context={"base_dir": base_dir})
-    except ValidationError as exc:
-        errors.extend(_pydantic_errors(exc, path, cls.Params))
-        return None
-    return cls(params)
-
-
-def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
-                registry: PluginRegistry | None = None) -> Study:
-    """Validate a study given as YAML text; raise StudyError listing every problem."""
-    source = str(path) if path else "<study>"
+def _load_yaml(text: str, source: str) -> dict:
+    """The study text as a raw dict; StudyError for a YAML syntax error or a non-mapping."""
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -579,120 +603,204 @@ def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
         problem = getattr(exc, "problem", None) or str(exc)
         raise StudyError(source, [(where, f"YAML syntax error: {problem}")]) from None
     if data is None:
-        data = {}
+        return {}
     if not isinstance(data, dict):
         raise StudyError(source, [("", "expected a mapping of sections, "
                                        f"got {type(data).__name__}")])
-    data = apply_overrides(data, list(overrides), source)
-    method_errors: list[tuple[tuple, str]] = []
-    if data.get("source") is not None:  # the graph method runs: fill in its preset
-        data = _with_method(data, (), method_errors)
-    if isinstance(data.get("variants"), dict):
-        data = _variants_by_key_path(data, source, method_errors)
-    lines, duplicates = _compose(text)
-    where = _Locator(lines, _override_paths(list(overrides)))
-    base_dir = path.parent if path else None
-    registry = registry or get_registry()
-    errors: list[tuple[tuple | str, str]] = [
-        (f"line {again}: {'.'.join(map(str, p))}",
-         f"duplicated key (first on line {first}); YAML would silently keep this value")
-        for p, first, again in duplicates] + method_errors
-    try:
-        cfg = StudyConfig.model_validate(data, context={"base_dir": base_dir})
-    except ValidationError as exc:
-        errors.extend(_pydantic_errors(exc, (), StudyConfig))
-        bad = {p[0] for p, _ in errors if isinstance(p, tuple) and p}
-        for role, default in DEFAULT_PLUGINS.items():  # the plugin sections' errors as well
-            if isinstance(data.get(role), dict) and role not in bad:
-                _plugin(registry, role, data[role], (role,), errors, base_dir, default)
-        raise StudyError(source, [(where(p), m) for p, m in errors]) from None
+    return data
 
-    plugins: dict[str, Plugin | None] = {}
-    # without a particle source the graph-method stages are skipped: no defaults for them
+
+@dataclass
+class _Check:
+    """The checking of one study: the registry, the folder its relative paths start from,
+    how errors are located, and the (key path, message) errors found so far."""
+
+    registry: PluginRegistry
+    base_dir: Path | None
+    source: str
+    where: _Locator
+    errors: list[tuple[tuple | str, str]]
+
+    def failed(self) -> StudyError:
+        """The errors found, each located."""
+        return StudyError(self.source, [(self.where(p), m) for p, m in self.errors])
+
+    def plugin(self, role: str, section: dict | None, path: tuple,
+               default: str | None) -> Plugin | None:
+        """The plugin of a role's `section` at `path` (None: the `default`, or no plugin);
+        None with its errors noted if it has any."""
+        if section is None:
+            section = {"plugin": default} if default else None
+        if section is None:
+            return None
+        section = dict(section)
+        name = section.pop("plugin", default)
+        if name is None:
+            self.errors.append((path + ("plugin",), f"missing: which {role} plugin to use"))
+            return None
+        try:
+            cls = self.registry.get(role, name)
+        except PluginError as exc:
+            self.errors.append((path + ("plugin",), str(exc)))
+            return None
+        try:
+            params = cls.Params.model_validate(section, context={"base_dir": self.base_dir})
+        except ValidationError as exc:
+            self.errors.extend(_pydantic_errors(exc, path, cls.Params))
+            return None
+        return cls(params)
+
+
+def parse_study(text: str, path: Path | None = None, overrides: list[str] = (),
+                registry: PluginRegistry | None = None,
+                changes: list[tuple[str, Any]] = ()) -> Study:
+    """Validate a study given as YAML text, its ``--set`` `overrides` applied, then its
+    (key path, value) `changes` (`Study.derive`); raise StudyError listing every problem."""
+    source = str(path) if path else "<study>"
+    overrides, changes = list(overrides), list(changes)
+    data = _apply(_load_yaml(text, source), overrides, changes, source)
+    lines, duplicates = _compose(text)
+    check = _Check(registry or get_registry(), path.parent if path else None, source,
+                   _Locator(lines, _set_paths(overrides, changes)),
+                   [(f"line {again}: {'.'.join(map(str, p))}", f"duplicated key (first on "
+                     f"line {first}); YAML would silently keep this value")
+                    for p, first, again in duplicates])
+    cfg = _study_config(_with_presets(data, check.errors), check)
+    plugins = _role_plugins(cfg, check)
+    references = _references(cfg, check)
+    variants = _variants(cfg, plugins, check)
+    scene = _scene(cfg, check.errors)
+    if check.errors:
+        raise check.failed()
+    if not variants and cfg.source is not None:
+        variants = [Variant("main", plugins["weights"], plugins["softening"],
+                            plugins["criterion"], cfg.reduction)]
+    check.errors += _load_passing_errors(cfg, variants)
+    if check.errors:
+        raise check.failed()
+    return Study(config=cfg, text=text, path=path, scene=scene, source=plugins["source"],
+                 graph=plugins["graph"], surfaces=plugins["surfaces"], variants=variants,
+                 references=references, overrides=overrides, changes=changes,
+                 registry=check.registry)
+
+
+def _with_presets(data: dict, errors: list) -> dict:
+    """`data` with its method preset filled in (if the graph method runs: it has a particle
+    source) and key-path variants as a list of variants."""
+    if data.get("source") is not None:
+        data = _with_method(data, (), errors)
+    if isinstance(data.get("variants"), dict):
+        data = _variants_by_key_path(data, errors)
+    return data
+
+
+def _study_config(data: dict, check: _Check) -> StudyConfig:
+    """The study's sections validated; if they are not valid, every error so far and the
+    plugin sections' own are raised together."""
+    try:
+        return StudyConfig.model_validate(data, context={"base_dir": check.base_dir})
+    except ValidationError as exc:
+        check.errors.extend(_pydantic_errors(exc, (), StudyConfig))
+    bad = {p[0] for p, _ in check.errors if isinstance(p, tuple) and p}
+    for role, default in DEFAULT_PLUGINS.items():  # the plugin sections' errors as well
+        if isinstance(data.get(role), dict) and role not in bad:
+            check.plugin(role, data[role], (role,), default)
+    raise check.failed() from None
+
+
+def _role_plugins(cfg: StudyConfig, check: _Check) -> dict[str, Plugin | None]:
+    """Single-plugin section -> its plugin; without a particle source the graph-method
+    stages are skipped: no defaults for them."""
     graph_method = cfg.source is not None
-    for role, default in DEFAULT_PLUGINS.items():
-        if role != "surfaces" and not graph_method and getattr(cfg, role) is None:
-            plugins[role] = None
-            continue
-        plugins[role] = _plugin(registry, role, getattr(cfg, role), (role,), errors, base_dir,
-                                default)
-    refs = [_plugin(registry, "references", r, ("references", k), errors, base_dir, None)
+    return {role: (None if role != "surfaces" and not graph_method and getattr(cfg, role) is None
+                   else check.plugin(role, getattr(cfg, role), (role,), default))
+            for role, default in DEFAULT_PLUGINS.items()}
+
+
+def _references(cfg: StudyConfig, check: _Check) -> list[Plugin]:
+    """The reference methods, and the check that ``outputs.overlay`` names one of them."""
+    refs = [check.plugin("references", r, ("references", k), None)
             for k, r in enumerate(cfg.references)]
     listed = [r.get("plugin") for r in cfg.references]
     if cfg.outputs.overlay is not None and cfg.outputs.overlay not in listed:
-        errors.append((("outputs", "overlay"), f"{cfg.outputs.overlay!r} is not a reference of "
-                       f"the study; references: {', '.join(map(str, listed)) or '(none)'}"))
-    variants: list[Variant] = []
-    if cfg.variants and not graph_method:
-        errors.append((("variants",), "variants need a particle source (section 'source')"))
-    for k, v in enumerate(cfg.variants):
-        v = dict(v)
-        name = v.pop("name", None)
-        if not isinstance(name, str) or not name:
-            errors.append((("variants", k, "name"), "missing: a name for this variant"))
-        for key in v:
-            if key not in VARIANT_KEYS:
-                errors.append((("variants", k, key),
-                               f"unknown key; a variant may set {', '.join(VARIANT_KEYS)}"))
-        given = set(v)
-        if "method" in v:
-            v = _with_method(v, ("variants", k), errors)
-        chosen = {role: (plugins[role] if role not in v else
-                         _plugin(registry, role, v[role], ("variants", k, role), errors,
-                                 base_dir, DEFAULT_PLUGINS[role]))
-                  for role in VARIANT_ROLES}
-        reduction = cfg.reduction
-        if isinstance(v.get("reduction"), dict):
-            try:
-                reduction = ReductionConfig.model_validate(
-                    {**cfg.reduction.model_dump(), **v["reduction"]})
-            except ValidationError as exc:
-                errors.extend(_pydantic_errors(exc, ("variants", k, "reduction"),
-                                               ReductionConfig))
-        elif "reduction" in v:
-            errors.append((("variants", k, "reduction"), "expected a mapping of reduction "
-                           "settings"))
-        sections = {role: f"variants.{k}.{role if role in given else 'method'}"
-                    for role in VARIANT_ROLES if role in given or "method" in given}
-        variants.append(Variant(str(name), **chosen, reduction=reduction, sections=sections))
+        check.errors.append((("outputs", "overlay"), f"{cfg.outputs.overlay!r} is not a "
+                             f"reference of the study; references: "
+                             f"{', '.join(map(str, listed)) or '(none)'}"))
+    return [r for r in refs if r is not None]
+
+
+def _variants(cfg: StudyConfig, plugins: dict[str, Plugin | None],
+              check: _Check) -> list[Variant]:
+    """The ``variants`` section's variants (empty: none given); names must be unique."""
+    if cfg.variants and cfg.source is None:
+        check.errors.append((("variants",), "variants need a particle source (section "
+                             "'source')"))
+    variants = [_variant(k, dict(v), cfg, plugins, check) for k, v in enumerate(cfg.variants)]
     names = [v.name for v in variants]
     if len(set(names)) != len(names):
-        errors.append((("variants",), f"variant names must be unique, got {names}"))
+        check.errors.append((("variants",), f"variant names must be unique, got {names}"))
+    return variants
+
+
+def _variant(k: int, v: dict, cfg: StudyConfig, plugins: dict[str, Plugin | None],
+             check: _Check) -> Variant:
+    """Variant `k` from its section `v` (a copy): what it leaves out is the study's."""
+    path = ("variants", k)
+    name = v.pop("name", None)
+    if not isinstance(name, str) or not name:
+        check.errors.append((path + ("name",), "missing: a name for this variant"))
+    for key in v:
+        if key not in VARIANT_KEYS:
+            check.errors.append((path + (key,),
+                                 f"unknown key; a variant may set {', '.join(VARIANT_KEYS)}"))
+    given = set(v)
+    if "method" in v:
+        v = _with_method(v, path, check.errors)
+    chosen = {role: (plugins[role] if role not in v else
+                     check.plugin(role, v[role], path + (role,), DEFAULT_PLUGINS[role]))
+              for role in VARIANT_ROLES}
+    reduction = cfg.reduction
+    if isinstance(v.get("reduction"), dict):
+        try:
+            reduction = ReductionConfig.model_validate({**cfg.reduction.model_dump(),
+                                                        **v["reduction"]})
+        except ValidationError as exc:
+            check.errors.extend(_pydantic_errors(exc, path + ("reduction",), ReductionConfig))
+    elif "reduction" in v:
+        check.errors.append((path + ("reduction",), "expected a mapping of reduction settings"))
+    sections = {role: f"variants.{k}.{role if role in given else 'method'}"
+                for role in VARIANT_ROLES if role in given or "method" in given}
+    return Variant(str(name), **chosen, reduction=reduction, sections=sections)
+
+
+def _scene(cfg: StudyConfig, errors: list) -> Scene | None:
+    """The scene of the ``scene`` section (None, its errors noted, if it cannot be built)."""
     seam = cfg.scene.weak_layer
     try:
         seam_problems = [] if seam is None else seam.problems(cfg.scene._outline())
         errors += [(("scene", "weak_layer", key), msg) for key, msg in seam_problems]
-        scene = cfg.scene.build()
+        return cfg.scene.build()
     except ValueError as exc:
         errors.append((("scene",), str(exc)))
-    if errors:
-        raise StudyError(source, [(where(p), m) for p, m in errors])
-    if not variants and graph_method:
-        variants = [Variant("main", plugins["weights"], plugins["softening"],
-                            plugins["criterion"], cfg.reduction)]
-    for k, v in enumerate(variants):
-        if v.weights.load_passing == "run" and v.reduction.mode != "fixed-point":
-            key = ("variants", k, "reduction", "mode") if cfg.variants else ("reduction", "mode")
-            errors.append((key, f"weights {v.weights.name!r} pass load by yielded runs, which "
-                                "needs mode 'fixed-point'"))
-    if errors:
-        raise StudyError(source, [(where(p), m) for p, m in errors])
-    return Study(config=cfg, text=text, path=path, scene=scene, source=plugins["source"],
-                 graph=plugins["graph"], surfaces=plugins["surfaces"], variants=variants,
-                 references=[r for r in refs if r is not None], overrides=list(overrides))
+        return None
 
 
-def _variants_by_key_path(data: dict, source: str, errors: list) -> dict:
+def _load_passing_errors(cfg: StudyConfig, variants: list[Variant]) -> list[tuple[tuple, str]]:
+    """Weights that pass load by yielded runs need the fixed-point reduction."""
+    return [(("variants", k, "reduction", "mode") if cfg.variants else ("reduction", "mode"),
+             f"weights {v.weights.name!r} pass load by yielded runs, which needs mode "
+             "'fixed-point'")
+            for k, v in enumerate(variants)
+            if v.weights.load_passing == "run" and v.reduction.mode != "fixed-point"]
+
+
+def _variants_by_key_path(data: dict, errors: list) -> dict:
     """``variants: {key.path: [values]}`` as a list of variants, one per combination of the
     values (in the order given, the first key slowest), each named ``key.path=value``.
 
     A key path (the ``--set`` syntax) starts with a section a variant may set (`VARIANT_KEYS`);
     it is applied to the study's own section (its method preset filled in).
     """
-    import copy
-    import itertools
-    import json
-
     axes = []
     for key, values in data["variants"].items():
         root = str(key).split(".")[0]
@@ -712,13 +820,13 @@ def _variants_by_key_path(data: dict, source: str, errors: list) -> dict:
             if root not in variant:
                 section = data.get(root)
                 variant[root] = copy.deepcopy(section) if isinstance(section, dict) else {}
-        try:
-            variant = apply_overrides(variant, [f"{key}={json.dumps(v)}" for key, _, v in combo],
-                                      source)
-        except StudyError as exc:
-            errors.extend((("variants", key), msg) for key, msg in exc.errors)
-            continue
-        variants.append(variant)
+        for key, _, v in combo:
+            problem = _put(variant, key, copy.deepcopy(v))
+            if problem:
+                errors.append((("variants", key), problem))
+                break
+        else:
+            variants.append(variant)
     return {**data, "variants": variants}
 
 
