@@ -29,7 +29,7 @@ import numpy as np
 
 from geoslope.cli import main as geoslope
 from geoslope.io.tables import text_table
-from geoslope.study.config import load_study
+from geoslope.study.config import load_study, set_item
 from geoslope.study.planner import make_plan
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     plan = make_plan(load_study(args.study, args.set))
     if plan.grading is None:
         raise SystemExit(f"the planner proposes no graded packing: {plan.grading_note}")
-    graded = "source.grading=" + json.dumps(plan.grading)
+    graded = set_item("source.grading", plan.grading)
     print(plan.grading_note)
     runs: dict[tuple[str, int], dict] = {}
     for seed in args.seeds:

@@ -28,6 +28,7 @@ from pathlib import Path
 from geoslope import load_results
 from geoslope.cli import main as geoslope
 from geoslope.io.tables import text_table
+from geoslope.study.config import set_item
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "configs" / "paper-case.yaml"
@@ -80,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     planned_sets = args.set + ["resolution=auto", f"target_error={args.target_error!r}"]
     measured = [str(p.resolve()) for p in args.measurements] + [str(out / "full" /
                                                                     "results.h5")]
-    planned_sets.append(f"planner.measurements={json.dumps(measured)}")
+    planned_sets.append(set_item("planner.measurements", measured))
     runs["planned"] = _run(args.study, out / "planned", planned_sets)
     refs = list(runs["full"][1]["refs"])
     head = ["run", "particles", "surfaces", "graph FS", *refs, "seconds", "stages (s)"]

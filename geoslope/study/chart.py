@@ -41,7 +41,7 @@ from geoslope.study.config import Study, StudyError, load_study
 from geoslope.study.run import analyse, run_study
 
 __all__ = ["ChartOptions", "QUICK", "ChartRow", "Chart", "pareto_front", "speed_accuracy",
-           "write_chart", "format_table", "radius_overrides"]
+           "write_chart", "format_table", "radius_changes"]
 
 STUDY_SIZE = "study"
 """In `ChartOptions.sizes` / ``dem_sizes``: the study's own particle size."""
@@ -159,10 +159,11 @@ def pareto_front(seconds: Sequence[float], error: Sequence[float]) -> np.ndarray
     return front
 
 
-def radius_overrides(study: Study, size: float | str) -> list[str]:
-    """``--set`` items giving the source mean radius H / `size`, keeping rmin : rmax."""
+def radius_changes(study: Study, size: float | str) -> dict[str, float]:
+    """The changes (`Study.derive`) giving the source mean radius H / `size`, keeping
+    rmin : rmax (none for the study's size)."""
     if size == STUDY_SIZE:
-        return []
+        return {}
     radii = study.source.radius_range()
     if radii is None:
         raise ValueError(f"--sizes: the source {study.source.name} has no particle radii to "
@@ -170,7 +171,7 @@ def radius_overrides(study: Study, size: float | str) -> list[str]:
     rmin, rmax = radii
     mean = _height(study) / float(size)
     scale = mean / (0.5 * (rmin + rmax))
-    return [f"source.rmin={rmin * scale!r}", f"source.rmax={rmax * scale!r}"]
+    return {"source.rmin": rmin * scale, "source.rmax": rmax * scale}
 
 
 def _height(study: Study) -> float:
@@ -298,18 +299,17 @@ class _Packing:
     particles: int
 
 
-def _plans(path: Path, overrides: list[str], base: Study,
-           options: ChartOptions) -> dict[tuple, tuple]:
+def _plans(base: Study, options: ChartOptions) -> dict[tuple, tuple]:
     """(size, seed) -> (study, its trial surfaces, seconds to check and make them) of every
-    graph run, all checked before any work (`preflight`); a size the study cannot run at is
-    a ValueError naming the option."""
+    graph run, derived from `base` and all checked before any work (`preflight`); a size
+    the study cannot run at is a ValueError naming the option."""
     plans = {}
     for size in dict.fromkeys([*options.sizes, *options.dem_sizes]):
         for seed in options.seeds:
-            extra = radius_overrides(base, size) + [f"seed={seed}", "references=[]",
-                                                    "outputs.overlay=null"]  # no references
+            changes = {**radius_changes(base, size), "seed": seed,
+                       "references": [], "outputs.overlay": None}  # no references
             try:
-                study = load_study(path, overrides + extra)
+                study = base.derive(changes)
                 surfaces, seconds = _timed(preflight, study)
             except StudyError as exc:
                 opt = "dem-sizes" if size not in options.sizes else "sizes"
@@ -430,7 +430,7 @@ def speed_accuracy(path: str | Path, overrides: Sequence[str] = (),
     if base.source is None:
         raise ValueError(f"{path}: the chart needs a study with a particle source (the graph "
                          "method); this one has none")
-    plans = _plans(path, overrides, base, options)
+    plans = _plans(base, options)
     label, ref_fs, ref_row = _reference(base, options)
     note(f"chart: reference {label}: FS {ref_fs:.4f}")
     rows = [ref_row, *_lem_rows(base, options)]

@@ -56,12 +56,25 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from geoslope.model.grading import RadiusField
+from geoslope.model.outcome import VariantResult
 from geoslope.model.slip_surface import SlipSurface
+from geoslope.roles.base import Plugin
+from geoslope.roles.registry import PluginError, get_registry
 from geoslope.runtime.progress import note
-from geoslope.study.config import Study, StudyError, parse_study
+from geoslope.study.chart import radius_changes
+from geoslope.study.checks import (
+    MIN_HEIGHT_RMAX,
+    estimate_particles,
+    output_dir_problem,
+    preflight,
+)
+from geoslope.study.config import Study, StudyError, set_item
+from geoslope.study.workers import side_by_side
 
 __all__ = ["Plan", "SurfaceSearch", "make_plan", "format_plan", "band_polygon"]
 
@@ -141,7 +154,7 @@ class SurfaceSearch:
     def run(self, score) -> tuple[np.ndarray, list, list]:
         """The walk on the study's own FS. `score(indices)` -> (sequences, variant results)
         of those surfaces; returns the indices scored and the merged sequences and variants
-        (`geoslope.study.run.VariantResult`, in that order)."""
+        (`geoslope.model.outcome.VariantResult`, in that order)."""
         parts = []
 
         def evaluate(idx: np.ndarray) -> np.ndarray:
@@ -159,8 +172,6 @@ class SurfaceSearch:
 
 def _merge(parts: list):
     """One `VariantResult` of one variant's results on consecutive surface subsets."""
-    from geoslope.model.outcome import VariantResult
-
     return VariantResult(parts[0].name, np.concatenate([p.fs for p in parts]),
                          np.concatenate([p.status for p in parts]),
                          np.fmin.reduce([p.vertex_fs for p in parts]),
@@ -169,7 +180,7 @@ def _merge(parts: list):
 
 # -- the plan ---------------------------------------------------------------------------
 
-@dataclass
+@dataclass(kw_only=True)
 class Plan:
     """A planned study and what it was planned from (module docstring).
 
@@ -180,7 +191,8 @@ class Plan:
     grids: scene-only method -> (its planned search n, its measured error).
     errors: method -> {part: (relative error, how: measured / bounded / allowance)}.
     times: stage -> expected seconds (None without a measured full run), ratios: stage ->
-    planned / full. overrides: the ``--set`` items that make the planned study.
+    planned / full. changes: key path -> value, what makes the planned study from the study
+    (`Study.derive`).
     """
 
     path: str
@@ -213,11 +225,16 @@ class Plan:
     ratios: dict[str, float]
     time_basis: str
     notes: list[str]
-    overrides: list[str]
+    changes: dict[str, Any]
     seconds: float
     study: Study = field(repr=False)
     surfaces: list[SlipSurface] = field(repr=False)
     search: SurfaceSearch | None = field(repr=False)
+
+    @property
+    def overrides(self) -> list[str]:
+        """`changes` as the ``--set`` items that make the planned study, for display."""
+        return [set_item(key, value) for key, value in self.changes.items()]
 
     def expected_error(self, method: str) -> float:
         """Sum of `errors` [method] parts (relative)."""
@@ -250,6 +267,94 @@ class Plan:
         return out
 
 
+def make_plan(study: Study, outdir: Path | None = None,
+              outdir_key: tuple | str = ("outputs", "dir")) -> Plan:
+    """The plan of `study` at its ``target_error`` (module docstring); no DEM work.
+
+    Raises `StudyError` naming the key when the study cannot run, when the pre-search finds
+    no admissible surface, or when the planned study fails the pre-run checks (a scene too
+    small for any plan).
+    """
+    t0 = time.perf_counter()
+    target = study.config.target_error
+    share = target / 3.0
+    pre = _presearch(study)
+    rows, full, graded = _measurements(study)
+    size = _particle_size(study, rows, share)
+    domain = _domain(study, pre.candidates, size.radii)
+    grids, grid_changes = _reference_grids(study, rows, share)
+    graph_name = f"graph method ({study.config.method})"
+    grading = _grading(study, pre.candidates, domain.margin, domain.planned, graph_name,
+                       size.size, full, graded, share)
+    cut = (share, "allowance") if domain.cut else (0.0, "the study's")
+    size_parts = _size_parts([graph_name, *(r.name for r in study.references)], size,
+                             grading, share)
+    dem, dem_changes = _run_lengths(study, target, pre.fs_min, cut[0], size_parts)
+    changes = {**size.changes, **domain.changes, **grid_changes,
+               **({"source.grading": grading.spec} if grading.chosen else {}), **dem_changes}
+    planned, surfaces, surface_fs = _planned_study(study, changes, domain.cut, pre, outdir,
+                                                   outdir_key)
+    search = _surface_search(surfaces, surface_fs, share, study.config.planner.starts)
+    fs_ref, domain_error = _presearch_on_domains(pre.method, study, planned,
+                                                 domain.cut or pre.method.name in grids, share)
+    errors = _error_parts(graph_name, size_parts, search.error, cut, grids, pre.method.name,
+                          bool(fs_ref), domain_error, dem)
+    particles, study_particles = _particles(study, planned, size, grading)
+    times, ratios, basis = _expected_times(
+        study, graded if grading.chosen else full, grading.chosen, dem,
+        time.perf_counter() - t0, (particles, study_particles), (size.study_radii, size.radii),
+        search.scored / len(pre.surfaces))
+    return Plan(path=str(study.path or "<study>"), target_error=target, share=share,
+                reference=pre.method.name, fs_presearch=pre.fs_min, fs_reference=fs_ref,
+                fs_window=study.config.planner.fs_window, surfaces_total=len(pre.surfaces),
+                candidates=len(pre.candidates), domain=domain.planned,
+                study_domain=domain.study, radii=size.radii, study_radii=size.study_radii,
+                particles=particles, study_particles=study_particles, size_note=size.note,
+                grading=grading.spec, graded=grading.chosen, graded_ratio=grading.ratio,
+                grading_note=grading.note,
+                coarse=len(search.search.coarse) if search.search else search.scored,
+                expected_scored=search.scored, search_note=search.note, grids=grids, dem=dem,
+                errors=errors, times=times, ratios=ratios, time_basis=basis,
+                notes=_notes(study, domain, size), changes=changes, seconds=times["plan"],
+                study=planned, surfaces=surfaces, search=search.search)
+
+
+# -- the pre-search ---------------------------------------------------------------------
+
+class _Presearch(NamedTuple):
+    """The pre-search: its method, every trial surface of the study, their minimum FS, and
+    the candidates (pre-search FS within the FS window of it) with their (m,) FS."""
+
+    method: Plugin
+    surfaces: list[SlipSurface]
+    fs_min: float
+    candidates: list[SlipSurface]
+    candidate_fs: np.ndarray
+
+
+def _presearch(study: Study) -> _Presearch:
+    """Score every trial surface of `study` by the pre-search method; `StudyError` naming
+    the key if the study cannot be planned or no surface is admissible."""
+    if study.source is None:
+        raise study.error([(("resolution",), "the planner plans a packing: the study has no "
+                            "particle source (section 'source')")])
+    surfaces = preflight(study)
+    if surfaces is None:
+        raise study.error([(("surfaces",), f"the planner needs trial surfaces made from the "
+                            f"scene alone; {study.surfaces.name!r} needs the packing")])
+    method = _presearch_method(study)
+    note(f"plan: pre-search, {method.name} on {len(surfaces)} trial surfaces")
+    fs = _with(method, search=False).evaluate(study.scene, surfaces, None,
+                                              study.config.seed).fs
+    if not np.isfinite(fs).any():
+        raise study.error([(("surfaces",), f"too small for any plan: the pre-search "
+                            f"({method.name}) finds no admissible trial surface")])
+    fs_min = float(np.nanmin(fs))
+    inside = fs <= fs_min * (1 + study.config.planner.fs_window)
+    return _Presearch(method, surfaces, fs_min,
+                      [s for s, ok in zip(surfaces, inside, strict=True) if ok], fs[inside])
+
+
 def _with(plugin, **update):
     """`plugin` with the params fields of `update` that its schema has changed."""
     fields = type(plugin.params).model_fields
@@ -257,10 +362,8 @@ def _with(plugin, **update):
     return type(plugin)(plugin.params.model_copy(update=update)) if update else plugin
 
 
-def _presearch(study: Study):
+def _presearch_method(study: Study) -> Plugin:
     """The pre-search reference: the study's own entry for it, else its defaults."""
-    from geoslope.roles.registry import PluginError, get_registry
-
     name = study.config.planner.reference
     given = {r.name: r for r in study.references}
     try:
@@ -272,6 +375,163 @@ def _presearch(study: Study):
                             "pre-search needs a scene-only reference (a limit-equilibrium "
                             "method)")])
     return given.get(name) or cls(cls.Params())
+
+
+# -- the measurements -------------------------------------------------------------------
+
+def _measurements(study: Study) -> tuple[list[dict], dict | None, dict | None]:
+    """(rows of the speed_accuracy.csv files, the last full run's results summary, the
+    last graded run's: its packing's provenance has ``grading``)."""
+    rows, full, graded = [], None, None
+    for path in study.config.planner.measurements:
+        path = Path(path)
+        key = ("planner", "measurements")
+        if not path.is_file():
+            raise study.error([(key, f"{path}: no such file")])
+        if path.suffix == ".csv":
+            with path.open(encoding="utf-8") as fh:
+                rows += list(csv.DictReader(fh))
+        elif path.suffix == ".h5":
+            import h5py
+
+            with h5py.File(path, "r") as h5:
+                refs = h5.get("references", {})
+                prov = json.loads(h5["state"].attrs.get("provenance", "{}")) \
+                    if "state" in h5 else {}
+                run = {"path": str(path), "fs": float(h5.attrs.get("fs_min", np.nan)),
+                       "seed": prov.get("seed"), "grading": prov.get("grading"),
+                       "timings": {k: float(v) for k, v in h5["timings"].attrs.items()},
+                       "counts": json.loads(h5.attrs["counts"]),
+                       "references": {n: {"fs": float(g.attrs["fs_min"]),
+                                          "trials": len(g["factor"]) if "factor" in g else 0}
+                                      for n, g in refs.items()}}
+            if run["grading"] is None:
+                full = run
+            else:
+                graded = run
+        else:
+            raise study.error([(key, f"{path}: expected a speed_accuracy.csv (geoslope "
+                                "chart) or a results.h5 (geoslope run)")])
+    return rows, full, graded
+
+
+# -- particle size ----------------------------------------------------------------------
+
+class _Size(NamedTuple):
+    """The particle size: H / r̄ (None: the study's), {method: its measured error}, why, the
+    study's and the planned radii (rmin, rmax) m (None: the source states none), and the
+    changes that make it."""
+
+    size: float | None
+    errors: dict[str, float]
+    note: str
+    study_radii: tuple[float, float] | None
+    radii: tuple[float, float] | None
+    changes: dict[str, Any]
+
+
+def _particle_size(study: Study, rows: list[dict], share: float) -> _Size:
+    """The coarsest measured particle size within `share` that the slope allows (module
+    docstring, 3.); the study's without measurements."""
+    scene, study_radii = study.scene, study.source.radius_range()
+    if study_radii is None:
+        return _Size(None, {}, f"the source's ({study.source.name} states no radii: "
+                     "ParticleSource.radius_range)", None, None, {})
+    if not rows:
+        return _Size(None, {}, "the study's: no measured convergence (planner.measurements: "
+                     "a speed_accuracy.csv of geoslope chart on this study)", study_radii,
+                     study_radii, {})
+
+    def fits(s: float) -> bool:
+        rmax = study_radii[1] * (scene.height / s) / (0.5 * sum(study_radii))
+        return scene.height >= MIN_HEIGHT_RMAX * rmax
+
+    size, errors, why = _size_from_chart(rows, study, share, fits)
+    changes = radius_changes(study, size) if size is not None else {}
+    radii = (changes["source.rmin"], changes["source.rmax"]) if changes else study_radii
+    return _Size(size, errors, why, study_radii, radii, changes)
+
+
+def _size_from_chart(rows: list[dict], study: Study, share: float, fits) -> tuple:
+    """(H / r̄ or None for the study's, {method: measured error}, note) from the chart's
+    graph and DEM rows by particle size; `fits(size)` says whether the scene allows it."""
+    by: dict[str, dict[float, dict]] = {}
+    for r in rows:
+        res = r.get("resolution", "")
+        if r.get("family") not in ("graph", "dem") or "%" in res or not res.startswith("H/"):
+            continue
+        fs = float(r["fs"]) if r.get("fs") not in ("", None) else math.nan
+        if not math.isfinite(fs):
+            continue
+        size = float(res.split("=")[1].split()[0])
+        sd = float(r["fs_sd"]) if r.get("fs_sd") not in ("", "nan", None) else 0.0
+        by.setdefault(r["method"], {})[size] = {"fs": fs, "sd": 0.0 if math.isnan(sd) else sd,
+                                                "n": max(int(r.get("seeds") or 1), 1)}
+    if not by:
+        return None, {}, "no graph or DEM rows by particle size in the measurements"
+    radii = study.source.radius_range()
+    own = study.scene.height / (0.5 * sum(radii))
+    sizes = sorted({s for m in by.values() for s in m if s <= own * 1.001})
+    errors: dict[float, dict[str, float]] = {}
+    for s in sizes:
+        errs = {}
+        for method, m in by.items():
+            if s not in m:
+                continue
+            fine = m[max(m)]
+            a = m[s]
+            se = math.sqrt(a["sd"] ** 2 / a["n"] + (fine["sd"] ** 2 / fine["n"]
+                                                   if s != max(m) else 0.0))
+            errs[method] = (abs(a["fs"] - fine["fs"]) + se) / fine["fs"]
+        errors[s] = errs
+    ok = [s for s in sizes if fits(s) and errors[s] and max(errors[s].values()) <= share]
+    def detail(s: float) -> str:
+        return ", ".join(f"{m} {e:.1%}" for m, e in errors[s].items())
+
+    if not ok:
+        return None, {}, (f"the study's: no measured size within {share:.1%} of the finest "
+                          "for every method (|ΔFS| + standard error: "
+                          + "; ".join(f"H/r̄ {s:g}: {detail(s)}" for s in sizes) + ")")
+    s = min(ok)
+    return s, errors[s], (f"H/r̄ {s:g}, the coarsest measured size within {share:.1%} of "
+                          f"the finest (|ΔFS| + standard error: {detail(s)})")
+
+
+# -- domain -----------------------------------------------------------------------------
+
+class _Domain(NamedTuple):
+    """The planned domain and the study's, (x_min, x_max, base) m; the margin (m) beyond the
+    candidates' reach; why the study's is kept (None: it is not); the changes that make it."""
+
+    planned: tuple[float, float, float]
+    study: tuple[float, float, float]
+    margin: float
+    note: str | None
+    changes: dict[str, Any]
+
+    @property
+    def cut(self) -> bool:
+        return self.planned != self.study
+
+
+def _domain(study: Study, candidates: Sequence[SlipSurface],
+            radii: tuple[float, float] | None) -> _Domain:
+    """The ground cut in x to the candidates' reach plus the margin, the base kept; the
+    study's whole domain with a reference that runs the packing (docs/planner.md)."""
+    cfg, scene = study.config, study.scene
+    rmax = radii[1] if radii else 0.0
+    margin = cfg.planner.margin * scene.height + cfg.sequences.band * rmax
+    lo, hi = _reach(candidates, scene)
+    whole = (scene.xmin, scene.xmax, float(scene.base))
+    walled = [r.name for r in study.references if r.needs_state]
+    if walled:
+        return _Domain(whole, whole, margin, f"domain: the study's, for {', '.join(walled)}: "
+                       "a reference that runs the packing finds its own failure, which moves "
+                       "to a wall brought near (docs/planner.md)", {})
+    planned = (float(max(scene.xmin, lo - margin)), float(min(scene.xmax, hi + margin)),
+               float(scene.base))
+    changes = {"scene.ground": _ground(scene, *planned[:2])} if planned != whole else {}
+    return _Domain(planned, whole, margin, None, changes)
 
 
 def _reach(surfaces: Sequence[SlipSurface], scene) -> tuple[float, float]:
@@ -320,51 +580,61 @@ def _ground(scene, x0: float, x1: float) -> list[list[float]]:
     return [[round(float(x), 6), round(float(y), 6)] for x, y in pts]
 
 
-def _measurements(study: Study) -> tuple[list[dict], dict | None, dict | None]:
-    """(rows of the speed_accuracy.csv files, the last full run's results summary, the
-    last graded run's: its packing's provenance has ``grading``)."""
-    rows, full, graded = [], None, None
-    for path in study.config.planner.measurements:
-        path = Path(path)
-        key = ("planner", "measurements")
-        if not path.is_file():
-            raise study.error([(key, f"{path}: no such file")])
-        if path.suffix == ".csv":
-            with path.open(encoding="utf-8") as fh:
-                rows += list(csv.DictReader(fh))
-        elif path.suffix == ".h5":
-            import h5py
+# -- the limit-equilibrium searches -----------------------------------------------------
 
-            with h5py.File(path, "r") as h5:
-                refs = h5.get("references", {})
-                prov = json.loads(h5["state"].attrs.get("provenance", "{}")) \
-                    if "state" in h5 else {}
-                run = {"path": str(path), "fs": float(h5.attrs.get("fs_min", np.nan)),
-                       "seed": prov.get("seed"), "grading": prov.get("grading"),
-                       "timings": {k: float(v) for k, v in h5["timings"].attrs.items()},
-                       "counts": json.loads(h5.attrs["counts"]),
-                       "references": {n: {"fs": float(g.attrs["fs_min"]),
-                                          "trials": len(g["factor"]) if "factor" in g else 0}
-                                      for n, g in refs.items()}}
-            if run["grading"] is None:
-                full = run
-            else:
-                graded = run
-        else:
-            raise study.error([(key, f"{path}: expected a speed_accuracy.csv (geoslope "
-                                "chart) or a results.h5 (geoslope run)")])
-    return rows, full, graded
+def _reference_grids(study: Study, rows: list[dict],
+                     share: float) -> tuple[dict[str, tuple[int, float]], dict[str, Any]]:
+    """Each limit-equilibrium reference's coarsest measured search within `share`, where
+    coarser than the study's: ({method: (n, its measured error)}, the changes)."""
+    grids, changes = {}, {}
+    for k, r in enumerate(study.references):
+        n, err = _grids_from_chart(rows, share).get(r.name, (None, 0.0))
+        fields = type(r.params).model_fields
+        if n is None or r.needs_state or not {"grid_nx", "grid_ny", "n_radii"} <= set(fields):
+            continue
+        if n < max(r.params.grid_nx, r.params.grid_ny, r.params.n_radii):
+            grids[r.name] = (n, err)
+            changes |= {f"references.{k}.{key}": n for key in ("grid_nx", "grid_ny", "n_radii")}
+    return grids, changes
+
+
+def _grids_from_chart(rows: list[dict], share: float) -> dict[str, tuple[int, float]]:
+    """Scene-only method -> (the coarsest measured search n (n × n centres × n radii) within
+    `share` of its finest, that error), from the chart's limit-equilibrium rows."""
+    by: dict[str, dict[int, float]] = {}
+    for r in rows:
+        res = r.get("resolution", "")
+        if r.get("family") == "lem" and res.startswith("search ") and r.get("fs"):
+            fs = float(r["fs"])
+            if math.isfinite(fs):
+                by.setdefault(r["method"], {})[int(res.split()[1].split("×")[0])] = fs
+    out = {}
+    for method, m in by.items():
+        fine = m[max(m)]
+        ok = [(n, abs(fs - fine) / fine) for n, fs in m.items() if abs(fs - fine) <= share * fine]
+        out[method] = min(ok)
+    return out
+
+
+# -- graded packing ---------------------------------------------------------------------
+
+class _Graded(NamedTuple):
+    """The graded packing: its ``source.grading`` (None: none proposed), whether it is
+    planned, its particles over the uniform packing's, why, {method: measured |ΔFS| / FS}."""
+
+    spec: dict | None
+    chosen: bool
+    ratio: float | None
+    note: str
+    errors: dict[str, float]
 
 
 def _grading(study: Study, cand: Sequence[SlipSurface], margin: float,
              domain: tuple[float, float, float], graph_name: str,
              planned_size: float | None, full: dict | None, graded: dict | None,
-             share: float) -> tuple[dict | None, bool, float | None, str, dict[str, float]]:
+             share: float) -> _Graded:
     """The graded packing (module docstring) on the planned `domain` (x_min, x_max, base
-    m): (its ``source.grading`` or None, chosen, particles graded / uniform, note,
-    {method: measured relative |ΔFS|})."""
-    from geoslope.model.grading import RadiusField
-
+    m): proposed from the candidates `cand`, planned on a measured graded run."""
     src, scene = study.source, study.scene
     factor = study.config.planner.coarse_factor
     radii = src.radius_range()
@@ -372,13 +642,13 @@ def _grading(study: Study, cand: Sequence[SlipSurface], margin: float,
     if "grading" not in type(src.params).model_fields or radii is None:
         why = f"{src.name} takes no `grading` (a radius field) in its params"
     elif getattr(src.params, "grading", None) is not None:
-        return None, False, None, "graded packing: the study's own (source.grading)", {}
+        return _Graded(None, False, None, "graded packing: the study's own (source.grading)", {})
     elif factor <= 1.0:
         why = "planner.coarse_factor is 1"
     elif planned_size is not None:
         why = "the particle size itself is planned coarser; one change at a time"
     if why:
-        return None, False, None, f"graded packing: not planned ({why})", {}
+        return _Graded(None, False, None, f"graded packing: not planned ({why})", {})
     band = band_polygon(cand, scene, margin, 0.5 * margin)
     spec = {"band": band.tolist(), "coarse_factor": factor, "transition": GRADED_TRANSITION}
     poly = np.array([[domain[0], domain[2]], [domain[1], domain[2]],
@@ -391,14 +661,22 @@ def _grading(study: Study, cand: Sequence[SlipSurface], margin: float,
             f"{factor:g} beyond (a {GRADED_TRANSITION:g}-diameter transition): about "
             f"{ratio:.0%} of the particles")
     if graded is None or full is None:
-        return spec, False, ratio, (f"{what}; not planned without a measured graded run "
-                                    "against a full one (planner.measurements: the "
-                                    "results.h5 of each, the graded one run with the --set "
-                                    "below)"), {}
+        return _Graded(spec, False, ratio, f"{what}; not planned without a measured graded "
+                       "run against a full one (planner.measurements: the results.h5 of "
+                       "each, the graded one run with the --set below)", {})
     g = graded["grading"]
     if g.get("coarse_factor") != factor or not np.allclose(np.array(g.get("band")), band):
-        return spec, False, ratio, (f"{what}; not planned: the measured graded run "
-                                    f"({graded['path']}) has another band or coarse factor"), {}
+        return _Graded(spec, False, ratio, f"{what}; not planned: the measured graded run "
+                       f"({graded['path']}) has another band or coarse factor", {})
+    chosen, verdict, errs = _graded_verdict(study, graph_name, full, graded, share)
+    return _Graded(spec, chosen, ratio, f"{what}; {verdict}", errs)
+
+
+def _graded_verdict(study: Study, graph_name: str, full: dict, graded: dict,
+                    share: float) -> tuple[bool, str, dict[str, float]]:
+    """Whether the measured `graded` run is within `share` of the `full` one, method by
+    method (the graph method and every packing method), and took less time: (planned,
+    why, {method: relative |ΔFS|})."""
     errs = {graph_name: abs(graded["fs"] / full["fs"] - 1.0)}
     unmeasured = []
     for r in study.references:  # the packing methods: each measured in both runs
@@ -420,225 +698,37 @@ def _grading(study: Study, cand: Sequence[SlipSurface], margin: float,
         + ([f"no FS of {', '.join(unmeasured)} in both runs"] if unmeasured else []) \
         + (["it took no less time"] if t_graded >= t_full else [])
     if reasons:
-        reason = "; ".join(reasons)
-        return spec, False, ratio, f"{what}; not planned: {reason} ({measured})", errs
-    return spec, True, ratio, f"{what}; planned ({measured})", errs
+        return False, f"not planned: {'; '.join(reasons)} ({measured})", errs
+    return True, f"planned ({measured})", errs
 
 
-def _grids_from_chart(rows: list[dict], share: float) -> dict[str, tuple[int, float]]:
-    """Scene-only method -> (the coarsest measured search n (n × n centres × n radii) within
-    `share` of its finest, that error), from the chart's limit-equilibrium rows."""
-    by: dict[str, dict[int, float]] = {}
-    for r in rows:
-        res = r.get("resolution", "")
-        if r.get("family") == "lem" and res.startswith("search ") and r.get("fs"):
-            fs = float(r["fs"])
-            if math.isfinite(fs):
-                by.setdefault(r["method"], {})[int(res.split()[1].split("×")[0])] = fs
-    out = {}
-    for method, m in by.items():
-        fine = m[max(m)]
-        ok = [(n, abs(fs - fine) / fine) for n, fs in m.items() if abs(fs - fine) <= share * fine]
-        out[method] = min(ok)
-    return out
+def _size_parts(names: list[str], size: _Size, grading: _Graded,
+                share: float) -> dict[str, tuple[float, str]]:
+    """Method -> the particle-size part of its error, (relative error, how): a planned
+    graded packing's measured |ΔFS| (unmeasured: the whole share), else the chart's at the
+    planned size (none at the study's size)."""
+    if grading.chosen:
+        return {n: (grading.errors.get(n, share), "measured (graded run)"
+                    if n in grading.errors else "allowance") for n in names}
+    return {n: (size.errors.get(n, 0.0), "measured") if size.size else (0.0, "the study's")
+            for n in names}
 
 
-def _size_from_chart(rows: list[dict], study: Study, share: float, fits) -> tuple:
-    """(H / r̄ or None for the study's, {method: measured error}, note) from the chart's
-    graph and DEM rows by particle size; `fits(size)` says whether the scene allows it."""
-    by: dict[str, dict[float, dict]] = {}
-    for r in rows:
-        res = r.get("resolution", "")
-        if r.get("family") not in ("graph", "dem") or "%" in res or not res.startswith("H/"):
-            continue
-        fs = float(r["fs"]) if r.get("fs") not in ("", None) else math.nan
-        if not math.isfinite(fs):
-            continue
-        size = float(res.split("=")[1].split()[0])
-        sd = float(r["fs_sd"]) if r.get("fs_sd") not in ("", "nan", None) else 0.0
-        by.setdefault(r["method"], {})[size] = {"fs": fs, "sd": 0.0 if math.isnan(sd) else sd,
-                                                "n": max(int(r.get("seeds") or 1), 1)}
-    if not by:
-        return None, {}, "no graph or DEM rows by particle size in the measurements"
-    radii = study.source.radius_range()
-    own = study.scene.height / (0.5 * sum(radii))
-    sizes = sorted({s for m in by.values() for s in m if s <= own * 1.001})
-    errors: dict[float, dict[str, float]] = {}
-    for s in sizes:
-        errs = {}
-        for method, m in by.items():
-            if s not in m:
-                continue
-            fine = m[max(m)]
-            a = m[s]
-            se = math.sqrt(a["sd"] ** 2 / a["n"] + (fine["sd"] ** 2 / fine["n"]
-                                                   if s != max(m) else 0.0))
-            errs[method] = (abs(a["fs"] - fine["fs"]) + se) / fine["fs"]
-        errors[s] = errs
-    ok = [s for s in sizes if fits(s) and errors[s] and max(errors[s].values()) <= share]
-    def detail(s: float) -> str:
-        return ", ".join(f"{m} {e:.1%}" for m, e in errors[s].items())
+# -- DEM run length ---------------------------------------------------------------------
 
-    if not ok:
-        return None, {}, (f"the study's: no measured size within {share:.1%} of the finest "
-                          "for every method (|ΔFS| + standard error: "
-                          + "; ".join(f"H/r̄ {s:g}: {detail(s)}" for s in sizes) + ")")
-    s = min(ok)
-    return s, errors[s], (f"H/r̄ {s:g}, the coarsest measured size within {share:.1%} of "
-                          f"the finest (|ΔFS| + standard error: {detail(s)})")
-
-
-def _halvings(width: float, precision: float) -> int:
-    """Bisection steps that take a bracket of `width` to at most `precision`."""
-    return max(0, math.ceil(math.log2(width / precision)))
-
-
-def _expected_times(study: Study, planned: Study, full: dict | None, dem: dict,
-                    plan_seconds: float, p_ratio: float, r_ratio: float,
-                    s_ratio: float) -> tuple[dict, dict, str]:
-    """(stage -> expected s or None, stage -> planned / full, basis): each stage of the
-    measured full run `full` scaled by particles × steps (`p_ratio` × `r_ratio`, steps ∝
-    H / r̄), the analysis by the surfaces scored (`s_ratio` × `r_ratio`), a DEM reference
-    also by its trials, in slid-trial units (its trials and the `surface_steps` its slid
-    trial runs on for the failure surface)."""
-    dem_ratio = p_ratio * r_ratio
-    ratios = {"source": dem_ratio, "graph": p_ratio, "sequences": s_ratio * r_ratio,
-              "reduction": s_ratio * r_ratio}
-    for r in study.references:
-        key = f"reference:{r.name}"
-        ratios[key] = dem_ratio if r.needs_state else 1.0
-        if r.name in dem and full and full["references"].get(r.name, {}).get("trials"):
-            trials, d = full["references"][r.name]["trials"], dem[r.name]
-            steps = float(getattr(r.params, "steps", 0) or 1)
-            run_on = d["surface_steps"] / steps  # the slid trial runs on for its surface
-            ratios[key] *= max(trials - d["trials_saved"], 1) / (trials + run_on)
-    times: dict[str, float | None] = {"plan": plan_seconds}
-    if full:
-        measured = full["timings"]
-        times |= {stage: measured.get(stage, 0.0) * ratio for stage, ratio in ratios.items()}
-        overlapped = not study.surfaces.needs_analysis  # a full run: no search
-        basis = (f"measured full run: {wall_seconds(measured, study, overlapped):.1f} s "
-                 f"({', '.join(f'{k} {v:.1f}' for k, v in measured.items())})")
-    else:
-        times |= dict.fromkeys(ratios)
-        basis = ("no measured full run (planner.measurements: its results.h5); planned / "
-                 "full by stage: " + ", ".join(f"{k} ×{v:.2f}" for k, v in ratios.items()))
-    return times, ratios, basis
-
-
-def make_plan(study: Study, outdir: Path | None = None,
-              outdir_key: tuple | str = ("outputs", "dir")) -> Plan:
-    """The plan of `study` at its ``target_error`` (module docstring); no DEM work.
-
-    Raises `StudyError` naming the key when the study cannot run, when the pre-search finds
-    no admissible surface, or when the planned study fails the pre-run checks (a scene too
-    small for any plan).
-    """
-    from geoslope.study.chart import radius_overrides
-    from geoslope.study.checks import (
-        MIN_HEIGHT_RMAX,
-        estimate_particles,
-        output_dir_problem,
-        preflight,
-    )
-
-    t0 = time.perf_counter()
-    cfg, scene = study.config, study.scene
-    target = cfg.target_error
-    share = target / 3.0
-    if study.source is None:
-        raise study.error([(("resolution",), "the planner plans a packing: the study has no "
-                            "particle source (section 'source')")])
-    all_surfaces = preflight(study)
-    if all_surfaces is None:
-        raise study.error([(("surfaces",), f"the planner needs trial surfaces made from the "
-                            f"scene alone; {study.surfaces.name!r} needs the packing")])
-    ref = _presearch(study)
-    note(f"plan: pre-search, {ref.name} on {len(all_surfaces)} trial surfaces")
-    fs0 = _with(ref, search=False).evaluate(scene, all_surfaces, None, cfg.seed).fs
-    if not np.isfinite(fs0).any():
-        raise study.error([(("surfaces",), f"too small for any plan: the pre-search "
-                            f"({ref.name}) finds no admissible trial surface")])
-    fs_min = float(np.nanmin(fs0))
-    window = cfg.planner.fs_window
-    cand = [s for s, f in zip(all_surfaces, fs0, strict=True) if f <= fs_min * (1 + window)]
-    cand_fs = fs0[fs0 <= fs_min * (1 + window)]
-    rows, full, graded = _measurements(study)
-    notes: list[str] = []
-
-    # particle size
-    study_radii = study.source.radius_range()
-    size_errors: dict[str, float] = {}
-    size = None
-    if study_radii is None:
-        size_note = (f"the source's ({study.source.name} states no radii: "
-                     "ParticleSource.radius_range)")
-    elif not rows:
-        size_note = ("the study's: no measured convergence (planner.measurements: a "
-                     "speed_accuracy.csv of geoslope chart on this study)")
-    else:
-        def fits(s: float) -> bool:
-            rmax = study_radii[1] * (scene.height / s) / (0.5 * sum(study_radii))
-            return scene.height >= MIN_HEIGHT_RMAX * rmax
-        size, size_errors, size_note = _size_from_chart(rows, study, share, fits)
-    overrides = radius_overrides(study, size) if size is not None else []
-    radii = study_radii
-    if overrides:
-        scale = (scene.height / size) / (0.5 * sum(study_radii))
-        radii = (study_radii[0] * scale, study_radii[1] * scale)
-
-    # domain: cut in x to the candidates' reach; the base is kept (docs/planner.md)
-    rmax = radii[1] if radii else 0.0
-    margin = cfg.planner.margin * scene.height + cfg.sequences.band * rmax
-    lo, hi = _reach(cand, scene)
-    study_domain = (scene.xmin, scene.xmax, float(scene.base))
-    walled = [r.name for r in study.references if r.needs_state]
-    if walled:
-        domain = study_domain
-        notes.append(f"domain: the study's, for {', '.join(walled)}: a reference that runs "
-                     "the packing finds its own failure, which moves to a wall brought "
-                     "near (docs/planner.md)")
-    else:
-        domain = (float(max(scene.xmin, lo - margin)), float(min(scene.xmax, hi + margin)),
-                  float(scene.base))
-    if domain != study_domain:
-        overrides.append(f"scene.ground={json.dumps(_ground(scene, *domain[:2]))}")
-
-    # limit-equilibrium searches: the coarsest measured grid within the share
-    grids = {}
-    for k, r in enumerate(study.references):
-        n, err = _grids_from_chart(rows, share).get(r.name, (None, 0.0))
-        fields = type(r.params).model_fields
-        if n is None or r.needs_state or not {"grid_nx", "grid_ny", "n_radii"} <= set(fields):
-            continue
-        if n < max(r.params.grid_nx, r.params.grid_ny, r.params.n_radii):
-            grids[r.name] = (n, err)
-            overrides += [f"references.{k}.{key}={n}" for key in ("grid_nx", "grid_ny",
-                                                                  "n_radii")]
-
-    # graded packing: proposed from the candidates, chosen on a measured graded run
-    graph_name = f"graph method ({cfg.method})"
-    grading, graded_chosen, graded_ratio, grading_note, graded_errors = _grading(
-        study, cand, margin, domain, graph_name, size, full, graded, share)
-    if graded_chosen:
-        overrides.append(f"source.grading={json.dumps(grading)}")
-
-    cut = (share, "allowance") if domain != study_domain else (0.0, "the study's")
-
-    def size_part(name: str) -> tuple[float, str]:
-        if graded_chosen:
-            return graded_errors.get(name, share), ("measured (graded run)"
-                                                    if name in graded_errors else "allowance")
-        return (size_errors.get(name, 0.0), "measured") if size else (0.0, "the study's")
-
-    # DEM run length
+def _run_lengths(study: Study, target: float, fs_min: float, cut_error: float,
+                 size_parts: dict[str, tuple[float, str]]) -> tuple[dict[str, dict],
+                                                                     dict[str, Any]]:
+    """Each DEM reference's FS bisection stopped at 2 · e · FS_0, e what its particle size
+    and the domain (`cut_error`) leave of `target` (module docstring, 5.): ({method: its
+    planned and study's precision, trials saved, error, surface_steps}, the changes)."""
     dem: dict[str, dict] = {}
+    changes: dict[str, Any] = {}
     for k, r in enumerate(study.references):
         p = r.params
         if not r.needs_state or "precision" not in type(p).model_fields:
             continue
-        # the run length takes what the particle size and the domain leave of the target
-        want = 2.0 * (target - size_part(r.name)[0] - cut[0]) * fs_min
+        want = 2.0 * (target - size_parts[r.name][0] - cut_error) * fs_min
         plan_p = max(float(p.precision), want)
         step = float(getattr(p, "step", plan_p))  # bracket width before the bisection
         saved = (_halvings(step, float(p.precision)) - _halvings(step, plan_p)) if step > 0 \
@@ -647,121 +737,200 @@ def make_plan(study: Study, outdir: Path | None = None,
                        "trials_saved": int(saved), "error": plan_p / 2.0 / fs_min,
                        "surface_steps": int(getattr(p, "surface_steps", 0))}
         if plan_p > p.precision:
-            overrides.append(f"references.{k}.precision={plan_p!r}")
+            changes[f"references.{k}.precision"] = plan_p
         if getattr(p, "surface_steps", 0):  # the FS does not depend on it
-            overrides.append(f"references.{k}.surface_steps=0")
+            changes[f"references.{k}.surface_steps"] = 0
+    return dem, changes
 
-    text_overrides = list(study.overrides) + overrides
+
+def _halvings(width: float, precision: float) -> int:
+    """Bisection steps that take a bracket of `width` to at most `precision`."""
+    return max(0, math.ceil(math.log2(width / precision)))
+
+
+# -- the planned study ------------------------------------------------------------------
+
+def _planned_study(study: Study, changes: dict[str, Any], cut: bool, pre: _Presearch,
+                   outdir: Path | None,
+                   outdir_key: tuple | str) -> tuple[Study, list[SlipSurface], np.ndarray]:
+    """The planned study, the candidates that cut its scene and their (m,) pre-search FS;
+    `StudyError` if it fails the pre-run checks (a scene too small for any plan)."""
     try:
-        planned = parse_study(study.text, study.path, text_overrides)
-        if domain != study_domain:  # the surfaces that cut the planned scene
-            planned_surfaces = preflight(planned, outdir, outdir_key)
+        planned = study.derive(changes)
+        if cut:  # the surfaces that cut the planned scene
+            kept = preflight(planned, outdir, outdir_key)
         else:
-            planned_surfaces = all_surfaces
+            kept = pre.surfaces
             problem = outdir is not None and output_dir_problem(outdir)
             if problem:
                 raise planned.error([(outdir_key, f"cannot write the results: {problem}")])
     except StudyError as exc:
+        target = study.config.target_error
         raise StudyError(exc.source, [(w, f"too small for any plan at target_error "
                                           f"{target:g}: {m}") for w, m in exc.errors]) from None
-    keep = {(s.kind, tuple(np.round(s.params, 9))) for s in planned_surfaces}
-    surfaces = [s for s in cand if (s.kind, tuple(np.round(s.params, 9))) in keep]
+    keep = {(s.kind, tuple(np.round(s.params, 9))) for s in kept}
+    inside = np.array([(s.kind, tuple(np.round(s.params, 9))) in keep for s in pre.candidates])
+    surfaces = [s for s, ok in zip(pre.candidates, inside, strict=True) if ok]
     if not surfaces:
         raise study.error([(("scene",), "too small for any plan: no candidate surface cuts "
                             "the planned domain")])
-    surf_fs = np.array([f for s, f in zip(cand, cand_fs, strict=True)
-                        if (s.kind, tuple(np.round(s.params, 9))) in keep])
+    return planned, surfaces, pre.candidate_fs[inside]
 
-    # surface search: the cheapest coarse subset whose replay finds the minimum
-    search = None
-    lengths = {(s.kind, len(s.params)) for s in surfaces}
-    if len(lengths) == 1 and len(surfaces) > 1:
-        search = SurfaceSearch(np.array([s.params for s in surfaces]), cfg.planner.starts)
-        first = int(np.nanargmin(surf_fs))
-        best = None
-        m = search.min_coarse
-        while True:
-            coarse = search.farthest(m, first)
-            err, n_scored = search.replay(surf_fs, coarse)
-            if err <= share and (best is None or n_scored < best[2]):
-                best = (coarse, err, n_scored)
-            if m >= search.n:
-                break
-            m = min(2 * m, search.n)
-        search.coarse, search_err, scored = best
-        search_note = (f"{len(search.coarse)} coarse of {len(surfaces)} candidates (farthest "
-                       f"points), then pattern refinement of the {search.starts} best over "
-                       f"their {search.k} nearest candidates; the replay on the pre-search "
-                       f"FS scores {scored} and finds its minimum within {search_err:.2%}")
-    else:
-        search_err, scored = 0.0, len(surfaces)
-        search_note = (f"all {len(surfaces)} candidates (no common parameter space for a "
-                       "pattern search: surfaces of several kinds or lengths)")
 
-    # the pre-search method's own FS on both domains
+# -- surface search ---------------------------------------------------------------------
+
+class _Search(NamedTuple):
+    """The surface search (None: every candidate is scored), the relative error of its
+    replay on the pre-search FS, the surfaces it scores, and what it is."""
+
+    search: SurfaceSearch | None
+    error: float
+    scored: int
+    note: str
+
+
+def _surface_search(surfaces: list[SlipSurface], fs: np.ndarray, share: float,
+                    starts: int) -> _Search:
+    """The search over `surfaces` of the cheapest coarse subset whose replay on their
+    pre-search FS `fs` (n,) finds its minimum within `share` (module docstring, 4.)."""
+    if len({(s.kind, len(s.params)) for s in surfaces}) != 1 or len(surfaces) <= 1:
+        return _Search(None, 0.0, len(surfaces), f"all {len(surfaces)} candidates (no common "
+                       "parameter space for a pattern search: surfaces of several kinds or "
+                       "lengths)")
+    search = SurfaceSearch(np.array([s.params for s in surfaces]), starts)
+    first = int(np.nanargmin(fs))
+    best = None
+    m = search.min_coarse
+    while True:
+        coarse = search.farthest(m, first)
+        err, n_scored = search.replay(fs, coarse)
+        if err <= share and (best is None or n_scored < best[2]):
+            best = (coarse, err, n_scored)
+        if m >= search.n:
+            break
+        m = min(2 * m, search.n)
+    search.coarse, err, scored = best
+    return _Search(search, err, scored, (
+        f"{len(search.coarse)} coarse of {len(surfaces)} candidates (farthest points), then "
+        f"pattern refinement of the {search.starts} best over their {search.k} nearest "
+        f"candidates; the replay on the pre-search FS scores {scored} and finds its minimum "
+        f"within {err:.2%}"))
+
+
+# -- expected error ---------------------------------------------------------------------
+
+def _presearch_on_domains(method: Plugin, study: Study, planned: Study, replanned: bool,
+                          share: float) -> tuple[dict[str, float], float]:
+    """The pre-search method's own critical FS on the study's and the planned scene
+    (empty without a search of its own; `replanned`: its search or domain is planned, else
+    the planned FS is the study's) and the domain part of its error: their relative
+    difference (the whole `share` where unmeasured)."""
     fs_ref = {}
-    if "search" in type(ref.params).model_fields:
-        planned_ref = next((r for r in planned.references if r.name == ref.name), ref)
-        fs_ref = {"study": float(_with(ref, search=True).evaluate(
-                      scene, [], None, cfg.seed).fs_min)}
-        fs_ref["planned"] = (float(_with(planned_ref, search=True).evaluate(
-            planned.scene, [], None, cfg.seed).fs_min)
-            if domain != study_domain or ref.name in grids else fs_ref["study"])
-    dom_err = (abs(fs_ref["planned"] - fs_ref["study"]) / fs_ref["study"]
-               if fs_ref and all(map(math.isfinite, fs_ref.values())) else share)
+    if "search" in type(method.params).model_fields:
+        seed = study.config.seed
+        planned_method = next((r for r in planned.references if r.name == method.name), method)
+        fs_ref = {"study": float(_with(method, search=True).evaluate(
+                      study.scene, [], None, seed).fs_min)}
+        fs_ref["planned"] = (float(_with(planned_method, search=True).evaluate(
+            planned.scene, [], None, seed).fs_min) if replanned else fs_ref["study"])
+    error = (abs(fs_ref["planned"] - fs_ref["study"]) / fs_ref["study"]
+             if fs_ref and all(map(math.isfinite, fs_ref.values())) else share)
+    return fs_ref, error
 
-    errors = {graph_name: {
-        "particle size": size_part(graph_name),
-        "search": (search_err, "measured (replay)"),
-        "domain": cut}}
+
+def _error_parts(graph_name: str, size_parts: dict[str, tuple[float, str]],
+                 search_error: float, cut: tuple[float, str],
+                 grids: dict[str, tuple[int, float]], presearch: str, measured: bool,
+                 domain_error: float, dem: dict[str, dict]) -> dict:
+    """Method -> {part: (relative error, how)} (module docstring, "Error budget"): `cut`
+    the domain part of a method that runs the packing, `presearch` the pre-search method
+    (its own search `measured` on both domains, or not)."""
+    errors = {graph_name: {"particle size": size_parts[graph_name],
+                           "search": (search_error, "measured (replay)"), "domain": cut}}
     for name, (_, err) in grids.items():
         errors[name] = {"search": (err, "measured (chart)"), "domain": cut}
-    errors[ref.name] = {("domain and search" if ref.name in grids else "domain"):
-                        (dom_err, "measured" if fs_ref else "allowance")}
+    errors[presearch] = {("domain and search" if presearch in grids else "domain"):
+                         (domain_error, "measured" if measured else "allowance")}
     for name, d in dem.items():
-        errors[name] = {"particle size": size_part(name),
-                        "run length": (d["error"], "bounded"),
-                        "domain": cut}
+        errors[name] = {"particle size": size_parts[name],
+                        "run length": (d["error"], "bounded"), "domain": cut}
+    return errors
 
-    # expected time
-    study_particles = (estimate_particles(scene, *study_radii,
-                                          float(getattr(study.source.params, "porosity", 0.18)))
-                       if study_radii else None)
-    particles = (estimate_particles(planned.scene, *radii,
-                                    float(getattr(planned.source.params, "porosity", 0.18)))
-                 if radii else None)
-    if particles is not None and graded_chosen:
-        particles = int(round(particles * graded_ratio))
-    # a planned graded packing's times are its measured run's (its settling is not
-    # particles × steps of the uniform one: docs/planner.md, "Graded packings")
-    times, ratios, basis = _expected_times(
-        study, planned, graded if graded_chosen else full, dem, time.perf_counter() - t0,
-        1.0 if graded_chosen else (particles / study_particles
-                                   if particles and study_particles else 1.0),
-        (sum(study_radii) / sum(radii)) if radii else 1.0, scored / len(all_surfaces))
-    if graded_chosen:
-        basis = f"the measured graded run ({graded['path']}): " + basis.split(": ", 1)[1]
-    if size is not None and study.source.params.model_dump().get("calibrate"):
+
+# -- expected particles and time --------------------------------------------------------
+
+def _particles(study: Study, planned: Study, size: _Size,
+               grading: _Graded) -> tuple[int | None, int | None]:
+    """The expected particles of the planned packing and of the study's (None: no radii)."""
+    def estimate(s: Study, radii: tuple[float, float] | None) -> int | None:
+        porosity = float(getattr(s.source.params, "porosity", 0.18))
+        return estimate_particles(s.scene, *radii, porosity) if radii else None
+
+    particles = estimate(planned, size.radii)
+    if particles is not None and grading.chosen:
+        particles = int(round(particles * grading.ratio))
+    return particles, estimate(study, size.study_radii)
+
+
+def _expected_times(study: Study, run: dict | None, graded: bool, dem: dict,
+                    plan_seconds: float, particles: tuple[int | None, int | None],
+                    radii: tuple[tuple[float, float] | None, tuple[float, float] | None],
+                    s_ratio: float) -> tuple[dict, dict, str]:
+    """(stage -> expected s or None, stage -> planned / full, basis): each stage of the
+    measured run `run` scaled by particles × steps (steps ∝ H / r̄), the analysis by the
+    surfaces scored (`s_ratio` × the steps' ratio), a DEM reference also by its trials, in
+    slid-trial units (its trials and the `surface_steps` its slid trial runs on for the
+    failure surface). particles: (planned, the study's); radii: (the study's, planned)
+    (rmin, rmax) m. A planned `graded` packing's `run` is its measured graded run, taken
+    as is (its settling is not particles × steps of the uniform one: docs/planner.md,
+    "Graded packings")."""
+    planned_particles, study_particles = particles
+    p_ratio = 1.0 if graded else (planned_particles / study_particles
+                                  if planned_particles and study_particles else 1.0)
+    r_ratio = (sum(radii[0]) / sum(radii[1])) if radii[1] else 1.0
+    dem_ratio = p_ratio * r_ratio
+    ratios = {"source": dem_ratio, "graph": p_ratio, "sequences": s_ratio * r_ratio,
+              "reduction": s_ratio * r_ratio}
+    for r in study.references:
+        key = f"reference:{r.name}"
+        ratios[key] = dem_ratio if r.needs_state else 1.0
+        if r.name in dem and run and run["references"].get(r.name, {}).get("trials"):
+            trials, d = run["references"][r.name]["trials"], dem[r.name]
+            steps = float(getattr(r.params, "steps", 0) or 1)
+            run_on = d["surface_steps"] / steps  # the slid trial runs on for its surface
+            ratios[key] *= max(trials - d["trials_saved"], 1) / (trials + run_on)
+    times: dict[str, float | None] = {"plan": plan_seconds}
+    if run:
+        measured = run["timings"]
+        times |= {stage: measured.get(stage, 0.0) * ratio for stage, ratio in ratios.items()}
+        overlapped = not study.surfaces.needs_analysis  # a full run: no search
+        basis = (f"measured full run: {wall_seconds(measured, study, overlapped):.1f} s "
+                 f"({', '.join(f'{k} {v:.1f}' for k, v in measured.items())})")
+        if graded:
+            basis = f"the measured graded run ({run['path']}): " + basis.split(": ", 1)[1]
+    else:
+        times |= dict.fromkeys(ratios)
+        basis = ("no measured full run (planner.measurements: its results.h5); planned / "
+                 "full by stage: " + ", ".join(f"{k} ×{v:.2f}" for k, v in ratios.items()))
+    return times, ratios, basis
+
+
+def _notes(study: Study, domain: _Domain, size: _Size) -> list[str]:
+    """What the plan keeps of the study, and why."""
+    notes = [domain.note] if domain.note else []
+    if size.size is not None and study.source.params.model_dump().get("calibrate"):
         notes.append("a new particle size is calibrated once (cached), not in the times")
     notes.append("the source's equilibrium ratio is the study's (not planned: on the paper "
                  "case the graph FS moved by up to 1.6 %, not monotonically, between 1e-4 and "
                  "3e-3, for under 10 % of the source's steps; docs/planner.md item 6)")
-    return Plan(str(study.path or "<study>"), target, share, ref.name, fs_min, fs_ref, window,
-                len(all_surfaces), len(cand), domain, study_domain, radii, study_radii,
-                particles, study_particles, size_note,
-                grading, graded_chosen, graded_ratio, grading_note,
-                len(search.coarse) if search else scored, scored, search_note, grids, dem, errors,
-                times, ratios, basis, notes, overrides, times["plan"], planned, surfaces,
-                search)
+    return notes
 
 
 def wall_seconds(times: dict[str, float], study: Study, overlapped: bool = False) -> float:
     """Wall time (s) of stage times {stage: s}: their sum, the references that run side by
-    side (`geoslope.study.run.side_by_side`) counted by the longest; `overlapped`: those
+    side (`geoslope.study.workers.side_by_side`) counted by the longest; `overlapped`: those
     started right after the source (a run without a search, its surfaces made before the
     packing), so the stages after the source count only if longer."""
-    from geoslope.study.workers import side_by_side
-
     together = {f"reference:{name}" for name in side_by_side(study)}
     longest = max((t for k, t in times.items() if k in together), default=0.0)
     rest = {k: t for k, t in times.items() if k not in together}
@@ -800,7 +969,7 @@ def format_plan(plan: Plan) -> str:
         lines.append(f"  particle size: {plan.size_note}")
     lines.append(f"  {plan.grading_note}")
     if plan.grading and not plan.graded:
-        lines.append(f"    measure it: --set 'source.grading={json.dumps(plan.grading)}'")
+        lines.append(f"    measure it: --set '{set_item('source.grading', plan.grading)}'")
     if plan.particles is not None:
         lines.append(f"  expected particles: {plan.particles:,} (the study's: "
                      f"{plan.study_particles:,})")
