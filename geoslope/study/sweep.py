@@ -40,7 +40,7 @@ import numpy as np
 import yaml
 
 from geoslope.runtime import progress
-from geoslope.study.config import Study, parse_study
+from geoslope.study.config import Study, StudyError, load_study, parse_study, set_item
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -61,7 +61,7 @@ PACKING_SECONDS = "source_seconds"
 
 
 def _yaml(value: Any) -> str:
-    """`value` as a one-line YAML flow value, for a ``key.path=value`` override."""
+    """`value` as a one-line YAML flow value, as the summary shows a swept value."""
     return yaml.safe_dump(value, default_flow_style=True, width=10**9).removesuffix(
         "\n...\n").strip()
 
@@ -100,14 +100,26 @@ class Case:
 
     id : hash of the resolved config (`resolved_config`).
     keys : swept key -> value (``seed``, key paths, ``variant``).
-    overrides : the ``--set`` items that make the case from the study.
+    overrides : the sweep's ``--set`` items (every case's).
+    changes : key path -> value, what makes the case from the study (`Study.derive`).
     packing : key of the shared packing it reads, None if it runs its own source.
     """
 
     id: str
     keys: dict[str, Any]
     overrides: tuple[str, ...]
+    changes: dict[str, Any]
     packing: str | None
+
+    @property
+    def set_items(self) -> list[str]:
+        """The ``--set`` items that make the case from the study file, for display."""
+        return [*self.overrides, *(set_item(k, v) for k, v in self.changes.items())]
+
+    def study(self, text: str, path: Path, more: dict[str, Any] | None = None) -> Study:
+        """The case's study from the study file's `text`, with `more` changes after its own."""
+        return parse_study(text, path, self.overrides,
+                           changes=[*self.changes.items(), *(more or {}).items()])
 
 
 @dataclass
@@ -117,8 +129,8 @@ class SweepPlan:
     path: Path
     text: str
     cases: list[Case]
-    packings: dict[str, tuple[str, ...]] = field(default_factory=dict)
-    """packing key -> the overrides of a case that needs it (they fix its source stage)"""
+    packings: dict[str, Case] = field(default_factory=dict)
+    """packing key -> a case that needs it (its study fixes the source stage)"""
 
     @property
     def swept(self) -> list[str]:
@@ -126,22 +138,21 @@ class SweepPlan:
         return list(self.cases[0].keys) if self.cases else []
 
 
-def _axes(study: Study) -> list[list[tuple[str, Any, tuple[str, ...]]]]:
-    """Per swept axis, its points as (key, value shown in the summary, overrides)."""
+def _axes(study: Study) -> list[list[tuple[str, Any, dict[str, Any]]]]:
+    """Per swept axis, its points as (key, value shown in the summary, changes)."""
     cfg = study.config
     sweep = cfg.sweep
     seeds = cfg.seeds if sweep is None or sweep.seeds is None else sweep.seeds
     axes = []
     if seeds is not None:
         seeds = list(range(cfg.seed, cfg.seed + seeds)) if isinstance(seeds, int) else seeds
-        axes.append([("seed", s, (f"seed={s}",)) for s in seeds])
+        axes.append([("seed", s, {"seed": s}) for s in seeds])
     if sweep is not None:
         for key, values in sweep.values.items():
             axes.append([(key, v if isinstance(v, int | float | str | bool) else _yaml(v),
-                          (f"{key}={_yaml(v)}",)) for v in values])
+                          {key: v}) for v in values])
         if sweep.variants:
-            axes.append([("variant", name, tuple(f"{k}={_yaml(v)}" for k, v in sets.items()))
-                         for name, sets in sweep.variants.items()])
+            axes.append([("variant", name, dict(sets)) for name, sets in sweep.variants.items()])
     return axes
 
 
@@ -149,10 +160,8 @@ def plan_sweep(path: str | Path, overrides: list[str] = ()) -> SweepPlan:
     """Expand the study at `path` into cases, validating every case before any work.
 
     Raises `StudyError` for a study without ``sweep`` or ``seeds``, or a case that does
-    not validate (the message names the case's ``--set`` items).
+    not validate (the message names the case's changes as ``--set`` items).
     """
-    from geoslope.study.config import StudyError, load_study
-
     path = Path(path)
     base = load_study(path, list(overrides))
     axes = _axes(base)
@@ -160,19 +169,21 @@ def plan_sweep(path: str | Path, overrides: list[str] = ()) -> SweepPlan:
         raise StudyError(str(path), [("sweep", "nothing to sweep: give a sweep section "
                                       "(seeds, values, variants) or seeds: N")])
     cases: list[Case] = []
-    packings: dict[str, tuple[str, ...]] = {}
+    packings: dict[str, Case] = {}
     for point in itertools.product(*axes):
-        case_set = tuple(item for _, _, items in point for item in items)
-        ov = (*overrides, *case_set, "sweep=null", "seeds=null")
-        study = parse_study(base.text, path, ov)
+        changes = {**{k: v for _, _, sets in point for k, v in sets.items()},
+                   "sweep": None, "seeds": None}
+        study = base.derive(changes)
         packing = None
         if study.source is not None and study.source.name != OWN_SOURCE:
             cfg = study.config
             packing = _digest({"scene": cfg.scene.model_dump(mode="json"), "seed": cfg.seed,
                                "source": _plugin(study.source)})
-            packings.setdefault(packing, ov)
-        cases.append(Case(_digest(resolved_config(study)), {k: v for k, v, _ in point}, ov,
-                          packing))
+        case = Case(_digest(resolved_config(study)), {k: v for k, v, _ in point},
+                    tuple(overrides), changes, packing)
+        if packing is not None:
+            packings.setdefault(packing, case)
+        cases.append(case)
     ids = [c.id for c in cases]
     if len(set(ids)) != len(ids):
         same = [c.keys for c in cases if ids.count(c.id) > 1]
@@ -181,14 +192,14 @@ def plan_sweep(path: str | Path, overrides: list[str] = ()) -> SweepPlan:
     return SweepPlan(path, base.text, cases, packings)
 
 
-def make_packing(text: str, path: Path, overrides: tuple[str, ...], dest: Path) -> Path:
-    """Run the source stage of a case and save the packing to `dest` (atomically)."""
+def make_packing(text: str, path: Path, case: Case, dest: Path) -> Path:
+    """Run the source stage of `case` and save the packing to `dest` (atomically)."""
     from geoslope.io.results import atomic_h5
     from geoslope.model.state import write_state
     from geoslope.study.checks import preflight
 
     progress.configure("quiet")
-    study = parse_study(text, path, overrides)
+    study = case.study(text, path)
     preflight(study)
     t0 = time.perf_counter()
     state = study.source.load(study.scene, study.config.seed)
@@ -232,7 +243,7 @@ def _write_json(path: Path, data: dict) -> None:
 def _record(case_dir: Path, case: Case, status: str, row: dict, error: str = "",
             packing: Path | None = None) -> dict:
     case_dir.mkdir(parents=True, exist_ok=True)
-    record = {"id": case.id, "keys": case.keys, "overrides": list(case.overrides),
+    record = {"id": case.id, "keys": case.keys, "overrides": case.set_items,
               "packing": str(packing or ""), "status": status, "error": error, "row": row}
     _write_json(case_dir / CASE_FILE, record)
     return record
@@ -250,11 +261,9 @@ def run_case(text: str, path: Path, case: Case, case_dir: Path,
 
     progress.configure("quiet")
     t0 = time.perf_counter()
-    overrides = list(case.overrides)
-    if packing is not None:
-        overrides.append(f"source={{plugin: {OWN_SOURCE}, path: {json.dumps(str(packing))}}}")
+    own = None if packing is None else {"source": {"plugin": OWN_SOURCE, "path": str(packing)}}
     try:
-        study = parse_study(text, path, overrides)
+        study = case.study(text, path, own)
         surfaces = preflight(study, case_dir)
         prepare_output_dir(case_dir)
         res = run_study(study, surfaces=surfaces)
@@ -525,10 +534,9 @@ def held_out_scores(plan: SweepPlan, summary: pd.DataFrame,
             with progress.progress_bar(len(rows), "held-out packings", "packing") as bar, \
                     _quiet_cases():
                 for b, r in enumerate(rows):
-                    packing = json.dumps(str(outdir / r.results))
-                    study = parse_study(plan.text, plan.path, [
-                        *cases[r.case].overrides,
-                        f"source={{plugin: {OWN_SOURCE}, path: {packing}}}", "references=[]"])
+                    study = cases[r.case].study(plan.text, plan.path, {
+                        "source": {"plugin": OWN_SOURCE, "path": str(outdir / r.results)},
+                        "references": []})
                     fs[:, b] = run_study(study, surfaces=surfaces).variants[0].fs
                     bar.update()
         except Exception as exc:  # the cases' own results stand without it
