@@ -67,6 +67,20 @@ def small_study(tmp_path):
     return path
 
 
+def test_radius_changes_give_the_mean_radius_and_keep_the_ratio(small_study):
+    from geoslope.study.chart import STUDY_SIZE, radius_changes
+    from geoslope.study.config import load_study
+
+    study = load_study(small_study)
+    changes = radius_changes(study, 40.0)
+    assert set(changes) == {"source.rmin", "source.rmax"}
+    assert 0.5 * (changes["source.rmin"] + changes["source.rmax"]) == pytest.approx(2.0 / 40)
+    assert changes["source.rmax"] / changes["source.rmin"] == pytest.approx(2.0)
+    assert radius_changes(study, STUDY_SIZE) == {}
+    assert study.derive(changes).source.radius_range() == (changes["source.rmin"],
+                                                           changes["source.rmax"])
+
+
 def test_chart_of_a_small_scene(small_study, tmp_path, capsys):
     out = tmp_path / "chart"
     assert main(["-q", "chart", str(small_study), *FAST, "-o", str(out)]) == 0

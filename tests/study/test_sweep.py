@@ -207,6 +207,11 @@ def test_plan_expands_and_validates_before_any_work(tmp_path):
                                                 {"seed": 10037, "reduction.step": 0.02}]
     assert len(plan.cases) == 6 and len({c.id for c in plan.cases}) == 6
     assert plan.packings == {}  # the state-file source reads its file: nothing to share
+    case = plan.cases[1]  # its values typed, shown as --set items
+    assert case.changes == {"seed": 10037, "reduction.step": 0.02, "sweep": None, "seeds": None}
+    assert case.set_items == ["seed=10037", "reduction.step=0.02", "sweep=null", "seeds=null"]
+    study = case.study(plan.text, plan.path)
+    assert study.config.reduction.step == 0.02 and study.config.sweep is None
     same = plan_sweep(write(tmp_path, BASE + "seeds: 3\n"))
     assert [c.keys["seed"] for c in same.cases] == [10037, 10038, 10039]
     assert [c.id for c in same.cases] == [c.id for c in plan.cases[::2]]  # hash of the config
