@@ -41,10 +41,11 @@ surfaces scored, a DEM reference also by its trials; references that run side by
 count by the longest (`wall_seconds`). Without one the plan gives those ratios.
 
 Graded packing: for a source with ``grading`` in its params, the plan proposes a packing
-fine within the domain margin of the candidates (`band_polygon`) and ``planner.coarse_factor``
-× coarser outside (`geoslope.RadiusField`), and chooses it when a measured graded run of that
-band (a ``results.h5`` in ``planner.measurements``) is within the particle-size share of a
-measured full run, method by method, and took less time; otherwise the plan says why.
+fine within the domain margin of the candidates (`fine_region_polygon`) and
+``planner.coarse_factor`` × coarser outside (`geoslope.RadiusField`), and chooses it when a
+measured graded run of that fine region (a ``results.h5`` in ``planner.measurements``) is
+within the particle-size share of a measured full run, method by method, and took less time;
+otherwise the plan says why.
 """
 
 from __future__ import annotations
@@ -76,7 +77,7 @@ from geoslope.study.checks import (
 from geoslope.study.config import Study, StudyError, set_item
 from geoslope.study.workers import side_by_side
 
-__all__ = ["Plan", "SurfaceSearch", "make_plan", "format_plan", "band_polygon"]
+__all__ = ["Plan", "SurfaceSearch", "make_plan", "format_plan", "fine_region_polygon"]
 
 GRADED_TRANSITION = 4.0
 """Width of a planned graded packing's rise from fine to coarse, in fine mean diameters."""
@@ -545,9 +546,9 @@ def _reach(surfaces: Sequence[SlipSurface], scene) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
-def band_polygon(surfaces: Sequence[SlipSurface], scene, half_width: float,
+def fine_region_polygon(surfaces: Sequence[SlipSurface], scene, half_width: float,
                  column: float) -> np.ndarray:
-    """(P, 2) m: the graded packing's fine band, a polygon holding every point within
+    """(P, 2) m: the graded packing's fine region, a polygon holding every point within
     `half_width` m (normal to the surface) of the parts of `surfaces` below the ground and
     the soil above them: by columns of `column` m in x, each from its lowest such point up
     to one slope height above the highest ground point (the packing is overfilled, then
@@ -649,11 +650,12 @@ def _grading(study: Study, cand: Sequence[SlipSurface], margin: float,
         why = "the particle size itself is planned coarser; one change at a time"
     if why:
         return _Graded(None, False, None, f"graded packing: not planned ({why})", {})
-    band = band_polygon(cand, scene, margin, 0.5 * margin)
-    spec = {"band": band.tolist(), "coarse_factor": factor, "transition": GRADED_TRANSITION}
+    fine = fine_region_polygon(cand, scene, margin, 0.5 * margin)
+    spec = {"fine_region": fine.tolist(), "coarse_factor": factor,
+            "transition": GRADED_TRANSITION}
     poly = np.array([[domain[0], domain[2]], [domain[1], domain[2]],
                      *_ground(scene, domain[0], domain[1])[::-1]])
-    field = RadiusField(band, factor, GRADED_TRANSITION * sum(radii))
+    field = RadiusField(fine, factor, GRADED_TRANSITION * sum(radii))
     x, y = poly.T
     ratio = field.inverse_square_area(poly, radii[0]) / (
         0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))))
@@ -665,9 +667,10 @@ def _grading(study: Study, cand: Sequence[SlipSurface], margin: float,
                        "run against a full one (planner.measurements: the results.h5 of "
                        "each, the graded one run with the --set below)", {})
     g = graded["grading"]
-    if g.get("coarse_factor") != factor or not np.allclose(np.array(g.get("band")), band):
+    measured = g.get("fine_region", g.get("band"))  # "band" in packings graded before
+    if g.get("coarse_factor") != factor or not np.allclose(np.array(measured), fine):
         return _Graded(spec, False, ratio, f"{what}; not planned: the measured graded run "
-                       f"({graded['path']}) has another band or coarse factor", {})
+                       f"({graded['path']}) has another fine region or coarse factor", {})
     chosen, verdict, errs = _graded_verdict(study, graph_name, full, graded, share)
     return _Graded(spec, chosen, ratio, f"{what}; {verdict}", errs)
 

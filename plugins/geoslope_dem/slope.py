@@ -328,11 +328,11 @@ def layers_group(scene: geoslope.Scene, layer: np.ndarray,
 
 def graded_provenance(field: geoslope.RadiusField, size: np.ndarray,
                       model: DemModel) -> dict:
-    """Provenance ``grading`` of a graded packing, before the bonds: the field (``band``: its
-    fine region) and the particles of each part (fine: s = 1, coarse: s = coarse_factor,
+    """Provenance ``grading`` of a graded packing, before the bonds: the field
+    (``fine_region``) and the particles of each part (fine: s = 1, coarse: s = coarse_factor,
     the rest between)."""
     fine, coarse = size <= 1.0, size >= field.coarse_factor
-    return {"band": field.fine_region.tolist(), "coarse_factor": field.coarse_factor,
+    return {"fine_region": field.fine_region.tolist(), "coarse_factor": field.coarse_factor,
             "transition_m": field.transition, "fine_particles": int(fine.sum()),
             "transition_particles": int((~fine & ~coarse).sum()),
             "coarse_particles": int(coarse.sum()),

@@ -99,14 +99,15 @@ def test_plan_prints_its_parts_and_runs_no_dem(small, capsys, monkeypatch):
         assert part in out, part
 
 
-def _runs(band, graph_fs, seconds):
-    """A full and a graded run's summaries as `planner._measurements` reads them."""
+def _runs(band, graph_fs, seconds, key="fine_region"):
+    """A full and a graded run's summaries as `planner._measurements` reads them (`key`: the
+    graded run's name of its fine region; packings graded before fine_region wrote band)."""
     def run(fs, t, grading):
         return {"path": "r.h5", "fs": fs, "seed": 1, "grading": grading,
                 "timings": {"source": t}, "counts": {"particles": 100},
                 "references": {"bishop": {"fs": 1.3, "trials": 0}}}
     return (run(1.50, 10.0, None),
-            run(graph_fs, seconds, {"band": band, "coarse_factor": 2.0}))
+            run(graph_fs, seconds, {key: band, "coarse_factor": 2.0}))
 
 
 @pytest.mark.parametrize("graph_fs, seconds, chosen, why", [
@@ -125,9 +126,9 @@ def test_graded_packing_is_planned_when_measured_within_the_share_and_cheaper(
     study = load_study(small)
     plan = make_plan(study)
     assert plan.grading is not None and not plan.graded
-    band = np.array(plan.grading["band"])
+    band = np.array(plan.grading["fine_region"])
     field = RadiusField(band, 2.0, 1e-6)
-    for s in plan.surfaces:  # every candidate runs inside the fine band
+    for s in plan.surfaces:  # every candidate runs inside the fine region
         p = s.sample(100)
         assert np.all(field.distance(p[study.scene.below_ground(p)]) == 0.0)
     assert 0.2 < plan.graded_ratio < 1.0
@@ -146,6 +147,9 @@ def test_graded_packing_is_planned_when_measured_within_the_share_and_cheaper(
     other = _runs((band + 0.5).tolist(), graph_fs, seconds)
     assert not _grading(study, plan.surfaces, margin, plan.domain, "graph", None, *other,
                         0.05 / 3)[1]
+    older = _runs(band.tolist(), graph_fs, seconds, key="band")  # graded before the rename
+    assert _grading(study, plan.surfaces, margin, plan.domain, "graph", None, *older,
+                    0.05 / 3)[1] is chosen
 
 
 @pytest.mark.parametrize("value", ["0", "1", "-0.1", "1.5"])
@@ -229,11 +233,11 @@ def test_a_planned_graded_packing_is_in_the_overrides_particles_and_times(small,
 
     study = load_study(small)
     proposed = planner.make_plan(study)  # no measurements: proposed, not planned
-    band = proposed.grading["band"]
+    band = proposed.grading["fine_region"]
     full, graded = _runs(band, 1.502, 4.0)
     monkeypatch.setattr(planner, "_measurements", lambda _: ([], full, graded))
     plan = planner.make_plan(study)
-    assert plan.graded and plan.grading["band"] == band
+    assert plan.graded and plan.grading["fine_region"] == band
     assert any(o.startswith("source.grading=") for o in plan.overrides)
     assert plan.study.source.params.grading.coarse_factor == 2.0  # the planned study's
     assert plan.particles == round(proposed.particles * plan.graded_ratio)
