@@ -160,12 +160,12 @@ def run_study(study: Study, checkpoint: Path | None = None,
 
     `surfaces` are the trial surfaces `preflight` made; without them `preflight`
     runs first (so a study that cannot work fails before any work). With `search` (a
-    `geoslope.study.planner.SurfaceSearch` over `surfaces`) only the surfaces it picks are traced
-    and reduced, and the result holds those. With
-    `checkpoint`, the packing is saved there (atomically) as soon as the source
-    stage ends, so a failure in a later stage loses no DEM work: rerun with
-    ``source: {plugin: state-file, path: <checkpoint>}``. Results files and figures
-    are written by `geoslope.io.output`. Each stage prints a line (`geoslope.runtime.progress`).
+    `geoslope.study.surface_search.SurfaceSearch` over `surfaces`) only the surfaces it
+    picks are traced and reduced, and the result holds those. With `checkpoint`, the
+    packing is saved there (atomically) as soon as the source stage ends, so a failure in
+    a later stage loses no DEM work: rerun with ``source: {plugin: state-file, path:
+    <checkpoint>}``. Results files and figures are written by `geoslope.io.output`. Each
+    stage prints a line (`geoslope.runtime.progress`).
     """
     timings: dict[str, float] = {}
     if surfaces is None:

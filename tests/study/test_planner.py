@@ -10,7 +10,8 @@ import pytest
 
 from geoslope import load_results
 from geoslope.cli import main
-from geoslope.study.planner import SurfaceSearch, format_plan
+from geoslope.study.planner import format_plan
+from geoslope.study.surface_search import SurfaceSearch
 
 SMALL = """
 title: small planner scene
