@@ -237,7 +237,8 @@ class WeightModel(Plugin):
     @property
     def load_passing(self) -> str:
         """How a run of broken edges sheds load: "edge" (each its own overload, the paper)
-        or "run" (the run's net overload, a yielded zone); see `geoslope.reduce_strength`."""
+        or "run" (the run's net overload, a yielded zone); see
+        `geoslope.method.strength_reduction.reduce_strength`."""
         return str(getattr(self.params, "load_passing", "edge"))
 
     @abstractmethod
