@@ -44,6 +44,8 @@ def _surfaces(g: h5py.Group, res: StudyResult) -> None:
     write_dataset(s, "params", params)
     write_dataset(s, "n_params", np.array([len(x.params) for x in res.surfaces]))
     s.attrs["facing"] = res.study.scene.facing
+    if res.searched is not None:
+        write_dataset(s, "searched", np.asarray(res.searched, bool))
     if res.sequences:
         write_dataset(s, "valid", np.array([q.valid for q in res.sequences]))
         write_dataset(s, "reason", np.array([q.reason for q in res.sequences], dtype="S"))

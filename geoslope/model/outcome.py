@@ -40,6 +40,15 @@ class VariantResult:
     broken_fraction: np.ndarray
     settings: dict
 
+    @classmethod
+    def joined(cls, parts: list[VariantResult]) -> VariantResult:
+        """One variant's result on consecutive surface subsets, each scored by `parts` (in
+        order): surfaces concatenated, the vertex map their minimum."""
+        return cls(parts[0].name, np.concatenate([p.fs for p in parts]),
+                   np.concatenate([p.status for p in parts]),
+                   np.fmin.reduce([p.vertex_fs for p in parts]),
+                   np.concatenate([p.broken_fraction for p in parts]), parts[0].settings)
+
     @property
     def slid(self) -> np.ndarray:
         """(S,) bool: the surface slid below F_max (`Status.SLID` or `SLID_AT_START`)."""
@@ -107,3 +116,6 @@ class StudyResult:
     counts: dict[str, int] = field(default_factory=dict)
     plan: dict | None = None
     """The plan of a ``resolution: auto`` run (`geoslope.study.planner.Plan.record`), else None."""
+    searched: np.ndarray | None = None
+    """(S,) bool: the surface was found by the circle search (`geoslope.study.circle_search`),
+    not given by the generator; None: no search ran."""

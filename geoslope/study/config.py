@@ -38,6 +38,7 @@ from geoslope.model.settings import Settings
 from geoslope.roles.base import ROLES, Plugin
 from geoslope.roles.presets import DEFAULT_METHOD, METHODS, with_method
 from geoslope.roles.registry import PluginError, PluginRegistry, get_registry
+from geoslope.study.circle_search import SearchConfig
 
 __all__ = ["StudyError", "Study", "StudyConfig", "load_study", "parse_study", "apply_overrides",
            "set_item"]
@@ -242,8 +243,6 @@ class PlannerConfig(Settings):
                              "them")
     margin: float = Field(0.1, ge=0, description="domain margin beyond the candidates' "
                           "reach, in slope heights, added to the sequences' band")
-    starts: int = Field(3, ge=1, description="surface search: the best coarse surfaces "
-                        "refined by pattern search")
     measurements: list[StudyPath] = Field(
         default_factory=list, description="measured runs of this study: speed_accuracy.csv "
         "(geoslope chart: error and time by particle size) and results.h5 of a full run "
@@ -286,6 +285,7 @@ class _CoreSections(Settings):
     scene: SceneConfig = SceneConfig()
     sequences: SequencesConfig = SequencesConfig()
     reduction: ReductionConfig = ReductionConfig()
+    search: SearchConfig = SearchConfig()
 
     @field_validator("target_error")
     @classmethod

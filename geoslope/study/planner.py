@@ -16,11 +16,12 @@ From the study, before any DEM work (docs/planner.md has the why of each step):
    standard error of the difference over the seeds. Without a measurement: the study's size.
    The chart's limit-equilibrium rows likewise give each such reference's coarsest search
    grid within the share of its finest.
-4. **Surface search.** A farthest-point coarse subset of the candidates (in their z-scored
-   parameters), then pattern refinement: the 3^d − 1 nearest candidates of each of the
-   ``planner.starts`` best are scored until each is a local minimum. The coarse size is the
-   cheapest whose replay on the pre-search FS finds its minimum within the search's share,
-   and no sparser than one coarse surface per neighbourhood (n / 3^d).
+4. **Surface search.** A farthest-point coarse subset of the candidate circles (in their
+   z-scored parameters) is the starting set of the circle search
+   (`geoslope.study.circle_search`, settings ``search``), which the run follows from its
+   ``search.starts`` best. The coarse size is the cheapest whose replay of that search on
+   the pre-search method's FS finds its minimum within the search's share, and no sparser
+   than one coarse circle per compass neighbourhood (n / 27).
 5. **DEM run length.** Each reference whose params have ``precision`` (the absolute bracket
    at which its FS bisection stops) stops at 2 · e · FS_0 (the midpoint is then within e),
    if that is coarser than the study's, e being what the particle size and the domain
@@ -73,6 +74,7 @@ from geoslope.study.checks import (
     output_dir_problem,
     preflight,
 )
+from geoslope.study.circle_search import all_circles
 from geoslope.study.config import Study, StudyError, set_item
 from geoslope.study.surface_search import SurfaceSearch
 from geoslope.study.workers import side_by_side
@@ -151,7 +153,7 @@ class Plan:
         measured full run."""
         if any(t is None for t in self.times.values()):
             return None
-        return wall_seconds(self.times, self.study, overlapped=self.search is None)
+        return wall_seconds(self.times, self.study, overlapped=True)
 
     def record(self) -> dict:
         """The plan as plain data, for the results file's ``/plan`` (docs/results-format.md)."""
@@ -166,8 +168,6 @@ class Plan:
                          for m, parts in self.errors.items()}
         out["expected_error"] = {m: self.expected_error(m) for m in self.errors}
         out["expected_seconds"] = self.expected_seconds
-        if self.search is not None:
-            out["search_rounds"] = self.search.rounds
         out["text"] = format_plan(self)
         return out
 
@@ -199,7 +199,7 @@ def make_plan(study: Study, outdir: Path | None = None,
                **({"source.grading": grading.spec} if grading.chosen else {}), **dem_changes}
     planned, surfaces, surface_fs = _planned_study(study, changes, domain.cut, pre, outdir,
                                                    outdir_key)
-    search = _surface_search(surfaces, surface_fs, share, study.config.planner.starts)
+    search = _surface_search(planned, surfaces, surface_fs, share, pre.method, size.radii)
     fs_ref, domain_error = _presearch_on_domains(pre.method, study, planned,
                                                  domain.cut or pre.method.name in grids, share)
     errors = _error_parts(graph_name, size_parts, search.error, cut, grids, pre.method.name,
@@ -696,32 +696,44 @@ class _Search(NamedTuple):
     note: str
 
 
-def _surface_search(surfaces: list[SlipSurface], fs: np.ndarray, share: float,
-                    starts: int) -> _Search:
-    """The search over `surfaces` of the cheapest coarse subset whose replay on their
-    pre-search FS `fs` (n,) finds its minimum within `share` (module docstring, 4.)."""
-    if len({(s.kind, len(s.params)) for s in surfaces}) != 1 or len(surfaces) <= 1:
-        return _Search(None, 0.0, len(surfaces), f"all {len(surfaces)} candidates (no common "
-                       "parameter space for a pattern search: surfaces of several kinds or "
-                       "lengths)")
-    search = SurfaceSearch(np.array([s.params for s in surfaces]), starts)
+def _surface_search(study: Study, surfaces: list[SlipSurface], fs: np.ndarray, share: float,
+                    method: Plugin, radii: tuple[float, float] | None) -> _Search:
+    """The starting set of the circle search over `surfaces`: the cheapest coarse subset
+    whose replay of the search on the pre-search FS (`fs` (n,) on them, `method` on the
+    circles it tries) finds its minimum within `share` (module docstring, 4.). The replay
+    stops at the planned mean particle radius (`radii` (rmin, rmax) m; H / 40 where the
+    source states none) unless ``search.min_step`` is set."""
+    config = study.config.search
+    if not config.enabled or not all_circles(surfaces) or len(surfaces) <= 1:
+        why = ("search: false" if not config.enabled else "the circle search needs circles")
+        return _Search(None, 0.0, len(surfaces), f"all {len(surfaces)} candidates ({why})")
+    scene = study.scene
+    min_step = config.min_step or (0.5 * sum(radii) if radii else scene.height / 40)
+    search = SurfaceSearch(surfaces, scene, config, min_step)
+    plain = _with(method, search=False)
+
+    def fs_of(circles):
+        return plain.evaluate(scene, circles, None, study.config.seed).fs
+
     first = int(np.nanargmin(fs))
     best = None
     m = search.min_coarse
     while True:
         coarse = search.farthest(m, first)
-        err, n_scored = search.replay(fs, coarse)
+        err, n_scored = search.replay(fs_of, fs, coarse)
         if err <= share and (best is None or n_scored < best[2]):
             best = (coarse, err, n_scored)
         if m >= search.n:
             break
         m = min(2 * m, search.n)
+    if best is None:  # not even every candidate as starts: all of them
+        best = (np.arange(search.n), *search.replay(fs_of, fs, np.arange(search.n)))
     search.coarse, err, scored = best
     return _Search(search, err, scored, (
-        f"{len(search.coarse)} coarse of {len(surfaces)} candidates (farthest points), then "
-        f"pattern refinement of the {search.starts} best over their {search.k} nearest "
-        f"candidates; the replay on the pre-search FS scores {scored} and finds its minimum "
-        f"within {err:.2%}"))
+        f"{len(search.coarse)} coarse of {len(surfaces)} candidates (farthest points), the "
+        f"starting set of the circle search (the {config.starts} best, down to a "
+        f"{min_step:.3g} m step); its replay on the pre-search FS scores {scored} and finds "
+        f"its minimum within {err:.2%}"))
 
 
 # -- expected error ---------------------------------------------------------------------

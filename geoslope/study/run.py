@@ -7,6 +7,7 @@ comparison study (weights, softening, criterion) reuses them.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from pathlib import Path
@@ -22,7 +23,7 @@ from geoslope.model.state import ParticleState, write_state
 from geoslope.model.status import Status, slid
 from geoslope.model.void_graph import VoidGraph
 from geoslope.roles.base import ReferenceResult, SearchContext
-from geoslope.runtime.progress import note, progress_bar, stage, stage_done
+from geoslope.runtime.progress import progress_bar, stage, stage_done
 from geoslope.study.calls import (
     call_plugin,
     check_writes,
@@ -127,18 +128,55 @@ def _reduction(study: Study, graph: VoidGraph, state: ParticleState,
     return variants
 
 
-def _search(study: Study, graph: VoidGraph, state: ParticleState,
-            surfaces: list[SlipSurface], search, timings: dict
-            ) -> tuple[list[SlipSurface], list[EdgeSequence], list[VariantResult]]:
-    """A planned search in place of the sequences and reduction stages: the surfaces it
-    picked of `surfaces`, their sequences and each variant's result on them."""
-    note(f"surface search over {len(surfaces)} candidates ...")
-    picked, sequences, variants = search.run(_scorer(study, graph, state, surfaces, timings))
-    surfaces = [surfaces[k] for k in picked]
-    note(f"surface search done in {timings['sequences'] + timings['reduction']:.1f} s: "
-         f"{len(surfaces)} surfaces scored in {search.rounds} rounds; "
-         + "; ".join(f"{v.name}: {v.fs_label()}" for v in variants))
-    return surfaces, sequences, variants
+def _circle_search(study: Study, graph: VoidGraph, state: ParticleState,
+                   surfaces: list[SlipSurface], sequences: list[EdgeSequence],
+                   variants: list[VariantResult], timings: dict
+                   ) -> tuple[list[SlipSurface], list[EdgeSequence], list[VariantResult],
+                              np.ndarray]:
+    """The search stage (`geoslope.study.circle_search`): circles searched on each
+    variant's FS from its best of `surfaces`, appended to the surfaces, sequences and
+    results; returns them and the (S,) flag of the searched ones."""
+    from geoslope.study.circle_search import CircleSearch, search_start_step
+
+    config = study.config.search
+    score = _scorer(study, graph, state, {})
+    parts: list[tuple[list, list[VariantResult]]] = []
+
+    def evaluate(circles):
+        parts.append(score(circles))
+        return np.vstack([v.fs for v in parts[-1][1]])
+
+    starts = np.array([s.params for s in surfaces])
+    step = config.first_step or search_start_step(starts, study.scene)
+    min_step = config.min_step or float(state.radius.mean())
+    search = CircleSearch(evaluate, study.scene, config, step, min_step)
+    with stage(timings, "search"):
+        search.run(starts, np.vstack([v.fs for v in variants]))
+    grid = [v.fs_label() for v in variants]
+    if parts:
+        surfaces = [*surfaces, *search.circles]
+        sequences = [*sequences, *(q for seqs, _ in parts for q in seqs)]
+        variants = [VariantResult.joined([v, *(vs[k] for _, vs in parts)])
+                    for k, v in enumerate(variants)]
+    flag = np.r_[np.zeros(len(surfaces) - search.evaluations, bool),
+                 np.ones(search.evaluations, bool)]
+    stage_done(timings, "search", f"{search.evaluations} circles scored from the "
+               f"{config.starts} best, step {search.step:.3g} m down to {min_step:.3g} m"
+               + ("" if not search.exhausted else " (max_evaluations reached)") + "; "
+               + "; ".join(f"{v.name}: {g} on the starting set, {v.fs_label()} searched"
+                           for v, g in zip(variants, grid, strict=True)))
+    return surfaces, sequences, variants, flag
+
+
+def _padded(refs: dict[str, ReferenceResult], n: int) -> dict[str, ReferenceResult]:
+    """The references with (n,) answers: one that ran beside the analysis on the starting
+    surfaces has none (NaN, flags 0) on the searched ones after them."""
+    out = {}
+    for name, r in refs.items():
+        m = n - len(r.fs)
+        out[name] = r if m <= 0 else dataclasses.replace(
+            r, fs=np.r_[r.fs, np.full(m, np.nan)], flags=np.r_[r.flags, np.zeros(m, r.flags.dtype)])
+    return out
 
 
 def _counts(surfaces: list[SlipSurface], sequences: list[EdgeSequence],
@@ -160,24 +198,31 @@ def run_study(study: Study, checkpoint: Path | None = None,
 
     `surfaces` are the trial surfaces `preflight` made; without them `preflight`
     runs first (so a study that cannot work fails before any work). With `search` (a
-    `geoslope.study.surface_search.SurfaceSearch` over `surfaces`) only the surfaces it
-    picks are traced and reduced, and the result holds those. With `checkpoint`, the
+    planned `geoslope.study.surface_search.SurfaceSearch` over `surfaces`) only its starting
+    set of them is traced and reduced. When every surface is a circle and ``search`` is
+    enabled, the circle search (`geoslope.study.circle_search`) follows, and its circles are
+    appended to the surfaces (``StudyResult.searched`` flags them). With `checkpoint`, the
     packing is saved there (atomically) as soon as the source stage ends, so a failure in
     a later stage loses no DEM work: rerun with ``source: {plugin: state-file, path:
     <checkpoint>}``. Results files and figures are written by `geoslope.io.output`. Each
     stage prints a line (`geoslope.runtime.progress`).
     """
+    from geoslope.study.circle_search import all_circles
+
     timings: dict[str, float] = {}
     if surfaces is None:
         surfaces = preflight(study)
+    if search is not None and surfaces is not None:
+        surfaces = search.starting_set(surfaces)
     state = _source(study, timings, checkpoint) if study.source is not None else None
-    # the references on the packing start now if the surfaces are final (not generated
-    # from the graph, not picked by a search), and run while the analysis does
+    # the references on the packing start now if the surfaces are known (not generated
+    # from the graph), and run while the analysis does: on the starting surfaces
     apart = (SideBySide(study, surfaces, state) if state is not None and surfaces is not None
-             and search is None and side_by_side(study) else None)
+             and side_by_side(study) else None)
     graph = None
     sequences: list[EdgeSequence] = []
     variants: list[VariantResult] = []
+    searched = None
     try:
         if state is not None and study.graph is not None:
             graph = _graph(study, state, timings)
@@ -186,18 +231,22 @@ def run_study(study: Study, checkpoint: Path | None = None,
         if not surfaces:
             raise ValueError("surfaces: the generator produced no valid trial surface; widen the "
                              "centre grid or radii so that circles enter and leave the ground")
-        if search is not None and graph is not None:
-            surfaces, sequences, variants = _search(study, graph, state, surfaces, search,
-                                                    timings)
-        elif graph is not None:
+        if graph is not None:
             sequences = _sequences(study, graph, state, surfaces, timings)
             variants = _reduction(study, graph, state, surfaces, sequences, timings)
-        refs = evaluate_references(study, surfaces, state, timings, apart)
+            if study.config.search.enabled and all_circles(surfaces):
+                surfaces, sequences, variants, searched = _circle_search(
+                    study, graph, state, surfaces, sequences, variants, timings)
+        refs = _padded(evaluate_references(study, surfaces, state, timings, apart),
+                       len(surfaces))
     finally:
         if apart is not None:
             apart.close()
+    counts = _counts(surfaces, sequences, state, graph)
+    if searched is not None:
+        counts["searched"] = int(searched.sum())
     return StudyResult(study, state, graph, surfaces, sequences, variants, refs, timings,
-                       _counts(surfaces, sequences, state, graph))
+                       counts, searched=searched)
 
 
 def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSurface],
@@ -253,21 +302,21 @@ def scene_references(study: Study) -> dict[str, ReferenceResult]:
             for k, ref in enumerate(study.references) if not ref.needs_state}
 
 
-def _scorer(study: Study, graph: VoidGraph, state: ParticleState,
-            surfaces: list[SlipSurface], timings: dict):
-    """``score(indices) -> (sequences, variant results)`` of those of `surfaces`, adding
-    its time to ``timings["sequences"]`` and ``["reduction"]`` (a planned search)."""
+def _scorer(study: Study, graph: VoidGraph, state: ParticleState, timings: dict):
+    """``score(surfaces) -> (sequences, variant results)`` of those surfaces, as the
+    sequences and reduction stages score them, adding its time to ``timings["sequences"]``
+    and ``["reduction"]``."""
     from geoslope.method.path_search import SequenceTracer  # imports Numba
 
     tracer = SequenceTracer(graph, state, study.scene, study.config.sequences)
-    timings.update(sequences=0.0, reduction=0.0)
+    timings.setdefault("sequences", 0.0)
+    timings.setdefault("reduction", 0.0)
 
-    def score(indices):
+    def score(surfaces: list[SlipSurface]):
         t0 = time.perf_counter()
-        subset = [surfaces[k] for k in indices]
-        seqs = [tracer.trace(s) for s in subset]
+        seqs = [tracer.trace(s) for s in surfaces]
         t1 = time.perf_counter()
-        variants = [analyse(v, state, study.scene, subset, seqs, graph.n_vertices,
+        variants = [analyse(v, state, study.scene, surfaces, seqs, graph.n_vertices,
                             v.reduction) for v in study.variants]
         timings["sequences"] += t1 - t0
         timings["reduction"] += time.perf_counter() - t1

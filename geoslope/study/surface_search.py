@@ -1,6 +1,7 @@
 """The planner's surface search (``resolution: auto``, docs/planner.md item 4): a coarse,
-farthest-point subset of a fixed set of candidate surfaces, then pattern refinement around
-the best, scored on the study's own FS.
+farthest-point subset of the candidate circles, the starting set of the circle search
+(`geoslope.study.circle_search`), its size chosen by replaying that search on the
+pre-search method's FS.
 """
 
 from __future__ import annotations
@@ -10,38 +11,37 @@ from collections.abc import Callable
 
 import numpy as np
 
-from geoslope.model.outcome import VariantResult
+from geoslope.model.scene import Scene
+from geoslope.model.slip_surface import CircularSurface, SlipSurface
+from geoslope.study.circle_search import CircleSearch, SearchConfig, search_start_step
 
 __all__ = ["SurfaceSearch"]
 
 
 class SurfaceSearch:
-    """Coarse subset, then pattern refinement over a fixed set of n candidate surfaces.
+    """A coarse starting set of n candidate circles (`surfaces`) for the circle search.
 
-    params: (n, d) the surfaces' parameters (one kind, one length); neighbours are the
-    3^d − 1 nearest in z-scored parameters (a compass stencil's count). `walk` scores the
-    coarse subset, then the unscored neighbours of the ``starts`` best until none is left.
+    Coarse subsets are spread by farthest-point sampling in the circles' z-scored
+    (cx, cy, r); `coarse` (indices) is the chosen one, every candidate until `replay` has
+    chosen.
     """
 
-    def __init__(self, params: np.ndarray, starts: int) -> None:
-        from scipy.spatial import cKDTree
-
-        p = np.asarray(params, float)
-        self.n, d = p.shape
+    def __init__(self, surfaces: list[CircularSurface], scene: Scene, config: SearchConfig,
+                 min_step: float) -> None:
+        p = np.array([s.params for s in surfaces], float)
+        self.params = p
+        self.n = len(p)
         sd = p.std(axis=0)
-        z = (p - p.mean(axis=0)) / np.where(sd > 0, sd, 1.0)
-        self.z = z
-        self.k = min(3 ** d - 1, self.n - 1)
-        self.neighbours = (cKDTree(z).query(z, self.k + 1)[1][:, 1:] if self.k > 0 else
-                           np.zeros((self.n, 0), int))
-        self.starts = starts
+        self.z = (p - p.mean(axis=0)) / np.where(sd > 0, sd, 1.0)
+        self.scene = scene
+        self.config = config
+        self.min_step = min_step
         self.coarse = np.arange(self.n)
-        self.rounds = 0
 
     @property
     def min_coarse(self) -> int:
-        """The sparsest coarse subset: one surface per neighbourhood."""
-        return max(self.starts, math.ceil(self.n / (self.k + 1)))
+        """The sparsest coarse subset: one circle per compass neighbourhood (3³ circles)."""
+        return max(self.config.starts, math.ceil(self.n / 27))
 
     def farthest(self, m: int, first: int) -> np.ndarray:
         """m candidate indices spread by farthest-point sampling from `first`."""
@@ -54,56 +54,21 @@ class SurfaceSearch:
             dist = np.minimum(dist, np.linalg.norm(self.z - self.z[k], axis=1))
         return np.array(sorted(set(chosen)))
 
-    def walk(self, evaluate: Callable[[np.ndarray], np.ndarray],
-             coarse: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Score `coarse` (default ``self.coarse``), then refine; returns the indices in
-        the order scored and the (n,) values (NaN where unscored; NaN scored = no FS)."""
-        values = np.full(self.n, np.nan)
-        scored = np.zeros(self.n, bool)
-        order: list[int] = []
-        batch = np.asarray(self.coarse if coarse is None else coarse)
-        self.rounds = 0
-        while batch.size:
-            values[batch] = evaluate(batch)
-            scored[batch] = True
-            order.extend(batch.tolist())
-            self.rounds += 1
-            f = np.where(scored & np.isfinite(values), values, np.inf)
-            best = np.argsort(f)[:self.starts]
-            best = best[np.isfinite(f[best])]
-            nxt = np.unique(self.neighbours[best].ravel()) if best.size else np.array([], int)
-            batch = nxt[~scored[nxt]]
-        return np.array(order, int), values
+    def replay(self, fs_of: Callable[[list[CircularSurface]], np.ndarray], fs: np.ndarray,
+               coarse: np.ndarray) -> tuple[float, int]:
+        """The circle search from `coarse` on another method's FS: `fs_of(circles)` -> (m,)
+        FS (NaN: none), `fs` (n,) its FS on the candidates. Returns (relative error of the
+        minimum found against the lowest known: every candidate's and every circle the
+        replay scored, circles scored: the coarse set and the search's)."""
+        search = CircleSearch(lambda c: np.asarray(fs_of(c), float)[None, :], self.scene,
+                              self.config, search_start_step(self.params[coarse], self.scene),
+                              self.min_step)
+        search.run(self.params[coarse], fs[coarse][None, :])
+        seen = [f[0] for f in search.memo.values() if f is not None]
+        found = min([*seen, *np.where(np.isfinite(fs[coarse]), fs[coarse], np.inf)])
+        known = min(found, float(np.nanmin(fs)))
+        return float(found / known - 1.0), len(coarse) + search.evaluations
 
-    def replay(self, fs: np.ndarray, coarse: np.ndarray) -> tuple[float, int]:
-        """The walk on known values `fs` (n,): (relative error of its minimum against
-        ``nanmin(fs)``, surfaces scored)."""
-        order, values = self.walk(lambda idx: fs[idx], coarse)
-        found = np.nanmin(values) if np.isfinite(values).any() else np.inf
-        return float(found / np.nanmin(fs) - 1.0), len(order)
-
-    def run(self, score) -> tuple[np.ndarray, list, list]:
-        """The walk on the study's own FS. `score(indices)` -> (sequences, variant results)
-        of those surfaces; returns the indices scored and the merged sequences and variants
-        (`geoslope.model.outcome.VariantResult`, in that order)."""
-        parts = []
-
-        def evaluate(idx: np.ndarray) -> np.ndarray:
-            seqs, variants = score(idx)
-            parts.append((seqs, variants))
-            fs = np.vstack([v.fs for v in variants])
-            return np.where(np.isfinite(fs).any(axis=0),
-                            np.nanmin(np.where(np.isfinite(fs), fs, np.inf), axis=0), np.nan)
-
-        order, _ = self.walk(evaluate)
-        sequences = [q for seqs, _ in parts for q in seqs]
-        variants = [_merge([vs[k] for _, vs in parts]) for k in range(len(parts[0][1]))]
-        return order, sequences, variants
-
-
-def _merge(parts: list):
-    """One `VariantResult` of one variant's results on consecutive surface subsets."""
-    return VariantResult(parts[0].name, np.concatenate([p.fs for p in parts]),
-                         np.concatenate([p.status for p in parts]),
-                         np.fmin.reduce([p.vertex_fs for p in parts]),
-                         np.concatenate([p.broken_fraction for p in parts]), parts[0].settings)
+    def starting_set(self, surfaces: list[SlipSurface]) -> list[SlipSurface]:
+        """The chosen coarse subset of `surfaces` (the n candidates this search was made of)."""
+        return [surfaces[k] for k in self.coarse]

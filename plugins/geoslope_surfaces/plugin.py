@@ -10,6 +10,13 @@ Study section::
       # radii: {through_toe: true, extra: 10, step: 0.3}     # the circle through the toe
       #                                                      # plus `extra` larger ones
 
+Without ``centers`` the centres are a grid over the box the limit-equilibrium searches use:
+x from 0.5 H before the nearer of toe and crest to 0.5 H past the farther, y from 0.5 H
+above the lower of them to 2 H above the higher (H the slope height), every
+``default_centre_step`` H (both ends kept). Without ``radii`` each centre takes the circle
+through the toe and ``default_deeper`` larger ones every ``default_radius_step`` H.
+The graph method searches on from the best of them (docs/method.md §4, "Search").
+
 Ranges include both ends (max is kept when (max - min) is a multiple of step).
 Circles that do not enter and leave the ground inside the domain, that dip
 below the base, or whose centre lies below the ground are dropped; the count
@@ -97,10 +104,17 @@ Radii = Annotated[
 
 
 class CircularParams(geoslope.PluginParams):
-    centers: Centers = Field(description="grid of circle centres")
-    radii: Radii = Field(
-        description="a list of radii (m), {range: [min, max, step]}, or "
-        "{through_toe: true, extra: N, step: dr}")
+    centers: Centers | None = Field(None, description="grid of circle centres; default a "
+                                    "grid over the slope (module docstring)")
+    radii: Radii | None = Field(
+        None, description="a list of radii (m), {range: [min, max, step]}, or "
+        "{through_toe: true, extra: N, step: dr}; default through the toe and deeper")
+    default_centre_step: float = Field(0.25, gt=0, description="default centre grid: its "
+                                       "spacing in slope heights")
+    default_radius_step: float = Field(0.1, gt=0, description="default radii: their step "
+                                       "in slope heights")
+    default_deeper: int = Field(5, ge=0, description="default radii: larger circles after "
+                                "the toe circle")
 
     @field_validator("radii")
     @classmethod
@@ -120,9 +134,25 @@ class Circular(geoslope.SurfaceGenerator):
     reads = ("ground",)
     writes = ("surfaces",)
 
+    def centres(self, scene: geoslope.Scene) -> Centers:
+        """The centre grid: the study's, or the default over the slope (module docstring)."""
+        if self.params.centers is not None:
+            return self.params.centers
+        h, step = scene.height, self.params.default_centre_step * scene.height
+        (tx, ty), (cx, cy) = scene.toe, scene.crest
+        return Centers(x=(min(tx, cx) - 0.5 * h, max(tx, cx) + 0.5 * h, step),
+                       y=(min(ty, cy) + 0.5 * h, max(ty, cy) + 2.0 * h, step))
+
+    def radii(self, scene: geoslope.Scene) -> list[float] | RadiusRange | ThroughToe:
+        """The radius form: the study's, or through the toe and deeper (module docstring)."""
+        if self.params.radii is not None:
+            return self.params.radii
+        return ThroughToe(through_toe=True, extra=self.params.default_deeper,
+                          step=self.params.default_radius_step * scene.height)
+
     def radii_for(self, center: np.ndarray, scene: geoslope.Scene) -> np.ndarray:
         """Radii (m) tried about one centre (m)."""
-        r = self.params.radii
+        r = self.radii(scene)
         if isinstance(r, list):
             return np.asarray(r, float)
         if isinstance(r, RadiusRange):
@@ -132,15 +162,15 @@ class Circular(geoslope.SurfaceGenerator):
 
     def count(self, scene: geoslope.Scene) -> int:
         """Centres times radii per centre."""
-        r = self.params.radii
+        r, c = self.radii(scene), self.centres(scene)
         per_centre = (len(r) if isinstance(r, list) else _span_count(r.range)
                       if isinstance(r, RadiusRange) else r.extra + 1)
-        return _span_count(self.params.centers.x) * _span_count(self.params.centers.y) * per_centre
+        return _span_count(c.x) * _span_count(c.y) * per_centre
 
     def generate(self, scene: geoslope.Scene,
                  state: geoslope.ParticleState | None = None) -> list[geoslope.SlipSurface]:
-        cx = _span(self.params.centers.x)
-        cy = _span(self.params.centers.y)
+        cx = _span(self.centres(scene).x)
+        cy = _span(self.centres(scene).y)
         kept: list[geoslope.SlipSurface] = []
         dropped = buried = 0
         for x in cx:
