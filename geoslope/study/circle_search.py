@@ -1,4 +1,4 @@
-"""The graph method's own critical-circle search (docs/method.md §4, "Search"): from the
+"""The graph method's own critical-circle search (docs/method.md §3b): from the
 best starting circles, a compass search on the FS itself in (cx, cy, bottom = cy − r) and in
 the through-toe family (cx, cy; r = |centre − toe|), halving its step down to about one
 mean particle radius (the graph FS is piecewise constant at the particle scale: a finer

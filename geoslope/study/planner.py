@@ -153,7 +153,8 @@ class Plan:
         measured full run."""
         if any(t is None for t in self.times.values()):
             return None
-        return wall_seconds(self.times, self.study, overlapped=True)
+        return wall_seconds(self.times, self.study,
+                            overlapped=not self.study.surfaces.needs_analysis)
 
     def record(self) -> dict:
         """The plan as plain data, for the results file's ``/plan`` (docs/results-format.md)."""
@@ -208,7 +209,7 @@ def make_plan(study: Study, outdir: Path | None = None,
     times, ratios, basis = _expected_times(
         study, graded if grading.chosen else full, grading.chosen, dem,
         time.perf_counter() - t0, (particles, study_particles), (size.study_radii, size.radii),
-        search.scored / len(pre.surfaces))
+        (len(search.search.coarse) if search.search else search.scored) / len(pre.surfaces))
     return Plan(path=str(study.path or "<study>"), target_error=target, share=share,
                 reference=pre.method.name, fs_presearch=pre.fs_min, fs_reference=fs_ref,
                 fs_window=study.config.planner.fs_window, surfaces_total=len(pre.surfaces),
@@ -797,7 +798,9 @@ def _expected_times(study: Study, run: dict | None, graded: bool, dem: dict,
                     s_ratio: float) -> tuple[dict, dict, str]:
     """(stage -> expected s or None, stage -> planned / full, basis): each stage of the
     measured run `run` scaled by particles × steps (steps ∝ H / r̄), the analysis by the
-    surfaces scored (`s_ratio` × the steps' ratio), a DEM reference also by its trials, in
+    surfaces scored (`s_ratio`, the starting set over the study's surfaces, × the steps'
+    ratio), the circle search by the steps' ratio (it scores about as many circles from
+    any starting set: its budget and stopping step), a DEM reference also by its trials, in
     slid-trial units (its trials and the `surface_steps` its slid trial runs on for the
     failure surface). particles: (planned, the study's); radii: (the study's, planned)
     (rmin, rmax) m. A planned `graded` packing's `run` is its measured graded run, taken
@@ -809,7 +812,7 @@ def _expected_times(study: Study, run: dict | None, graded: bool, dem: dict,
     r_ratio = (sum(radii[0]) / sum(radii[1])) if radii[1] else 1.0
     dem_ratio = p_ratio * r_ratio
     ratios = {"source": dem_ratio, "graph": p_ratio, "sequences": s_ratio * r_ratio,
-              "reduction": s_ratio * r_ratio}
+              "reduction": s_ratio * r_ratio, "search": r_ratio}
     for r in study.references:
         key = f"reference:{r.name}"
         ratios[key] = dem_ratio if r.needs_state else 1.0
@@ -822,7 +825,7 @@ def _expected_times(study: Study, run: dict | None, graded: bool, dem: dict,
     if run:
         measured = run["timings"]
         times |= {stage: measured.get(stage, 0.0) * ratio for stage, ratio in ratios.items()}
-        overlapped = not study.surfaces.needs_analysis  # a full run: no search
+        overlapped = not study.surfaces.needs_analysis  # its surfaces known after the source
         basis = (f"measured full run: {wall_seconds(measured, study, overlapped):.1f} s "
                  f"({', '.join(f'{k} {v:.1f}' for k, v in measured.items())})")
         if graded:
@@ -848,8 +851,9 @@ def _notes(study: Study, domain: _Domain, size: _Size) -> list[str]:
 def wall_seconds(times: dict[str, float], study: Study, overlapped: bool = False) -> float:
     """Wall time (s) of stage times {stage: s}: their sum, the references that run side by
     side (`geoslope.study.workers.side_by_side`) counted by the longest; `overlapped`: those
-    started right after the source (a run without a search, its surfaces made before the
-    packing), so the stages after the source count only if longer."""
+    started right after the source (a run whose surfaces are made before the packing: its
+    starting set, when the circle search follows), so the stages after the source count
+    only if longer."""
     together = {f"reference:{name}" for name in side_by_side(study)}
     longest = max((t for k, t in times.items() if k in together), default=0.0)
     rest = {k: t for k, t in times.items() if k not in together}

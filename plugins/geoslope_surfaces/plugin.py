@@ -15,7 +15,7 @@ x from 0.5 H before the nearer of toe and crest to 0.5 H past the farther, y fro
 above the lower of them to 2 H above the higher (H the slope height), every
 ``default_centre_step`` H (both ends kept). Without ``radii`` each centre takes the circle
 through the toe and ``default_deeper`` larger ones every ``default_radius_step`` H.
-The graph method searches on from the best of them (docs/method.md §4, "Search").
+The graph method searches on from the best of them (docs/method.md §3b).
 
 Ranges include both ends (max is kept when (max - min) is a multiple of step).
 Circles that do not enter and leave the ground inside the domain, that dip
@@ -109,7 +109,7 @@ class CircularParams(geoslope.PluginParams):
     radii: Radii | None = Field(
         None, description="a list of radii (m), {range: [min, max, step]}, or "
         "{through_toe: true, extra: N, step: dr}; default through the toe and deeper")
-    default_centre_step: float = Field(0.25, gt=0, description="default centre grid: its "
+    default_centre_step: float = Field(0.2, gt=0, description="default centre grid: its "
                                        "spacing in slope heights")
     default_radius_step: float = Field(0.1, gt=0, description="default radii: their step "
                                        "in slope heights")

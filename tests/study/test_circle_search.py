@@ -71,8 +71,7 @@ def test_search_respects_its_budget_and_never_scores_a_circle_twice():
 
 @pytest.fixture(scope="module")
 def searched():
-    return run_study(parse_study(small_study("search: {max_evaluations: 120}\n"
-                                             "references: [{plugin: bishop}]\n")))
+    return run_study(parse_study(small_study("references: [{plugin: bishop}]\n")))
 
 
 def test_searched_minimum_is_at_most_the_grid_minimum_and_in_the_map(searched, tmp_path):
@@ -94,6 +93,23 @@ def test_searched_minimum_is_at_most_the_grid_minimum_and_in_the_map(searched, t
     path = write_results(res, tmp_path / "results.h5")
     with h5py.File(path) as h5:
         np.testing.assert_array_equal(h5["surfaces/searched"][()], flag)
+
+
+def test_searched_circle_is_a_local_minimum_at_the_particle_scale(searched):
+    """No circle of the compass stencil one mean particle radius about the searched
+    critical circle (free family) has a lower graph FS: the search stopped at a minimum."""
+    from geoslope.study.circle_search import FREE
+    from geoslope.study.run import _scorer
+
+    res = searched
+    assert res.counts["searched"] < SearchConfig().max_evaluations  # not cut by the budget
+    x, f = res.surfaces[res.variants[0].critical].params, res.variants[0].fs_min
+    step = float(res.state.radius.mean())
+    d = FREE * step
+    trial = x + np.column_stack([d[:, 0], d[:, 1], d[:, 1] - d[:, 2]])
+    circles = [c for c in (CircularSurface(p[:2], p[2]) for p in trial) if c.cuts(SCENE)]
+    _, variants = _scorer(res.study, res.graph, res.state, {})(circles)
+    assert np.all(~variants[0].slid | (variants[0].fs >= f))
 
 
 def test_search_false_scores_the_grid_only():

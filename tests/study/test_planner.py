@@ -10,6 +10,9 @@ import pytest
 
 from geoslope import load_results
 from geoslope.cli import main
+from geoslope.model.scene import slope_scene
+from geoslope.model.slip_surface import CircularSurface
+from geoslope.study.circle_search import SearchConfig
 from geoslope.study.planner import format_plan
 from geoslope.study.surface_search import SurfaceSearch
 
@@ -35,19 +38,33 @@ def small(tmp_path):
     return path
 
 
-def test_search_finds_the_minimum_of_a_bowl_with_few_evaluations():
-    g = np.stack(np.meshgrid(np.arange(12.0), np.arange(10.0), np.arange(8.0)), -1)
-    p = g.reshape(-1, 3)
-    f = (p[:, 0] - 7.3) ** 2 + 2 * (p[:, 1] - 2.6) ** 2 + 0.5 * (p[:, 2] - 5.1) ** 2
-    search = SurfaceSearch(p, starts=2)
-    coarse = search.farthest(search.min_coarse, 0)
-    err, scored = search.replay(f + 1.0, coarse)
-    assert err == 0.0  # the exact minimum of the lattice
-    assert scored < len(p) / 3
-    # a second, deeper basin far from the first is found from the coarse set too
-    f2 = f + 1.0 - 5.0 * np.exp(-((p[:, 0] - 1) ** 2 + (p[:, 1] - 8) ** 2 + (p[:, 2] - 1) ** 2))
-    err, _ = search.replay(f2, coarse)
-    assert err == pytest.approx(0.0, abs=1e-12)
+def test_replayed_search_finds_the_minimum_of_a_bowl_from_a_coarse_set():
+    """The starting set's replay: the circle search from a coarse subset of the candidates
+    reaches the bowl's minimum between them (below every candidate), scoring fewer."""
+    scene = slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0)
+    grid = [CircularSurface((x, y), r) for x in np.arange(0.5, 3.01, 0.25)
+            for y in np.arange(3.0, 5.01, 0.25) for r in np.arange(2.0, 4.01, 0.25)]
+    grid = [c for c in grid if c.cuts(scene)]
+    truth = np.array([1.63, 4.21, 3.37])
+
+    seen = []
+
+    def fs_of(circles):
+        p = np.array([c.params for c in circles])
+        f = 1.0 + np.sum(((p - truth) / 0.5) ** 2, axis=1)
+        seen.extend(f)
+        return f
+
+    fs = fs_of(grid)
+    seen.clear()
+    search = SurfaceSearch(grid, scene, SearchConfig(), min_step=0.05)
+    coarse = search.farthest(search.min_coarse, int(np.argmax(fs)))  # from the worst
+    assert len(coarse) < len(grid) / 10
+    err, scored = search.replay(fs_of, fs, coarse)
+    assert err == 0.0  # nothing known is lower than what it found
+    assert scored == len(coarse) + len(seen) < len(grid)
+    assert min(seen) < fs.min()  # between the candidates
+    assert min(seen) - 1.0 <= 3 * (0.05 / 0.5) ** 2  # within the last step of the minimiser
 
 
 def test_planned_run_meets_its_target_against_the_full_run(small, tmp_path, capsys):
@@ -64,7 +81,9 @@ def test_planned_run_meets_its_target_against_the_full_run(small, tmp_path, caps
     assert abs(fb / fa - 1) <= target, (fa, fb)
     ca, cb = (json.loads(r.attrs["counts"]) for r in (a, b))
     assert cb["particles"] < 0.8 * ca["particles"]  # the far field is gone
-    assert cb["surfaces"] < 0.3 * ca["surfaces"]  # the search scores few surfaces
+    # the search starts from few of the grid's circles, and scores fewer in all
+    assert cb["surfaces"] - cb["searched"] < 0.3 * (ca["surfaces"] - ca["searched"])
+    assert cb["surfaces"] < ca["surfaces"]
     with h5py.File(planned / "results.h5") as h5:
         plan = h5["plan"].attrs
         assert plan["target_error"] == target

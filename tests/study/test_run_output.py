@@ -43,9 +43,10 @@ def test_redirected_run_writes_a_stage_log(study, tmp_path):
     for stage in ("checks passed: 51 trial surfaces cut the slope (of 180 tried)",
                   "source done in", "1063 particles, 2018 contacts",
                   "graph done in", "sequences done in", "reduction done in",
-                  "reference:bishop done in"):
+                  "search done in", "reference:bishop done in"):
         assert stage in text, (stage, text)
-    fs = re.search(r"reduction done in [\d.]+ s: main: ([\d.]+)", text)
+    fs = re.search(r"search done in [\d.]+ s: .*main: [\d.]+ on the starting set, "
+                   r"([\d.]+) searched", text)
     assert fs and fs.group(1) in done.stdout  # the log's FS is the summary's
 
 

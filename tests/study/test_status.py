@@ -21,6 +21,7 @@ surfaces:
   centers: {{x: [0.5, 2.5, 0.5], y: [3.0, 5.0, 0.5]}}
   radii: {{through_toe: true, extra: 3, step: 0.3}}
 reduction: {{start: 0.5, stop: 5.0}}
+search: false
 """
     low = run_study(parse_study(text)).variants[0]
     # the same study with F_0 above the lowest FS: those surfaces slide at F_0
