@@ -38,7 +38,7 @@ from geoslope.roles.registry import get_registry
 from geoslope.runtime.progress import note
 from geoslope.study.checks import preflight
 from geoslope.study.config import Study, StudyError, load_study
-from geoslope.study.run import analyse, run_study
+from geoslope.study.run import analyse, run_study, search_circles
 
 __all__ = ["ChartOptions", "QUICK", "ChartRow", "Chart", "pareto_front", "speed_accuracy",
            "write_chart", "format_table", "radius_changes"]
@@ -46,7 +46,7 @@ __all__ = ["ChartOptions", "QUICK", "ChartRow", "Chart", "pareto_front", "speed_
 STUDY_SIZE = "study"
 """In `ChartOptions.sizes` / ``dem_sizes``: the study's own particle size."""
 
-STAGES = ("source", "surfaces", "graph", "sequences", "reduction", "method")
+STAGES = ("source", "surfaces", "graph", "sequences", "reduction", "search", "method")
 """Per-stage time columns of the CSV (``time_<stage>``, s): the graph method's stages, and
 ``method`` for a reference method's own run."""
 
@@ -352,27 +352,18 @@ def _graph_runs(plans: dict, base: Study, options: ChartOptions) -> tuple[dict, 
         for density in densities:
             times = {"source": res.timings["source"],
                      "surfaces": surface_seconds + res.timings.get("surfaces", 0.0),
-                     "graph": res.timings["graph"], "sequences": res.timings["sequences"]}
+                     "graph": res.timings["graph"], "sequences": res.timings["sequences"],
+                     **({"search": res.timings["search"]} if "search" in res.timings else {})}
             fs = {v.name: v.fs_min for v in res.variants}
             red = {v.name: res.timings["reduction"] / len(res.variants) for v in res.variants}
             n_surf = len(res.surfaces)
-            if density < 1.0 or len(res.variants) > 1:
-                rng = np.random.default_rng(seed)
-                k = max(1, round(density * n_surf))
-                idx = np.sort(rng.choice(n_surf, k, replace=False))
-                surf = [res.surfaces[i] for i in idx]
-                seqs = res.sequences
-                if density < 1.0:
-                    from geoslope.method.path_search import trace_sequences
-
-                    seqs, times["sequences"] = _timed(
-                        trace_sequences, res.graph, res.state, study.scene, surf,
-                        study.config.sequences)
+            if density < 1.0:
+                fs, n_surf = _fraction(res, study, density, seed, times, red)
+            elif len(res.variants) > 1:
                 for v in study.variants:
-                    out, red[v.name] = _timed(analyse, v, res.state, study.scene, surf, seqs,
-                                              res.graph.n_vertices, v.reduction)
+                    out, red[v.name] = _timed(analyse, v, res.state, study.scene, res.surfaces,
+                                              res.sequences, res.graph.n_vertices, v.reduction)
                     fs[v.name] = out.fs_min
-                n_surf = len(surf)
             for v in variants:
                 t = {**times, "reduction": red[v]}
                 runs.setdefault((v, size, density), []).append(
@@ -390,6 +381,34 @@ def _graph_runs(plans: dict, base: Study, options: ChartOptions) -> tuple[dict, 
                                surfaces=got[0]["surfaces"] if got else 0)
                 rows.append(_aggregate(row, got, failed.get((v, size, density), [])))
     return packings, rows
+
+
+def _fraction(res, study: Study, density: float, seed: int, times: dict, red: dict
+              ) -> tuple[dict[str, float], int]:
+    """Each variant's graph FS on a random `density` fraction of the run's trial surfaces
+    (of its starting set, when the circle search ran: the search then runs from the
+    fraction, its time in ``times["search"]``); times in `times` and `red` (variant ->
+    reduction s). Returns (variant -> FS, surfaces scored)."""
+    from geoslope.method.path_search import trace_sequences
+
+    pool = (np.arange(len(res.surfaces)) if res.searched is None
+            else np.flatnonzero(~res.searched))
+    rng = np.random.default_rng(seed)
+    idx = np.sort(rng.choice(pool, max(1, round(density * len(pool))), replace=False))
+    surf = [res.surfaces[i] for i in idx]
+    seqs, times["sequences"] = _timed(trace_sequences, res.graph, res.state, study.scene, surf,
+                                      study.config.sequences)
+    outs = []
+    for v in study.variants:
+        out, red[v.name] = _timed(analyse, v, res.state, study.scene, surf, seqs,
+                                  res.graph.n_vertices, v.reduction)
+        outs.append(out)
+    if res.searched is not None:
+        searched = {}
+        surf, _, outs, _ = search_circles(study, res.graph, res.state, surf, seqs, outs,
+                                          searched)
+        times["search"] = searched["search"]
+    return {v.name: v.fs_min for v in outs}, len(surf)
 
 
 def _dem_rows(base: Study, options: ChartOptions, packings: dict) -> list[ChartRow]:

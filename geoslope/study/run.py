@@ -38,7 +38,7 @@ from geoslope.study.checks import preflight
 from geoslope.study.config import Study, Variant
 from geoslope.study.workers import SideBySide, evaluate_references, side_by_side
 
-__all__ = ["run_study", "analyse", "scene_references"]
+__all__ = ["run_study", "analyse", "search_circles", "scene_references"]
 
 log = logging.getLogger("geoslope")
 
@@ -128,7 +128,7 @@ def _reduction(study: Study, graph: VoidGraph, state: ParticleState,
     return variants
 
 
-def _circle_search(study: Study, graph: VoidGraph, state: ParticleState,
+def search_circles(study: Study, graph: VoidGraph, state: ParticleState,
                    surfaces: list[SlipSurface], sequences: list[EdgeSequence],
                    variants: list[VariantResult], timings: dict
                    ) -> tuple[list[SlipSurface], list[EdgeSequence], list[VariantResult],
@@ -235,7 +235,7 @@ def run_study(study: Study, checkpoint: Path | None = None,
             sequences = _sequences(study, graph, state, surfaces, timings)
             variants = _reduction(study, graph, state, surfaces, sequences, timings)
             if study.config.search.enabled and all_circles(surfaces):
-                surfaces, sequences, variants, searched = _circle_search(
+                surfaces, sequences, variants, searched = search_circles(
                     study, graph, state, surfaces, sequences, variants, timings)
         refs = _padded(evaluate_references(study, surfaces, state, timings, apart),
                        len(surfaces))

@@ -536,7 +536,7 @@ def held_out_scores(plan: SweepPlan, summary: pd.DataFrame,
                 for b, r in enumerate(rows):
                     study = cases[r.case].study(plan.text, plan.path, {
                         "source": {"plugin": OWN_SOURCE, "path": str(outdir / r.results)},
-                        "references": []})
+                        "references": [], "search.enabled": False})  # these surfaces only
                     fs[:, b] = run_study(study, surfaces=surfaces).variants[0].fs
                     bar.update()
         except Exception as exc:  # the cases' own results stand without it
