@@ -110,8 +110,8 @@ def test_chart_of_a_small_scene(small_study, tmp_path, capsys):
     lines = side.splitlines()
     assert len(lines) == 3 and lines[2].startswith("| small | ") and " s, " in lines[2]
     for r in graph:  # stage times add up to the row's time
-        stages = sum(float(r[f"time_{s}"]) for s in ("source", "surfaces", "graph",
-                                                     "sequences", "reduction"))
+        stages = sum(float(r[f"time_{s}"] or 0) for s in ("source", "surfaces", "graph",
+                                                          "sequences", "reduction", "search"))
         assert stages == pytest.approx(float(r["seconds"]), rel=1e-9)
 
 

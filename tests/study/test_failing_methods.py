@@ -138,8 +138,8 @@ def test_circles_that_leave_the_domain_are_dropped_and_counted():
 
 def test_pore_pressure_and_crack_lower_the_graph_fs_on_the_same_packing():
     """The graph method sees the water table, the crack and the crack's water (docs/method.md
-    §5b), and its FS falls as the slices' does."""
-    rest = "references:\n  - {plugin: bishop, search: false}\n"
+    §5b), and its FS falls as the slices' does, on the same circles (no circle search)."""
+    rest = "references:\n  - {plugin: bishop, search: false}\nsearch: false\n"
     water = "  water_table: [[0, 1.0], [1.5, 1.0], [3.0, 2.2], [9.0, 2.2]]\n"
     crack = "  tension_crack_depth: 0.4\n"
     full = crack + "  tension_crack_water: 1.0\n"
