@@ -1,8 +1,9 @@
 """The graph method's own critical-circle search (docs/method.md §3b): from the
-best starting circles, a compass search on the FS itself in (cx, cy, bottom = cy − r) and in
-the through-toe family (cx, cy; r = |centre − toe|), halving its step down to about one
-mean particle radius (the graph FS is piecewise constant at the particle scale: a finer
-step only re-scores the same edge sequence).
+best starting circles, a compass search on the FS itself in (cx, cy, bottom = cy − r),
+halving its step down to about one mean particle radius (the graph FS is piecewise
+constant at the particle scale: a finer step only re-scores the same edge sequence) and
+restarted at its first step while that helps, then one in the through-toe family (cx, cy;
+r = |centre − toe|).
 
 Each evaluation is one new circle scored as the runner scores the grid (its edge sequence,
 weights and strength reduction), in batches of a compass stencil; a circle is scored once.
@@ -30,9 +31,9 @@ class SearchConfig(Settings):
 
     enabled: bool = Field(True, description="search circles on the graph FS from the best "
                           "trial circles (a study whose surfaces are all circles)")
-    starts: int = Field(3, ge=1, description="the best starting circles (of each variant) "
-                        "the free search starts from; the through-toe search starts from "
-                        "the best circle the free ones found")
+    starts: int = Field(3, ge=1, description="the best starting circles (of each variant), "
+                        "no two neighbours, the free search starts from; the through-toe "
+                        "search starts from the best circle the free ones found")
     first_step: float | None = Field(None, gt=0, description="first compass step (m); "
                                      "default the starting set's spacing")
     min_step: float | None = Field(None, gt=0, description="smallest compass step (m); "
@@ -147,9 +148,31 @@ class CircleSearch:
                 step *= 0.5
         return x, f
 
+    def _restarted(self, x: np.ndarray, f: float, v: int) -> tuple[np.ndarray, float]:
+        """`compass` (free family) from `x`, restarted at the first step from where it
+        ended while that lowers the FS."""
+        while True:
+            x_new, f_new = self.compass(x, f, v, FREE)
+            if not f_new < f or self.exhausted:
+                return x_new, f_new
+            x, f = x_new, f_new
+
+    def _spread(self, starts: np.ndarray, f: np.ndarray) -> list[int]:
+        """The ``starts`` lowest of `f` (n,) among `starts` (n, 3) that are no grid
+        neighbours: each more than twice the first step from those taken (best first), so
+        that the searches start in different valleys."""
+        taken: list[int] = []
+        for k in np.argsort(f, kind="stable"):
+            if len(taken) == self.config.starts or not np.isfinite(f[k]):
+                break
+            if all(np.linalg.norm(starts[k] - starts[j]) > 2 * self.step for j in taken):
+                taken.append(int(k))
+        return taken
+
     def run(self, starts: np.ndarray, fs: np.ndarray) -> np.ndarray:
         """Search each objective from its ``starts`` best starting circles `starts` (n, 3) of
-        FS `fs` (V, n) (NaN: none), then through the toe from the best found; returns the
+        FS `fs` (V, n) (NaN: none) that are not neighbours (`_spread`), then through the toe
+        from the best found; returns the
         (V, 3) best circle of each objective (NaN where no start has an FS)."""
         best = np.full((len(fs), 3), np.nan)
         toe = np.asarray(self.scene.toe, float)
@@ -157,11 +180,10 @@ class CircleSearch:
         for k, p in enumerate(starts):  # scored already: not again
             self.memo.setdefault(tuple(np.round(p, 9)), fs[:, k])
         for v, f_v in enumerate(fs):
-            order = [k for k in np.argsort(f_v, kind="stable")[:self.config.starts]
-                     if np.isfinite(f_v[k])]
+            order = self._spread(starts, f_v)
             if not order:
                 continue
-            found = [self.compass(starts[k].copy(), float(f_v[k]), v, FREE) for k in order]
+            found = [self._restarted(starts[k].copy(), float(f_v[k]), v) for k in order]
             x, f = min(found, key=lambda t: t[1])
             on_toe = np.r_[x[:2], np.hypot(*(x[:2] - toe))]
             f_toe = float(self.values(on_toe[None, :], v)[0])
