@@ -92,6 +92,19 @@ def test_method_defaults_match_the_code(claim, actual):
             documented == value), (documented, value)
 
 
+def test_search_block_defaults_match_the_settings_model():
+    """The ``search:`` block of docs/method.md §3b is `SearchConfig` with its defaults."""
+    import yaml
+
+    from geoslope.study.circle_search import SearchConfig
+
+    text = (DOCS / "method.md").read_text()
+    block = re.search(r"```yaml\n(search:.*?)```", text, re.S)
+    assert block, "docs/method.md lost its search: block"
+    documented = yaml.safe_load(block.group(1))["search"]
+    assert documented == SearchConfig().model_dump()
+
+
 def test_softening_table_defaults_match_the_schemas():
     rows = table("softening.md", "| plugin | parameters | law | ratio(D) |")
     checked = 0
