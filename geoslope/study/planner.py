@@ -701,7 +701,8 @@ def _surface_search(study: Study, surfaces: list[SlipSurface], fs: np.ndarray, s
                     method: Plugin, radii: tuple[float, float] | None) -> _Search:
     """The starting set of the circle search over `surfaces`: the cheapest coarse subset
     whose replay of the search on the pre-search FS (`fs` (n,) on them, `method` on the
-    circles it tries) finds its minimum within `share` (module docstring, 4.). The replay
+    circles it tries) finds a minimum within `share` of the lowest any replay or candidate
+    knows (module docstring, 4.; every candidate where none is). The replay
     stops at the planned mean particle radius (`radii` (rmin, rmax) m; H / 40 where the
     source states none) unless ``search.min_step`` is set."""
     config = study.config.search
@@ -717,19 +718,19 @@ def _surface_search(study: Study, surfaces: list[SlipSurface], fs: np.ndarray, s
         return plain.evaluate(scene, circles, None, study.config.seed).fs
 
     first = int(np.nanargmin(fs))
-    best = None
+    tried = []  # (coarse, lowest FS its replay found, circles scored), coarse sizes doubling
     m = search.min_coarse
     while True:
         coarse = search.farthest(m, first)
-        err, n_scored = search.replay(fs_of, fs, coarse)
-        if err <= share and (best is None or n_scored < best[2]):
-            best = (coarse, err, n_scored)
+        tried.append((coarse, *search.replay(fs_of, fs, coarse)))
         if m >= search.n:
             break
         m = min(2 * m, search.n)
-    if best is None:  # not even every candidate as starts: all of them
-        best = (np.arange(search.n), *search.replay(fs_of, fs, np.arange(search.n)))
-    search.coarse, err, scored = best
+    known = min(float(np.nanmin(fs)), *(f for _, f, _ in tried))  # the lowest of all
+    within = [(n, c, f / known - 1.0) for c, f, n in tried if f / known - 1.0 <= share]
+    scored, search.coarse, err = min(within or [(tried[-1][2], tried[-1][0],
+                                                 tried[-1][1] / known - 1.0)],
+                                     key=lambda t: t[0])
     return _Search(search, err, scored, (
         f"{len(search.coarse)} coarse of {len(surfaces)} candidates (farthest points), the "
         f"starting set of the circle search (the {config.starts} best, down to a "

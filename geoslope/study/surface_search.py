@@ -57,17 +57,15 @@ class SurfaceSearch:
     def replay(self, fs_of: Callable[[list[CircularSurface]], np.ndarray], fs: np.ndarray,
                coarse: np.ndarray) -> tuple[float, int]:
         """The circle search from `coarse` on another method's FS: `fs_of(circles)` -> (m,)
-        FS (NaN: none), `fs` (n,) its FS on the candidates. Returns (relative error of the
-        minimum found against the lowest known: every candidate's and every circle the
-        replay scored, circles scored: the coarse set and the search's)."""
+        FS (NaN: none), `fs` (n,) its FS on the candidates. Returns (the lowest FS it knows:
+        the coarse set's and every circle it scored; circles scored: the coarse set and
+        the search's)."""
         search = CircleSearch(lambda c: np.asarray(fs_of(c), float)[None, :], self.scene,
                               self.config, search_start_step(self.params[coarse], self.scene),
                               self.min_step)
         search.run(self.params[coarse], fs[coarse][None, :])
         seen = [f[0] for f in search.memo.values() if f is not None]
-        found = min([*seen, *np.where(np.isfinite(fs[coarse]), fs[coarse], np.inf)])
-        known = min(found, float(np.nanmin(fs)))
-        return float(found / known - 1.0), len(coarse) + search.evaluations
+        return float(min(seen, default=np.inf)), len(coarse) + search.evaluations
 
     def starting_set(self, surfaces: list[SlipSurface]) -> list[SlipSurface]:
         """The chosen coarse subset of `surfaces` (the n candidates this search was made of)."""

@@ -60,11 +60,10 @@ def test_replayed_search_finds_the_minimum_of_a_bowl_from_a_coarse_set():
     search = SurfaceSearch(grid, scene, SearchConfig(), min_step=0.05)
     coarse = search.farthest(search.min_coarse, int(np.argmax(fs)))  # from the worst
     assert len(coarse) < len(grid) / 10
-    err, scored = search.replay(fs_of, fs, coarse)
-    assert err == 0.0  # nothing known is lower than what it found
+    found, scored = search.replay(fs_of, fs, coarse)
+    assert found == min(seen) < fs.min()  # between the candidates
     assert scored == len(coarse) + len(seen) < len(grid)
-    assert min(seen) < fs.min()  # between the candidates
-    assert min(seen) - 1.0 <= 3 * (0.05 / 0.5) ** 2  # within the last step of the minimiser
+    assert found - 1.0 <= 3 * (0.05 / 0.5) ** 2  # within the last step of the minimiser
 
 
 def test_planned_run_meets_its_target_against_the_full_run(small, tmp_path, capsys):
