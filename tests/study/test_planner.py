@@ -83,6 +83,7 @@ def test_planned_run_meets_its_target_against_the_full_run(small, tmp_path, caps
     # the search starts from few of the grid's circles, and scores fewer in all
     assert cb["surfaces"] - cb["searched"] < 0.3 * (ca["surfaces"] - ca["searched"])
     assert cb["surfaces"] < ca["surfaces"]
+    assert cb["searched"] > 0  # the planned run searched on from its starting set
     with h5py.File(planned / "results.h5") as h5:
         plan = h5["plan"].attrs
         assert plan["target_error"] == target

@@ -28,8 +28,10 @@ from ..small_study import SMALL, small_study
 
 BASE = small_study("references: [{plugin: bishop}]\noutputs: {dir: out, figures: false}\n",
                    title="small sweep")
-# four cases; the last refuses to run (its trial surfaces exceed its limit) in the worker
+# four cases; the last refuses to run (its trial surfaces exceed its limit) in the worker;
+# on the same circles (no circle search: each case's search would end on its own circles)
 SWEEP = BASE + """\
+search: false
 sweep:
   variants:
     none: {softening: {plugin: none}}
