@@ -95,5 +95,6 @@ outputs: {{dir: {tmp_path / 'out'}, figures: false}}
     assert result.graph.n_vertices > 0.3 * result.state.n_particles
     assert result.counts["valid_sequences"] > 0
     (variant,) = result.variants
-    assert np.all(np.isin(variant.status, [0, 1, 2]))
+    grid = ~result.searched  # the circle search may go on to circles that slide at F_0
+    assert np.all(np.isin(variant.status[grid], [0, 1, 2]))
     assert np.all(variant.fs[variant.status == 0] > 0)
