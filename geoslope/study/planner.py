@@ -16,11 +16,12 @@ From the study, before any DEM work (docs/planner.md has the why of each step):
    standard error of the difference over the seeds. Without a measurement: the study's size.
    The chart's limit-equilibrium rows likewise give each such reference's coarsest search
    grid within the share of its finest.
-4. **Surface search.** A farthest-point coarse subset of the candidates (in their z-scored
-   parameters), then pattern refinement: the 3^d − 1 nearest candidates of each of the
-   ``planner.starts`` best are scored until each is a local minimum. The coarse size is the
-   cheapest whose replay on the pre-search FS finds its minimum within the search's share,
-   and no sparser than one coarse surface per neighbourhood (n / 3^d).
+4. **Surface search.** A farthest-point coarse subset of the candidate circles (in their
+   z-scored parameters) is the starting set of the circle search
+   (`geoslope.study.circle_search`, settings ``search``), which the run follows from its
+   ``search.starts`` best. The coarse size is the cheapest whose replay of that search on
+   the pre-search method's FS finds its minimum within the search's share, and no sparser
+   than one coarse circle per compass neighbourhood (n / 27).
 5. **DEM run length.** Each reference whose params have ``precision`` (the absolute bracket
    at which its FS bisection stops) stops at 2 · e · FS_0 (the midpoint is then within e),
    if that is coarser than the study's, e being what the particle size and the domain
@@ -73,6 +74,7 @@ from geoslope.study.checks import (
     output_dir_problem,
     preflight,
 )
+from geoslope.study.circle_search import all_circles
 from geoslope.study.config import Study, StudyError, set_item
 from geoslope.study.surface_search import SurfaceSearch
 from geoslope.study.workers import side_by_side
@@ -151,7 +153,8 @@ class Plan:
         measured full run."""
         if any(t is None for t in self.times.values()):
             return None
-        return wall_seconds(self.times, self.study, overlapped=self.search is None)
+        return wall_seconds(self.times, self.study,
+                            overlapped=not self.study.surfaces.needs_analysis)
 
     def record(self) -> dict:
         """The plan as plain data, for the results file's ``/plan`` (docs/results-format.md)."""
@@ -166,8 +169,6 @@ class Plan:
                          for m, parts in self.errors.items()}
         out["expected_error"] = {m: self.expected_error(m) for m in self.errors}
         out["expected_seconds"] = self.expected_seconds
-        if self.search is not None:
-            out["search_rounds"] = self.search.rounds
         out["text"] = format_plan(self)
         return out
 
@@ -199,7 +200,7 @@ def make_plan(study: Study, outdir: Path | None = None,
                **({"source.grading": grading.spec} if grading.chosen else {}), **dem_changes}
     planned, surfaces, surface_fs = _planned_study(study, changes, domain.cut, pre, outdir,
                                                    outdir_key)
-    search = _surface_search(surfaces, surface_fs, share, study.config.planner.starts)
+    search = _surface_search(planned, surfaces, surface_fs, share, pre.method, size.radii)
     fs_ref, domain_error = _presearch_on_domains(pre.method, study, planned,
                                                  domain.cut or pre.method.name in grids, share)
     errors = _error_parts(graph_name, size_parts, search.error, cut, grids, pre.method.name,
@@ -208,7 +209,7 @@ def make_plan(study: Study, outdir: Path | None = None,
     times, ratios, basis = _expected_times(
         study, graded if grading.chosen else full, grading.chosen, dem,
         time.perf_counter() - t0, (particles, study_particles), (size.study_radii, size.radii),
-        search.scored / len(pre.surfaces))
+        (len(search.search.coarse) if search.search else search.scored) / len(pre.surfaces))
     return Plan(path=str(study.path or "<study>"), target_error=target, share=share,
                 reference=pre.method.name, fs_presearch=pre.fs_min, fs_reference=fs_ref,
                 fs_window=study.config.planner.fs_window, surfaces_total=len(pre.surfaces),
@@ -696,32 +697,45 @@ class _Search(NamedTuple):
     note: str
 
 
-def _surface_search(surfaces: list[SlipSurface], fs: np.ndarray, share: float,
-                    starts: int) -> _Search:
-    """The search over `surfaces` of the cheapest coarse subset whose replay on their
-    pre-search FS `fs` (n,) finds its minimum within `share` (module docstring, 4.)."""
-    if len({(s.kind, len(s.params)) for s in surfaces}) != 1 or len(surfaces) <= 1:
-        return _Search(None, 0.0, len(surfaces), f"all {len(surfaces)} candidates (no common "
-                       "parameter space for a pattern search: surfaces of several kinds or "
-                       "lengths)")
-    search = SurfaceSearch(np.array([s.params for s in surfaces]), starts)
+def _surface_search(study: Study, surfaces: list[SlipSurface], fs: np.ndarray, share: float,
+                    method: Plugin, radii: tuple[float, float] | None) -> _Search:
+    """The starting set of the circle search over `surfaces`: the cheapest coarse subset
+    whose replay of the search on the pre-search FS (`fs` (n,) on them, `method` on the
+    circles it tries) finds a minimum within `share` of the lowest any replay or candidate
+    knows (module docstring, 4.; every candidate where none is). The replay
+    stops at the planned mean particle radius (`radii` (rmin, rmax) m; H / 40 where the
+    source states none) unless ``search.min_step`` is set."""
+    config = study.config.search
+    if not config.enabled or not all_circles(surfaces) or len(surfaces) <= 1:
+        why = ("search: false" if not config.enabled else "the circle search needs circles")
+        return _Search(None, 0.0, len(surfaces), f"all {len(surfaces)} candidates ({why})")
+    scene = study.scene
+    min_step = config.min_step or (0.5 * sum(radii) if radii else scene.height / 40)
+    search = SurfaceSearch(surfaces, scene, config, min_step)
+    plain = _with(method, search=False)
+
+    def fs_of(circles):
+        return plain.evaluate(scene, circles, None, study.config.seed).fs
+
     first = int(np.nanargmin(fs))
-    best = None
+    tried = []  # (coarse, lowest FS its replay found, circles scored), coarse sizes doubling
     m = search.min_coarse
     while True:
         coarse = search.farthest(m, first)
-        err, n_scored = search.replay(fs, coarse)
-        if err <= share and (best is None or n_scored < best[2]):
-            best = (coarse, err, n_scored)
+        tried.append((coarse, *search.replay(fs_of, fs, coarse)))
         if m >= search.n:
             break
         m = min(2 * m, search.n)
-    search.coarse, err, scored = best
+    known = min(float(np.nanmin(fs)), *(f for _, f, _ in tried))  # the lowest of all
+    within = [(n, c, f / known - 1.0) for c, f, n in tried if f / known - 1.0 <= share]
+    scored, search.coarse, err = min(within or [(tried[-1][2], tried[-1][0],
+                                                 tried[-1][1] / known - 1.0)],
+                                     key=lambda t: t[0])
     return _Search(search, err, scored, (
-        f"{len(search.coarse)} coarse of {len(surfaces)} candidates (farthest points), then "
-        f"pattern refinement of the {search.starts} best over their {search.k} nearest "
-        f"candidates; the replay on the pre-search FS scores {scored} and finds its minimum "
-        f"within {err:.2%}"))
+        f"{len(search.coarse)} coarse of {len(surfaces)} candidates (farthest points), the "
+        f"starting set of the circle search (the {config.starts} best, down to a "
+        f"{min_step:.3g} m step); its replay on the pre-search FS scores {scored} and finds "
+        f"its minimum within {err:.2%}"))
 
 
 # -- expected error ---------------------------------------------------------------------
@@ -785,7 +799,9 @@ def _expected_times(study: Study, run: dict | None, graded: bool, dem: dict,
                     s_ratio: float) -> tuple[dict, dict, str]:
     """(stage -> expected s or None, stage -> planned / full, basis): each stage of the
     measured run `run` scaled by particles × steps (steps ∝ H / r̄), the analysis by the
-    surfaces scored (`s_ratio` × the steps' ratio), a DEM reference also by its trials, in
+    surfaces scored (`s_ratio`, the starting set over the study's surfaces, × the steps'
+    ratio), the circle search by the steps' ratio (it scores about as many circles from
+    any starting set: its budget and stopping step), a DEM reference also by its trials, in
     slid-trial units (its trials and the `surface_steps` its slid trial runs on for the
     failure surface). particles: (planned, the study's); radii: (the study's, planned)
     (rmin, rmax) m. A planned `graded` packing's `run` is its measured graded run, taken
@@ -797,7 +813,7 @@ def _expected_times(study: Study, run: dict | None, graded: bool, dem: dict,
     r_ratio = (sum(radii[0]) / sum(radii[1])) if radii[1] else 1.0
     dem_ratio = p_ratio * r_ratio
     ratios = {"source": dem_ratio, "graph": p_ratio, "sequences": s_ratio * r_ratio,
-              "reduction": s_ratio * r_ratio}
+              "reduction": s_ratio * r_ratio, "search": r_ratio}
     for r in study.references:
         key = f"reference:{r.name}"
         ratios[key] = dem_ratio if r.needs_state else 1.0
@@ -810,7 +826,7 @@ def _expected_times(study: Study, run: dict | None, graded: bool, dem: dict,
     if run:
         measured = run["timings"]
         times |= {stage: measured.get(stage, 0.0) * ratio for stage, ratio in ratios.items()}
-        overlapped = not study.surfaces.needs_analysis  # a full run: no search
+        overlapped = not study.surfaces.needs_analysis  # its surfaces known after the source
         basis = (f"measured full run: {wall_seconds(measured, study, overlapped):.1f} s "
                  f"({', '.join(f'{k} {v:.1f}' for k, v in measured.items())})")
         if graded:
@@ -836,8 +852,9 @@ def _notes(study: Study, domain: _Domain, size: _Size) -> list[str]:
 def wall_seconds(times: dict[str, float], study: Study, overlapped: bool = False) -> float:
     """Wall time (s) of stage times {stage: s}: their sum, the references that run side by
     side (`geoslope.study.workers.side_by_side`) counted by the longest; `overlapped`: those
-    started right after the source (a run without a search, its surfaces made before the
-    packing), so the stages after the source count only if longer."""
+    started right after the source (a run whose surfaces are made before the packing: its
+    starting set, when the circle search follows), so the stages after the source count
+    only if longer."""
     together = {f"reference:{name}" for name in side_by_side(study)}
     longest = max((t for k, t in times.items() if k in together), default=0.0)
     rest = {k: t for k, t in times.items() if k not in together}
