@@ -2,6 +2,7 @@
 
     python benchmarks/accuracy_suite.py [--slopes NAME|PATH ...] [--seeds 1 2 3]
         [--variants mohr-coulomb paper ...] [--quick] [--csv PATH] [--markdown] [--cache DIR]
+    python benchmarks/accuracy_suite.py --write-configs
 
 Every study of configs/accuracy/ (or the given ones) runs once per DEM seed through the study
 runner (`geoslope.study.run.run_study`): one packing, graph and set of edge sequences per seed,
@@ -17,6 +18,10 @@ Bishop FS over the circles where both are finite (mean over seeds); and how far 
 minimum over random 30 % subsets of the scored circles lies above the full minimum (%, mean
 over seeds; `geoslope.agreement`). Each study's title says whether it is in the calibration
 or the validation part (docs/validation.md, "Accuracy suite").
+
+Every study is written from one template, benchmarks/accuracy_template.yaml, with only its
+title, scene, particle radii (H / r̄ = `H_OVER_R`) and output folder changed (`SLOPES`,
+``--write-configs``).
 
 ``--quick`` doubles the particle radii (a quarter of the particles), the centre and radius
 steps of the grid, and loosens the DEM strength reduction's bisection to 0.05: for trying
@@ -57,6 +62,73 @@ QUICK = 2.0  # --quick: radii and grid steps multiplied by this
 SUBSAMPLE = 0.3
 REFERENCES = ("bishop", "spencer", "log-spiral", "dem-strength-reduction")
 DEM_KEYS = ("bonds_installed", "bonds_broken", "p95_displacement_after_wall_removal_m")
+TEMPLATE = ROOT / "benchmarks" / "accuracy_template.yaml"
+H_OVER_R = 80.0  # slope height over mean radius; radii uniform in [2/3, 4/3] r̄
+SCENE_KEYS = ("title", "scene", "source.rmin", "source.rmax", "outputs.dir")
+"""The only keys in which a suite study differs from the template."""
+
+
+@dataclass(frozen=True)
+class SuiteSlope:
+    """One slope of the suite: name, part, header notes (comment lines) and scene section
+    (geoslope.study.config.SceneConfig)."""
+
+    name: str
+    part: str
+    notes: tuple[str, ...]
+    scene: dict
+
+    @property
+    def title(self) -> str:
+        sc, m = self.scene, self.scene["material"]
+        return (f"{self.part}: {self.name} (H {sc['height']:g} m, {sc['angle']:.4g}°, "
+                f"c {m['cohesion'] / 1e3:g} kPa, φ {m['friction_angle']:g}°)")
+
+
+def _material(gamma: float, c: float, phi: float) -> dict:
+    return {"unit_weight": gamma, "cohesion": c, "friction_angle": phi, "young": 20.0e6,
+            "poisson": 0.2}
+
+
+def _scene(height: float, angle: float, toe: list[float], width: float, material: dict) -> dict:
+    return {"height": height, "angle": angle, "toe": toe, "width": width, "base": 0.0,
+            "material": material}
+
+
+SLOPES = (
+    SuiteSlope("paper-case", "calibration", (
+        "the paper's case (docs/validation.md); scene and source as in",
+        "configs/paper-case.yaml (a test checks it). Log-spiral upper bound 1.360; Bishop",
+        "1.327 (centre (3.66, 9.00), r 6.01), rigorous ≈ 1.335; the paper: graph 1.55,",
+        "FEM 1.47, DEM ≈ 1.39."),
+        _scene(6.0, 60.0, [4.0, 3.0], 16.0, _material(18.5e3, 20.0e3, 15.0))),
+    SuiteSlope("frictional-45", "calibration", (
+        "a mid-range frictional-cohesive slope, c/(γH) = 0.08. Log-spiral upper bound 1.287;",
+        "Bishop 1.285 (centre (5.56, 16.85), r 12.96); Spencer 1.281."),
+        _scene(8, 45, [7.2, 4], 26.6, _material(19e3, 12.16e3, 25))),
+    SuiteSlope("steep-cohesive-75", "validation", (
+        "steep, strongly cohesive, almost frictionless, c/(γH) = 0.25. Log-spiral upper bound",
+        "1.254; Bishop 1.248 (centre (3.50, 15.17), r 11.86); Spencer 1.262."),
+        _scene(8, 75, [7.5, 4], 21, _material(19e3, 38e3, 5))),
+    SuiteSlope("low-friction-40", "validation", (
+        "moderate slope, low friction, cohesive, c/(γH) = 0.14. Log-spiral upper bound 1.278;",
+        "Bishop 1.270 (centre (7.90, 15.35), r 11.62); Spencer 1.271."),
+        _scene(8, 40, [5.4, 4], 26.3, _material(19e3, 21.28e3, 10))),
+    SuiteSlope("griffiths-lane-1", "validation", (
+        "Griffiths & Lane (1999) example 1 (2:1, c'/γH 0.05, φ' 20°): FS 1.38 from Bishop &",
+        "Morgenstern's charts, FE 1.4 (docs/lem-verification.md, case 2); here on a foundation.",
+        "Log-spiral upper bound 1.368; Bishop 1.369 (centre (10.13, 27.76), r 23.02);",
+        "Spencer 1.366."),
+        _scene(10, 26.5651, [6.7, 5], 40.9, _material(20e3, 10e3, 20))),
+    SuiteSlope("steep-frictional-65", "validation", (
+        "steep, frictional and cohesive, c/(γH) = 0.1. Log-spiral upper bound 1.164; Bishop",
+        "1.146 (centre (4.92, 12.47), r 9.15); Spencer 1.192."),
+        _scene(8, 65, [8.4, 4], 23.5, _material(19e3, 15.2e3, 30))),
+    SuiteSlope("gentle-frictional-30", "validation", (
+        "gentle, nearly cohesionless, high friction, c/(γH) = 0.02. Log-spiral upper bound",
+        "1.609; Bishop 1.611 (centre (6.65, 25.14), r 21.24); Spencer 1.609."),
+        _scene(8, 30, [8.7, 4], 33.9, _material(19e3, 3.04e3, 35))),
+)
 
 
 @dataclass
@@ -77,6 +149,31 @@ def load_slope(spec: str) -> Slope:
     if part not in PARTS:
         raise SystemExit(f"{path}: the title must start with 'calibration:' or 'validation:'")
     return Slope(path.stem, path, part, raw)
+
+
+def suite_study(slope: SuiteSlope, template: dict | None = None) -> dict:
+    """The study of `slope`: the template with its title, scene, radii and output folder."""
+    study = json.loads(json.dumps(template or yaml.safe_load(TEMPLATE.read_text("utf-8"))))
+    mean = slope.scene["height"] / H_OVER_R
+    study["source"].update(rmin=round(2 * mean / 3, 4), rmax=round(4 * mean / 3, 4))
+    study["outputs"]["dir"] = f"results/accuracy/{slope.name}"
+    return {"title": slope.title, "seed": study.pop("seed"), "scene": slope.scene, **study}
+
+
+def write_configs() -> list[Path]:
+    """Write configs/accuracy/NAME.yaml of every slope of `SLOPES` from the template."""
+    out = []
+    for slope in SLOPES:
+        head = [f"Accuracy suite, {slope.part} part ({slope.part.upper()}):", *slope.notes,
+                "Written by python benchmarks/accuracy_suite.py --write-configs from",
+                "benchmarks/accuracy_template.yaml: edit those, not this file.",
+                f"Alone:  geoslope run configs/accuracy/{slope.name}.yaml"]
+        body = yaml.safe_dump(suite_study(slope), sort_keys=False, allow_unicode=True,
+                              default_flow_style=None, width=100)
+        path = SUITE / f"{slope.name}.yaml"
+        path.write_text("".join(f"# {line}\n" for line in head) + body, encoding="utf-8")
+        out.append(path)
+    return out
 
 
 def study_overrides(slope: Slope, seed: int, variants: list[str], quick: bool,
@@ -306,7 +403,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cache", type=Path, default=CACHE, help=f"result cache (default {CACHE})")
     ap.add_argument("--cached-only", action="store_true",
                     help="run nothing: the table of the (slope, seed) pairs in the cache")
+    ap.add_argument("--write-configs", action="store_true",
+                    help="write configs/accuracy/*.yaml from the template and stop")
     args = ap.parse_args(argv)
+    if args.write_configs:
+        for path in write_configs():
+            print(path.relative_to(ROOT))
+        return 0
     specs = args.slopes or sorted(p.stem for p in SUITE.glob("*.yaml"))
     slopes = sorted((load_slope(s) for s in specs), key=lambda s: PARTS.index(s.part))
     for part in PARTS:

@@ -17,12 +17,11 @@ source:
   rmin: 0.05
   rmax: 0.1
   density: 2170.0
-  kn: 2.0e7              # particle stiffnesses (N/m), contact stiffness in series: the
-  ks: 0.4e7              #   calibration's starting point (ks/kn kept)
-  friction: 0.1          #   starting point too
-  calibrate: true        # kn, μp and NBS = SBS from virtual biaxial tests so that the packing's
-                         # c, φ, E are the material's within 5 % (docs/calibration.md; cached).
-                         # The factor rule instead: bond_rule: cohesion, bond_factor: 3.0
+  calibrate: true        # kn (ks/kn = 0.2 kept), μp and NBS = SBS from virtual biaxial tests so
+                         # that the packing's c, φ, E are the material's within 5 %, started from
+                         # the table of earlier calibrations (docs/calibration.md; shipped with
+                         # the plugin, else cached). The factor rule instead: calibrate: false,
+                         # bond_rule: cohesion, bond_factor: 3.0 (kn 2e7, ks 0.4e7, friction 0.1)
 
 graph: {plugin: void-cells}
 

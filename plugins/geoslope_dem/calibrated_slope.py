@@ -1,6 +1,8 @@
 """A slope packed with calibrated micro parameters: each soil material's kn, μp and
-NBS = SBS found by `geoslope_dem.lab.calibration`, then `geoslope_dem.slope.build_slope`,
-and the record of it (the ``/calibration`` group, docs/results-format.md)."""
+NBS = SBS found by `geoslope_dem.lab.calibration` from the start that
+`geoslope_dem.lab.calibration_table` picks for its targets, then
+`geoslope_dem.slope.build_slope`, and the record of it (the ``/calibration`` group,
+docs/results-format.md)."""
 
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ from geoslope_dem.lab.calibration import (
     extra_group,
     with_micro,
 )
+from geoslope_dem.lab.calibration_table import Start, table_start
 from geoslope_dem.params import CalibrationParams
 from geoslope_dem.slope import LayerMicro, SlopeRun, build_slope
 
@@ -36,13 +39,16 @@ def lab_settings(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams
 
 
 def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
-                     params: CalibrationParams) -> geoslope.ParticleState:
+                     params: CalibrationParams,
+                     given: frozenset[str] = frozenset()) -> geoslope.ParticleState:
     """`build_slope` with the micro parameters `calibrate` finds for the scene's material
-    (`params`: the source's `CalibrationParams`). Provenance says ``bond_rule:
-    calibrated`` and holds the calibration's summary; ``extras["calibration"]`` its group.
+    (`params`: the source's `CalibrationParams`), started by `table_start` (`given`: the
+    source keys of `calibration_table.GIVEN` the study sets, which keep its values).
+    Provenance says ``bond_rule: calibrated`` and holds the calibration's summary and its
+    table row; ``extras["calibration"]`` its group.
 
-    Layers: each distinct material (c, φ, E) with c > 0 is calibrated on its own, from the
-    same starting point and specimen (so each pays once, cached); its layer's bonds get its
+    Layers: each distinct material (c, φ, E) with c > 0 is calibrated on its own, from its
+    own table start on the same specimen seed (so each pays once, cached); its layer's bonds get its
     NBS = SBS and its particles its μp, μ_r. A layer with c = 0 gets no bonds and, not
     calibrated (a warning says so), the μp, μ_r of its `run.layers` entry where given, else
     the source's. The whole packing takes the kn, ks of the first calibrated layer:
@@ -52,8 +58,9 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
     cache = None if params.cache_dir is None else Path(params.cache_dir)
     given = run.layers or (LayerMicro(),) * len(scene.layers)
     run = dataclasses.replace(run, layers=())  # the specimen has no layers
-    found: dict[tuple, Calibration] = {}
+    found: dict[tuple, tuple[Calibration, Start]] = {}
     per_layer: list[Calibration | None] = []
+    starts: list[Start] = []
     uncalibrated: list[LayerMicro] = []  # each layer's micro parameters if c = 0
     for layer, own in zip(scene.layers, given, strict=True):
         m = layer.material
@@ -72,8 +79,10 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
         if key not in found:
             targets = {"cohesion": m.cohesion, "friction_angle": m.friction_angle,
                        "young": m.young}
-            found[key] = calibrate(run, targets, lab, cache)
-        per_layer.append(found[key])
+            start = table_start(run, targets, lab, given)
+            found[key] = calibrate(start.run, targets, lab, cache, start.bond), start
+        per_layer.append(found[key][0])
+        starts.append(found[key][1])
     cal = next((c for c in per_layer if c is not None), None)
     if cal is None:
         raise ValueError("calibrate: every layer has c = 0; nothing to calibrate (use "
@@ -84,7 +93,7 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
                         "uses the first calibrated layer's %.4g N/m for every particle; its "
                         "E is off by about that ratio (c, φ hardly depend on kn)", layer.name,
                         c.kn, cal.kn)
-    slope = with_micro(run, cal.kn, cal.friction, cal.bond)
+    slope = with_micro(starts[0].run, cal.kn, cal.friction, cal.bond)
     if len(scene.layers) > 1:
         slope = dataclasses.replace(slope, layers=tuple(
             u if c is None else
@@ -92,6 +101,7 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
             for c, u in zip(per_layer, uncalibrated, strict=True)))
     state = build_slope(scene, seed, slope)
     group = extra_group(cal, lab)
+    group.attrs["start_row"] = starts[0].row
     if len(scene.layers) > 1:
         group.attrs.update(layer_attrs(scene, per_layer, slope))
     state.provenance.update(

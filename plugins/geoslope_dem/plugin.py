@@ -35,9 +35,11 @@ class NumbaDem(geoslope.ParticleSource):
             if not self.params.calibrate:
                 return build_slope(scene, seed, self.params.run(scene))
             from geoslope_dem.calibrated_slope import calibrated_slope
+            from geoslope_dem.lab.calibration_table import GIVEN
 
             return calibrated_slope(scene, seed, self.params.run(scene),
-                                    self.params.calibration)
+                                    self.params.calibration,
+                                    frozenset(GIVEN) & self.params.model_fields_set)
 
     def check(self, scene: geoslope.Scene) -> None:
         """`layers` names layers of the scene (with `calibrate`, only layers of c = 0);

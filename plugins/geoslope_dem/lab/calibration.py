@@ -24,10 +24,19 @@ marked ``met = False`` and logged as a warning (``"closest"``). The rolling fric
 if any, follows μp at the run's ratio μ_r / μp (`with_micro`): disks need it above
 φ ≈ 22° (docs/calibration.md).
 
-Results are cached as JSON under `cache_dir` (default ``$XDG_CACHE_HOME/geoslope/
-calibration`` or ``~/.cache/geoslope/calibration``), named by the SHA-256 of the micro
-parameters, lab settings and targets; the file is written under a temporary name and
-renamed, so a study pays for its calibration once.
+Machine independence: before each biaxial test the iterate kn, S, μp is rounded to
+`SIGNIFICANT` significant decimal digits (a grid of relative size 1e-4–1e-3, far below the
+tolerance), and so are the measured c, φ, E before the misfit and the Newton step; a
+floating-point difference between machines in the iteration's arithmetic then does not
+change which micro parameters are tested or accepted (docs/calibration.md). Each iteration
+is reported on stderr (`geoslope.progress_bar`: misfit in tolerances, c, φ, E, seconds).
+
+Results are cached as JSON named by the SHA-256 of the micro parameters, the starting bond
+strength, the lab settings and the targets. They are looked up first among the calibrations
+shipped with the plugin (`shipped_dir`, those of the studies in configs/), then in
+`cache_dir` (default ``$XDG_CACHE_HOME/geoslope/calibration`` or ``~/.cache/geoslope/
+calibration``), where a new one is written under a temporary name and renamed, so a study
+pays for its calibration once.
 """
 
 from __future__ import annotations
@@ -50,7 +59,7 @@ from geoslope_dem.slope import SlopeRun
 
 log = logging.getLogger("geoslope")
 
-CACHE_VERSION = 3
+CACHE_VERSION = 4
 """Bump when the lab tests or the iteration change, so old cache files are not reused."""
 
 PRIOR = np.array([[0.9, 0.0, 0.0], [0.0, 0.6, 0.3], [0.0, 0.0, 1.2]])
@@ -59,6 +68,8 @@ RIDGE = 0.02
 """Weight of `PRIOR` against the iterations in the fitted Jacobian (ln units squared)."""
 CURVE_POINTS = 500
 """At most this many records of each test's curves are kept (every k-th)."""
+SIGNIFICANT = 4
+"""Significant decimal digits of the tested micro parameters and measured macro values."""
 
 
 @dataclass(frozen=True)
@@ -99,7 +110,8 @@ class Calibration:
     ``strain_k``, ``sigma1_k``, ``sigma3_k`` (Pa), ``volumetric_k``, compression > 0
     (at most `CURVE_POINTS` records each).
     seconds: wall time of the DEM work. key: cache key. met: the targets were met within
-    the tolerances (False: the closest iterate, ``on_miss = "closest"``).
+    the tolerances (False: the closest iterate, ``on_miss = "closest"``). bond_friction:
+    the run's (kept through the calibration; 0 = plain contact bonds).
     """
 
     kn: float
@@ -121,6 +133,7 @@ class Calibration:
     seconds: float
     key: str
     met: bool = True
+    bond_friction: float = 0.0
 
     def to_json(self) -> dict:
         """JSON-able dict (curves as lists), as cached."""
@@ -142,8 +155,26 @@ def default_cache_dir() -> Path:
     return Path(base) / "geoslope" / "calibration"
 
 
-def cache_key(run: SlopeRun, lab: LabSettings, targets: dict) -> str:
-    """SHA-256 of everything the calibration's result depends on."""
+def shipped_dir() -> Path:
+    """The calibrations shipped with the plugin (package data ``geoslope_dem/calibrations``)."""
+    return Path(__file__).resolve().parent.parent / "calibrations"
+
+
+def on_grid(value: float) -> float:
+    """`value` rounded to `SIGNIFICANT` significant decimal digits (exact in any IEEE
+    arithmetic: the decimal string is parsed correctly rounded)."""
+    return float(f"{value:.{SIGNIFICANT - 1}e}")
+
+
+def start_bond_default(run: SlopeRun, targets: dict) -> float:
+    """The starting S = 2.5 c d̄ thickness (N) when none is given (d̄ the mean diameter)."""
+    return 2.5 * targets["cohesion"] * (run.rmin + run.rmax) * run.thickness
+
+
+def cache_key(run: SlopeRun, lab: LabSettings, targets: dict,
+              start_bond: float | None = None) -> str:
+    """SHA-256 of everything the calibration's result depends on (`start_bond`: N, None =
+    `start_bond_default`)."""
     # every particle parameter (the lab's walls are set by `lab.lab_physics`, not the run's)
     micro = {k: v for k, v in dataclasses.asdict(run.physics).items()
              if not k.startswith("wall_")}
@@ -151,7 +182,8 @@ def cache_key(run: SlopeRun, lab: LabSettings, targets: dict) -> str:
                  thickness=run.thickness, max_steps=run.max_steps)
     # on_miss changes what a miss does, not the iterations: a cached miss is refused later
     settings = {k: v for k, v in dataclasses.asdict(lab).items() if k != "on_miss"}
-    blob = json.dumps({"version": CACHE_VERSION, "micro": micro,
+    bond = start_bond_default(run, targets) if start_bond is None else start_bond
+    blob = json.dumps({"version": CACHE_VERSION, "micro": micro, "start_bond": on_grid(bond),
                        "lab": settings, "targets": targets}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()
 
@@ -172,13 +204,14 @@ def with_micro(run: SlopeRun, kn: float, friction: float, bond: float) -> SlopeR
     """`run` with particle stiffnesses scaled to `kn` (ks / kn and the walls' stiffnesses
     scaled alike), particle friction `friction` (the rolling friction μ_r scaled alike,
     μ_r / μp kept as in `run`; μ_r unchanged if the run's μp is 0) and bonds NBS = SBS =
-    `bond` (N)."""
+    `bond` (N). The derived ks, wall stiffnesses and μ_r are rounded by `on_grid`."""
     p = run.physics
     scale = kn / p.kn
-    rolling = p.rolling_friction * friction / p.friction if p.friction > 0 \
+    rolling = on_grid(p.rolling_friction * friction / p.friction) if p.friction > 0 \
         else p.rolling_friction
-    physics = dataclasses.replace(p, kn=kn, ks=p.ks * scale, wall_kn=p.wall_kn * scale,
-                                  wall_ks=p.wall_ks * scale, friction=friction,
+    physics = dataclasses.replace(p, kn=kn, ks=on_grid(p.ks * scale),
+                                  wall_kn=on_grid(p.wall_kn * scale),
+                                  wall_ks=on_grid(p.wall_ks * scale), friction=friction,
                                   rolling_friction=rolling)
     return dataclasses.replace(run, physics=physics, bond_rule="given", nbs=bond, sbs=bond)
 
@@ -200,22 +233,32 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
               start_bond: float | None = None) -> Calibration:
     """Find kn, μp and S = NBS = SBS so that the biaxial peak c, φ and E of a `run` packing
     match ``targets = {"cohesion": Pa, "friction_angle": deg, "young": Pa}`` within
-    ``lab.tolerance``; cached (see the module docstring). The run's kn, ks, friction are
-    the starting point; the bond strength starts at `start_bond` (N), default 2.5 c d̄
-    thickness (d̄ the mean diameter).
+    ``lab.tolerance``; shipped or cached (see the module docstring). The run's kn, ks,
+    friction are the starting point; the bond strength starts at `start_bond` (N), default
+    `start_bond_default` (`geoslope_dem.lab.calibration_table` picks both from the table).
     """
     for name in ("cohesion", "friction_angle", "young"):
         if not targets.get(name, 0.0) > 0.0:
             raise ValueError(f"calibration target {name}: expected > 0, got {targets.get(name)}")
-    key = cache_key(run, lab, targets)
+    key = cache_key(run, lab, targets, start_bond)
     path = (default_cache_dir() if cache_dir is None else Path(cache_dir)) / f"{key}.json"
-    if path.is_file():
-        return _cached(path, targets, lab)
+    for found in (shipped_dir() / f"{key}.json", path):
+        if found.is_file():
+            return _cached(found, targets, lab)
+    bond0 = start_bond_default(run, targets) if start_bond is None else start_bond
+    with geoslope.progress_bar(total=lab.max_iterations, desc="calibration",
+                               unit="iteration") as bar:
+        return _iterate(run, targets, lab, bond0, key, path, bar)
+
+
+def _iterate(run: SlopeRun, targets: dict, lab: LabSettings, bond0: float, key: str,
+             path: Path, bar) -> Calibration:
+    """The Newton iteration of `calibrate` from the run's kn, μp and `bond0` (N), each
+    iteration reported on `bar`; the result cached at `path`."""
     t0 = time.perf_counter()
     s_ref = 1.5 * float(np.mean(lab.pressures))
     goal = _macro(targets["young"], targets["cohesion"], targets["friction_angle"], s_ref)
-    bond0 = 2.5 * targets["cohesion"] * (run.rmin + run.rmax) * run.thickness \
-        if start_bond is None else start_bond
+    run = with_micro(run, on_grid(run.physics.kn), on_grid(run.physics.friction), 0.0)
     x = np.log([run.physics.kn, bond0, max(run.physics.friction, 0.05)])
     xs: list[np.ndarray] = []
     ys: list[np.ndarray] = []
@@ -224,18 +267,23 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
     consolidated = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
     best = None  # (misfit, kn, μp, S, biaxial result) of the closest iterate so far
     for _ in range(lab.max_iterations):
-        kn, bond, mu = np.exp(x)
-        res = biaxial(with_micro(run, kn, mu, bond), bond, bond, list(lab.pressures),
-                      lab.width, lab.height, lab.seed, consolidated=consolidated,
+        kn, bond, mu = (on_grid(v) for v in np.exp(x))
+        x = np.log([kn, bond, mu])  # the point tested, on the grid
+        trial = with_micro(run, kn, mu, bond)
+        res = biaxial(trial, bond, bond, list(lab.pressures), lab.width, lab.height,
+                      lab.seed, consolidated=consolidated,
                       inertial_number=lab.inertial_number, max_strain=lab.max_strain)
+        young, cohesion, phi = (on_grid(v) for v in (res.young, res.peak.cohesion,
+                                                     res.peak.friction_angle))
         history.append({"kn": kn, "bond": bond, "friction": mu,
-                        "rolling_friction": with_micro(run, kn, mu, bond).physics.rolling_friction,
-                        "young": res.young,
-                        "cohesion": res.peak.cohesion,
-                        "friction_angle": res.peak.friction_angle, "poisson": res.poisson,
+                        "rolling_friction": trial.physics.rolling_friction, "young": young,
+                        "cohesion": cohesion, "friction_angle": phi, "poisson": res.poisson,
                         "consolidated_kn": float(np.exp(packed_with[0])),
                         "consolidated_friction": float(np.exp(packed_with[2]))})
-        score = _misfit(res, targets, lab)
+        score = _misfit(young, cohesion, phi, targets, lab)
+        bar.set_postfix(misfit=f"{score:.2f} tol", c=f"{cohesion / 1e3:.4g} kPa",
+                        phi=f"{phi:.3g}°", E=f"{young / 1e6:.4g} MPa")
+        bar.update(1)
         if best is None or score < best[0]:
             best = (score, kn, mu, bond, res)
         if score <= 1.0:
@@ -247,13 +295,12 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
                 return result
             # the contact network depends on kn and μp at consolidation: redo it with these
             packed_with = x.copy()
-            consolidated = specimens(with_micro(run, kn, mu, bond), list(lab.pressures),
-                                     lab.width, lab.height, lab.seed)
+            consolidated = specimens(trial, list(lab.pressures), lab.width, lab.height,
+                                     lab.seed)
             xs, ys = [], []
             continue
         xs.append(x.copy())
-        macro = _macro(res.young, res.peak.cohesion, res.peak.friction_angle, s_ref)
-        ys.append(np.log(np.maximum(macro, 1e-3 * goal)))
+        ys.append(np.log(np.maximum(_macro(young, cohesion, phi, s_ref), 1e-3 * goal)))
         step = np.linalg.solve(_jacobian(np.array(xs), np.array(ys)), np.log(goal) - ys[-1])
         cap = np.log(4.0 if len(history) == 1 else 1.5)
         x = x + np.clip(step, -cap, cap)
@@ -306,12 +353,13 @@ def _missed(run: SlopeRun, targets: dict, lab: LabSettings, history: list[dict],
         f"{last['bond']:.4g} N")
 
 
-def _misfit(res: Biaxial, targets: dict, lab: LabSettings) -> float:
-    """Largest miss of the peak c, φ and E of `res`, in units of its tolerance (see
+def _misfit(young: float, cohesion: float, phi: float, targets: dict,
+            lab: LabSettings) -> float:
+    """Largest miss of a peak c (Pa), φ (deg) and E (Pa), in units of its tolerance (see
     `LabSettings`): <= 1 when all three meet the targets."""
-    rel = np.abs(np.array([res.young / targets["young"],
-                           res.peak.cohesion / targets["cohesion"]]) - 1.0) / lab.tolerance
-    dphi = abs(res.peak.friction_angle - targets["friction_angle"]) / max(
+    rel = np.abs(np.array([young / targets["young"],
+                           cohesion / targets["cohesion"]]) - 1.0) / lab.tolerance
+    dphi = abs(phi - targets["friction_angle"]) / max(
         lab.tolerance * targets["friction_angle"], lab.phi_tolerance)
     return float(max(rel.max(), dphi))
 
@@ -332,7 +380,8 @@ def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targ
         residual_cohesion=float(res.residual.cohesion),
         residual_friction_angle=float(res.residual.friction_angle),
         confining=[t.confining for t in res.tests], n_particles=res.n_particles,
-        targets=dict(targets), history=history, curves=curves, seconds=seconds, key=key)
+        targets=dict(targets), history=history, curves=curves, seconds=seconds, key=key,
+        bond_friction=float(run.physics.bond_friction))
 
 
 def extra_group(cal: Calibration, lab: LabSettings) -> geoslope.ExtraGroup:
@@ -342,6 +391,7 @@ def extra_group(cal: Calibration, lab: LabSettings) -> geoslope.ExtraGroup:
              "target_c": cal.targets["cohesion"], "target_phi": cal.targets["friction_angle"],
              "target_E": cal.targets["young"], "tolerance": lab.tolerance,
              "phi_tolerance": lab.phi_tolerance, "rolling_friction": cal.rolling_friction,
+             "bond_friction": cal.bond_friction,
              "met": cal.met,
              "kn": cal.kn, "ks": cal.ks, "friction": cal.friction, "nbs": cal.bond,
              "sbs": cal.bond, "n_particles": cal.n_particles, "iterations": len(cal.history),
