@@ -1,10 +1,13 @@
 """Calibration micro -> macro on a small specimen: reaches its targets, is cached, is written."""
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
+from geoslope_dem.calibrated_slope import lab_settings
 from geoslope_dem.lab import calibration as cal
+from geoslope_dem.lab import calibration_table as table
 from geoslope_dem.lab.biaxial import biaxial, specimens
 from geoslope_dem.lab.calibration_figure import calibration_figure
 from geoslope_dem.params import CalibrationParams, DemParams
@@ -93,8 +96,6 @@ def test_unreachable_targets_fail_by_name(tmp_path):
 
 
 def test_a_missed_calibration_gives_its_closest_iterate_only_when_asked(tmp_path, caplog):
-    import dataclasses
-
     lab = cal.LabSettings(pressures=(20e3, 40e3), width=1.0, height=1.0, max_strain=0.01,
                           inertial_number=1e-3, max_iterations=2, on_miss="closest")
     targets = {"cohesion": 1e9, "friction_angle": 80.0, "young": 1e12}
@@ -132,3 +133,98 @@ def test_rolling_friction_follows_particle_friction():
     p0 = cal.with_micro(DemParams(friction=0.0, rolling_friction=0.1).run(), 4e7, 0.2,
                         1000.0).physics
     assert p0.rolling_friction == pytest.approx(0.1)
+
+
+# --- start from the table, machine independence, shipped calibrations ---------------------
+
+TINY = cal.LabSettings(pressures=(20e3, 40e3, 60e3), width=1.2, height=1.2, max_strain=0.01,
+                       inertial_number=1e-3, max_iterations=2, on_miss="closest")
+TINY_TARGETS = {"cohesion": 20e3, "friction_angle": 15.0, "young": 1.5e7}
+
+
+def _row(name, kn, bond, mu, young, c, phi, sigma=40e3, ratio=0.0, bond_friction=0.0):
+    x, y = table._coordinates(sigma, 0.15, 1.0, kn, bond, mu, young, c, phi)
+    return {"name": name, "X": x.tolist(), "Y": y.tolist(), "rolling_ratio": ratio,
+            "bond_friction": bond_friction}
+
+
+def test_table_start_takes_the_nearest_row_scaled_and_keeps_given_keys():
+    run = DemParams().run()  # r 0.05-0.1 m: d̄ 0.15 m, as the rows
+    rows = [_row("weak", 1e8, 1.2e4, 0.2, 2e7, 20e3, 15.0),
+            _row("frictional", 1.5e8, 6e3, 0.4, 2e7, 8e3, 32.0, ratio=1.0, bond_friction=1.0)]
+    lab = dataclasses.replace(TINY, pressures=(20e3, 40e3, 60e3))
+    # targets equal to a row's macro values: the row's micro parameters, on the grid
+    s = table.table_start(run, {"cohesion": 20e3, "friction_angle": 15.0, "young": 2e7}, lab,
+                          rows=rows)
+    assert s.row == "weak"
+    assert (s.run.physics.kn, s.run.physics.friction, s.bond) == (1e8, 0.2, 1.2e4)
+    assert s.run.physics.ks == pytest.approx(0.2 * 1e8) and s.run.physics.rolling_friction == 0
+    # the same material at twice the stresses (pressures, c, E): kn and S double
+    lab2 = dataclasses.replace(lab, pressures=(40e3, 80e3, 120e3))
+    s2 = table.table_start(run, {"cohesion": 40e3, "friction_angle": 15.0, "young": 4e7},
+                           lab2, rows=rows)
+    assert (s2.run.physics.kn, s2.run.physics.friction, s2.bond) == (2e8, 0.2, 2.4e4)
+    # a frictional target: the frictional row, its μ_r / μp and bond friction; tan φ a bit
+    # above the row's: μp above the row's (prior tan φ ∝ μp^1.2)
+    s3 = table.table_start(run, {"cohesion": 8e3, "friction_angle": 34.0, "young": 2e7}, lab,
+                           rows=rows)
+    assert s3.row == "frictional" and s3.run.physics.bond_friction == 1.0
+    assert 0.4 < s3.run.physics.friction < 0.5
+    assert s3.run.physics.rolling_friction == s3.run.physics.friction
+    # explicit source keys win
+    given = DemParams(kn=3e7, friction=0.25, rolling_friction=0.05).run()
+    s4 = table.table_start(given, {"cohesion": 8e3, "friction_angle": 34.0, "young": 2e7},
+                           lab, frozenset({"kn", "friction", "rolling_friction"}), rows=rows)
+    p = s4.run.physics
+    assert (p.kn, p.friction, p.rolling_friction, p.bond_friction) == (3e7, 0.25, 0.05, 1.0)
+    assert s4.bond == s3.bond
+
+
+def test_the_shipped_table_starts_the_paper_case_near_its_calibration():
+    rows = table.load_table()
+    assert {r["name"] for r in rows} >= {"paper-case"}
+    scene = geoslope.slope_scene()
+    run = DemParams().run(scene)
+    lab = lab_settings(scene, run, CalibrationParams())
+    s = table.table_start(run, {"cohesion": 20e3, "friction_angle": 15.0, "young": 2e7}, lab)
+    assert s.row == "paper-case"
+    assert 0.5e8 < s.run.physics.kn < 2e8 and 0.1 < s.run.physics.friction < 0.3
+
+
+def test_starts_a_hair_apart_give_the_same_calibration(tmp_path, monkeypatch, capsys):
+    """Machine independence: the iterate is rounded to the grid before each biaxial test,
+    so two starts 1e-9 apart (relative) test and accept the very same micro parameters."""
+    monkeypatch.setenv("GEOSLOPE_PROGRESS_INTERVAL", "0")
+    run = DemParams(kn=4.1e7, friction=0.21).run()
+    other = cal.with_micro(run, 4.1e7 * (1 + 1e-9), 0.21 * (1 - 1e-9), 0.0)
+    a = cal.calibrate(run, TINY_TARGETS, TINY, tmp_path / "a", start_bond=6000.0)
+    b = cal.calibrate(other, TINY_TARGETS, TINY, tmp_path / "b", start_bond=6000.0 * (1 + 1e-9))
+    assert a.key != b.key  # two calibrations, not a cache hit
+    assert (a.kn, a.ks, a.friction, a.bond) == (b.kn, b.ks, b.friction, b.bond)
+    assert a.history == b.history and len(a.history) == 2
+    err = capsys.readouterr().err
+    assert "calibration: 1/2 iteration" in err and "misfit" in err and "kPa" in err
+
+
+def test_a_shipped_calibration_is_read_first_and_recomputes_to_itself(tmp_path, monkeypatch):
+    """The shipped test calibration (made for this test) is found by its key before any DEM
+    work; recomputed here it is the shipped file (micro parameters and history exactly)."""
+    run, bond = DemParams(kn=4.1e7, friction=0.21).run(), 6000.0
+    key = cal.cache_key(run, TINY, TINY_TARGETS, bond)
+    shipped = cal.shipped_dir() / f"{key}.json"
+    assert shipped.is_file(), f"regenerate the shipped test calibration {shipped.name}"
+
+    def no_dem(*args, **kw):
+        raise AssertionError("a shipped calibration ran the DEM")
+
+    with monkeypatch.context() as m:
+        m.setattr(cal, "biaxial", no_dem)
+        read = cal.calibrate(run, TINY_TARGETS, TINY, tmp_path / "user", start_bond=bond)
+    assert not (tmp_path / "user").exists()
+    monkeypatch.setattr(cal, "shipped_dir", lambda: tmp_path / "none")
+    again = cal.calibrate(run, TINY_TARGETS, TINY, tmp_path / "user", start_bond=bond)
+    assert (again.kn, again.ks, again.friction, again.rolling_friction, again.bond) == \
+        (read.kn, read.ks, read.friction, read.rolling_friction, read.bond)
+    assert again.history == read.history and again.key == read.key == key
+    for name in ("cohesion", "friction_angle", "young", "poisson"):
+        assert getattr(again, name) == pytest.approx(getattr(read, name), rel=1e-9), name

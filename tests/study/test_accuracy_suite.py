@@ -30,8 +30,66 @@ def _suite_module():
 def test_paper_case_of_the_suite_is_configs_paper_case():
     mine = yaml.safe_load((SUITE / "paper-case.yaml").read_text())
     paper = yaml.safe_load((ROOT / "configs" / "paper-case.yaml").read_text())
-    for section in ("scene", "source", "graph", "surfaces", "sequences"):
-        assert mine.get(section) == paper.get(section), section
+    for section in ("scene", "source", "graph", "sequences"):
+        assert _numbers(mine.get(section)) == _numbers(paper.get(section)), section
+
+
+def _numbers(obj):
+    """`obj` with YAML 1.1's number strings ("18.5e3") as floats, as the study loader reads them."""
+    if isinstance(obj, dict):
+        return {k: _numbers(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_numbers(v) for v in obj]
+    if isinstance(obj, str):
+        try:
+            return float(obj)
+        except ValueError:
+            return obj
+    return obj
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict) and f"{prefix}{k}" != "scene":
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def test_every_suite_study_is_the_template_with_only_its_scene_and_size():
+    suite = _suite_module()
+    template = _flat(yaml.safe_load(suite.TEMPLATE.read_text()))
+    files = sorted(SUITE.glob("*.yaml"))
+    assert sorted(p.stem for p in files) == sorted(s.name for s in suite.SLOPES)
+    for slope in suite.SLOPES:
+        study = yaml.safe_load((SUITE / f"{slope.name}.yaml").read_text())
+        assert study == suite.suite_study(slope), f"{slope.name}: rerun --write-configs"
+        flat = _flat(study)
+        changed = {k for k in set(flat) | set(template) if flat.get(k) != template.get(k)}
+        assert changed <= set(suite.SCENE_KEYS), (slope.name, changed)
+        src = study["source"]
+        r = (src["rmin"] + src["rmax"]) / 2
+        assert study["scene"]["height"] / r == pytest.approx(80, rel=2e-3)
+        assert src["rmax"] / src["rmin"] == pytest.approx(2, rel=2e-3)
+        for key in ("kn", "ks", "friction", "rolling_friction", "bond_friction",
+                    "calibration"):
+            assert key not in src, (slope.name, key)
+        assert set(study["surfaces"]) == {"plugin"}, slope.name
+
+
+def _grid_if_needed(path: Path) -> list[str]:
+    """A placeholder circle grid while the circular plugin places none by itself (before the
+    default grid of issue #28 item 1): the rest of the study is what is checked here."""
+    from geoslope_surfaces.plugin import CircularParams
+
+    if not CircularParams.model_fields["centers"].is_required():
+        return []
+    sc = yaml.safe_load(path.read_text())["scene"]
+    x, h = sc["toe"][0], sc["height"]
+    return [f"surfaces.centers={{x: [{x}, {x + h}, {h / 4}], y: [{h * 1.5}, {h * 2}, {h / 4}]}}",
+            f"surfaces.radii=[{1.2 * h}]"]
 
 
 def test_suite_studies_validate_and_span_the_issue_ranges():
@@ -44,7 +102,7 @@ def test_suite_studies_validate_and_span_the_issue_ranges():
     assert len(others) >= 6
     beta, phi, ratio = [], [], []
     for s in others:
-        sc = load_study(s.path).config.scene
+        sc = load_study(s.path, overrides=_grid_if_needed(s.path)).config.scene
         assert s.raw["title"].startswith(s.part + ":")
         beta.append(sc.angle)
         phi.append(sc.material.friction_angle)

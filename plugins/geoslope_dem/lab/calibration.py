@@ -281,8 +281,8 @@ def _iterate(run: SlopeRun, targets: dict, lab: LabSettings, bond0: float, key: 
                         "consolidated_kn": float(np.exp(packed_with[0])),
                         "consolidated_friction": float(np.exp(packed_with[2]))})
         score = _misfit(young, cohesion, phi, targets, lab)
-        bar.set_postfix(misfit=f"{score:.2f} tol", c=f"{cohesion / 1e3:.4g} kPa",
-                        phi=f"{phi:.3g}°", E=f"{young / 1e6:.4g} MPa")
+        bar.set_postfix({"misfit": f"{score:.2f} tolerances", "c": f"{cohesion / 1e3:.4g} kPa",
+                         "φ": f"{phi:.3g}°", "E": f"{young / 1e6:.4g} MPa"})
         bar.update(1)
         if best is None or score < best[0]:
             best = (score, kn, mu, bond, res)
