@@ -130,8 +130,9 @@ class DemParams(geoslope.PluginParams):
     dt_safety: float = Field(0.3, gt=0, description="dt = dt_safety · sqrt(m_min / k_max)")
     calibrate: bool = Field(
         False, description="find kn (ks/kn kept), friction and NBS = SBS by virtual biaxial "
-        "tests so that the packing's c, φ, E match the scene's material; kn, ks, friction "
-        "are the starting point")
+        "tests so that the packing's c, φ, E match the scene's material, started (with "
+        "rolling_friction / friction and bond_friction) from the shipped table of earlier "
+        "calibrations; kn, friction, rolling_friction, bond_friction given explicitly win")
     calibration: CalibrationParams = Field(default_factory=CalibrationParams,
                                            description="settings of `calibrate`")
     layers: dict[str, LayerParams] = Field(

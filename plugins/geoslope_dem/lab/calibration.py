@@ -372,9 +372,10 @@ def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targ
         curves.update({f"strain_{k}": t.strain[::every], f"sigma1_{k}": t.sigma1[::every],
                        f"sigma3_{k}": t.sigma3[::every],
                        f"volumetric_{k}": t.volumetric[::every]})
+    tested = with_micro(run, kn, mu, bond).physics
     return Calibration(
-        kn=float(kn), ks=float(run.physics.ks * kn / run.physics.kn), friction=float(mu),
-        rolling_friction=float(with_micro(run, kn, mu, bond).physics.rolling_friction),
+        kn=float(kn), ks=float(tested.ks), friction=float(mu),
+        rolling_friction=float(tested.rolling_friction),
         bond=float(bond), cohesion=float(res.peak.cohesion),
         friction_angle=float(res.peak.friction_angle), young=res.young, poisson=res.poisson,
         residual_cohesion=float(res.residual.cohesion),
