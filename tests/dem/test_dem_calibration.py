@@ -23,9 +23,11 @@ TRUTH = {"kn": 2.6e7, "friction": 0.3, "bond": 8000.0}
 def calibrated(tmp_path_factory):
     """Targets measured on the calibration's own specimen (consolidated with its starting
     micro parameters) at known micro parameters, so they are reachable; the calibration
-    starts 8 % away in kn and μp and 20 % away in the bond strength, on a fixed specimen."""
+    starts 8 % away in kn and μp and 20 % away in the bond strength, on a fixed specimen
+    (the start on the calibration's grid, so that it consolidates this very specimen)."""
     run = DemParams().run()
-    start = cal.with_micro(run, TRUTH["kn"] / 1.08, TRUTH["friction"] / 1.08, 0.0)
+    start = cal.with_micro(run, cal.on_grid(TRUTH["kn"] / 1.08),
+                           cal.on_grid(TRUTH["friction"] / 1.08), 0.0)
     spec = specimens(start, list(LAB.pressures), LAB.width, LAB.height, LAB.seed)
     truth = biaxial(cal.with_micro(run, TRUTH["kn"], TRUTH["friction"], TRUTH["bond"]),
                     TRUTH["bond"], TRUTH["bond"], list(LAB.pressures), LAB.width, LAB.height,
