@@ -17,6 +17,7 @@ import geoslope
 
 if TYPE_CHECKING:
     from geoslope_dem.engine.model import Physics
+    from geoslope_dem.reference.reduction import Reduction
     from geoslope_dem.slope import SlopeRun
 
 
@@ -144,6 +145,15 @@ class DemParams(geoslope.PluginParams):
         None, description="graded packing: fine radii (rmin–rmax) in grading.fine_region, "
         "coarse_factor × them in the far field; bonds scale with the size (docs/method.md "
         "§1); null: one radius range everywhere")
+    stress_state: Literal["at-rest", "limit"] = Field(
+        "at-rest", description="the contact forces the packing is handed on with: 'at-rest', "
+        "as settled; 'limit', relaxed to equilibrium at strength / limit_factor and reported "
+        "at full strength with the settled bonds (geoslope_dem.reference.limit_state; "
+        "docs/method.md §1, \"Stress state\")")
+    limit_factor: float | None = Field(
+        None, gt=0, description="stress_state 'limit': the factor F the strengths are "
+        "divided by; None: the last stable trial of the DEM strength reduction (the "
+        "defaults of dem-strength-reduction)")
     threads: int | None = Field(
         None, gt=0, exclude=True, description="threads of the DEM kernels (packing and "
         "calibration); None: all cores. Results do not depend on it, so it is left out of "
@@ -166,6 +176,9 @@ class DemParams(geoslope.PluginParams):
         if self.layers and self.bond_rule != "cohesion" and any(
                 lay.bond_factor is not None for lay in self.layers.values()):
             raise ValueError("layers: bond_factor needs bond_rule 'cohesion'")
+        if self.limit_factor is not None and self.stress_state != "limit":
+            raise ValueError("limit_factor: only read with stress_state: limit; remove it or "
+                             "set stress_state: limit")
         if self.bond_rule == "given" and (self.nbs <= 0 or self.sbs <= 0):
             raise ValueError("bond_rule 'given' needs nbs > 0 and sbs > 0 (N)")
         return self
@@ -241,3 +254,12 @@ class ReductionParams(geoslope.PluginParams):
         return Physics(kn=kn, ks=ks, friction=mu, wall_kn=kn, wall_ks=ks, wall_friction=mu,
                        damping=self.damping, dt_safety=self.dt_safety,
                        rolling_friction=pick("rolling_friction", 0.0))
+
+    def reduction(self, mode: str, state: geoslope.ParticleState, scene: geoslope.Scene
+                  ) -> Reduction:
+        """One trial's settings of `mode` ("strength" or "gravity") on `state` in `scene`."""
+        from geoslope_dem.reference.reduction import Reduction
+
+        return Reduction(mode=mode, physics=self.physics(state.provenance), steps=self.steps,
+                         slide_displacement=self.slide_displacement, tolerance=self.tolerance,
+                         toe_level=float(scene.toe[1]), stop_when_slid=self.stop_when_slid)

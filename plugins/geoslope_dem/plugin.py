@@ -33,11 +33,25 @@ class NumbaDem(geoslope.ParticleSource):
         self.check(scene)
         with dem_threads(self.params.threads):
             if not self.params.calibrate:
-                return build_slope(scene, seed, self.params.run(scene))
-            from geoslope_dem.calibrated_slope import calibrated_slope
+                state = build_slope(scene, seed, self.params.run(scene))
+            else:
+                from geoslope_dem.calibrated_slope import calibrated_slope
 
-            return calibrated_slope(scene, seed, self.params.run(scene),
-                                    self.params.calibration)
+                state = calibrated_slope(scene, seed, self.params.run(scene),
+                                         self.params.calibration)
+            return state if self.params.stress_state == "at-rest" else self._limit(state, scene)
+
+    def _limit(self, state: geoslope.ParticleState, scene: geoslope.Scene
+               ) -> geoslope.ParticleState:
+        """`state` relaxed at `limit_factor`, or at the DEM strength reduction's last
+        stable trial (`geoslope_dem.reference.limit_state`)."""
+        from geoslope_dem.reference.limit_state import limit_state, relaxed_state
+
+        params = ReductionParams()
+        red = params.reduction("strength", state, scene)
+        if self.params.limit_factor is None:
+            return limit_state(state, red, params)
+        return relaxed_state(state, red, self.params.limit_factor)
 
     def check(self, scene: geoslope.Scene) -> None:
         """`layers` names layers of the scene (with `calibrate`, only layers of c = 0);

@@ -50,13 +50,14 @@ yielded zone spread (progressive failure).
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 from pydantic import Field
 
 import geoslope
 from geoslope_weights.crossed_contacts import crossed_contacts
+from geoslope_weights.limit_normal import limit_normal
 
 
 class MohrCoulombParams(geoslope.PluginParams):
@@ -73,6 +74,11 @@ class MohrCoulombParams(geoslope.PluginParams):
         "envelope", description="a tensile normal force: 'envelope' lowers the strength along "
         "the Mohr–Coulomb line c + σ·tanφ (to 0 at its apex), as limit equilibrium and limit "
         "analysis do; 'cutoff' keeps the cohesion and takes no friction")
+    normal_force: Literal["packing", "limit-equilibrium"] = Field(
+        "packing", description="the normal force Fn′ on the surface: 'packing', the "
+        "band-averaged contact forces as the DEM left them; 'limit-equilibrium', those "
+        "changed as little as the sliding mass's force equilibrium at failure (shear = "
+        "strength / F on every crossing) requires (geoslope_weights.limit_normal)")
     load_passing: Literal["run", "edge"] = Field(
         "run", description="'run': a run of yielded edges passes its net overload; "
         "'edge': each yielded edge passes its own (the paper's rule)")
@@ -169,6 +175,19 @@ def crack_thrust_load(surface: geoslope.SlipSurface, scene: geoslope.Scene,
     return float(scene.crack_thrust * thickness * scene.facing * s[0, 0] * arm[0]), foot
 
 
+class Terms(NamedTuple):
+    """Per crossing (K,) of a sequence: cohesive and friction moments c·ℓ·thickness·arm and
+    tanφ·Fn′·arm (N m; N for a polyline; 0 in a crack), the sliding moment e1, and the
+    masks crack, bonded, tension (the contact's own normal force is tensile)."""
+
+    cohesive: np.ndarray
+    friction: np.ndarray
+    e1: np.ndarray
+    crack: np.ndarray
+    bonded: np.ndarray
+    tension: np.ndarray
+
+
 class MohrCoulombWeights(geoslope.WeightModel):
     """Contact forces against the macro Mohr–Coulomb strength (module docstring)."""
 
@@ -182,9 +201,10 @@ class MohrCoulombWeights(geoslope.WeightModel):
     """E2pre the Mohr–Coulomb strength while intact, E2post the friction once yielded
     (softened), e2_fixed the residual cohesion once yielded, E3 yielded from the start."""
 
-    def weights(self, state: geoslope.ParticleState, sequence: geoslope.EdgeSequence,
-                surface: geoslope.SlipSurface, scene: geoslope.Scene) -> geoslope.EdgeWeights:
-        c, fc, points, _, n_out, arm, e1 = crossed_contacts(state, sequence, surface)
+    def terms(self, state: geoslope.ParticleState, sequence: geoslope.EdgeSequence,
+              surface: geoslope.SlipSurface, scene: geoslope.Scene) -> Terms:
+        """The `Terms` of each crossing of `sequence` (module docstring)."""
+        c, fc, points, s_dir, n_out, arm, e1 = crossed_contacts(state, sequence, surface)
         crossings = (surface.ground_crossings(scene) if sequence.crossings is None
                      else sequence.crossings)  # the path search's, when it recorded them
         ends = None if crossings is None else tuple(surface.arc_position(crossings))
@@ -194,20 +214,31 @@ class MohrCoulombWeights(geoslope.WeightModel):
         cohesion = np.array([lay.material.cohesion for lay in scene.layers])[layer]
         tan_phi = np.array([lay.material.tan_phi for lay in scene.layers])[layer]
         bonded = state.bonded[c]
-        cohesive = np.where(bonded, cohesion * ell * state.thickness * arm, 0.0)
+        cohesive_force = np.where(bonded, cohesion * ell * state.thickness, 0.0)
         width = self.params.normal_band * float(state.radius.mean())
         water = scene.pore_pressure(points) * ell * state.thickness
         normal = band_average(position, -np.einsum("ij,ij->i", fc, n_out) - water, ell, width)
-        if self.params.tension == "cutoff":
-            normal = np.maximum(normal, 0.0)
-        friction = tan_phi * normal * arm
         crack = in_crack(points, position, None if ends is None else ends[0], scene)
-        cohesive[crack], friction[crack] = 0.0, 0.0
         e1 = np.where(crack, 0.0, e1)
         thrust, foot = crack_thrust_load(surface, scene, state.thickness)
         if foot is not None and not crack.all():
             rest = np.flatnonzero(~crack)
             e1[rest[np.argmin(np.hypot(*(points[rest] - foot).T))]] += thrust
+        if self.params.normal_force == "limit-equilibrium":
+            push = scene.crack_thrust * state.thickness if foot is not None else 0.0
+            normal = limit_normal(normal, cohesive_force, tan_phi, fc, s_dir, n_out, arm, ell,
+                                  e1, water, np.array([scene.facing * push, 0.0]), ~crack)[0]
+        if self.params.tension == "cutoff":
+            normal = np.maximum(normal, 0.0)
+        cohesive = cohesive_force * arm
+        friction = tan_phi * normal * arm
+        cohesive[crack], friction[crack] = 0.0, 0.0
+        return Terms(cohesive, friction, e1, crack, bonded, state.fn[c] < 0)
+
+    def weights(self, state: geoslope.ParticleState, sequence: geoslope.EdgeSequence,
+                surface: geoslope.SlipSurface, scene: geoslope.Scene) -> geoslope.EdgeWeights:
+        cohesive, friction, e1, crack, bonded, tension = self.terms(state, sequence, surface,
+                                                                    scene)
         residual = self.params.residual_cohesion * cohesive
         # after yield the softening law scales the friction, not the residual cohesion:
         # their sum max(residual + friction, 0) split into a compressive friction part
@@ -216,7 +247,7 @@ class MohrCoulombWeights(geoslope.WeightModel):
             e1=e1, e2_pre=np.maximum(cohesive + friction, 0.0),
             e2_post=np.maximum(friction, 0.0),
             e2_fixed=np.maximum(residual + np.minimum(friction, 0.0), 0.0),
-            e3=~bonded | crack, tension=state.fn[c] < 0)
+            e3=~bonded | crack, tension=tension)
 
 
 @geoslope.hookimpl

@@ -24,9 +24,7 @@ def run_reference(name: str, mode: str, params: ReductionParams, scene: geoslope
         raise ValueError(f"{name}: {', '.join(own)} given, but the packing's particles "
                          "carry their own (layers, extras['particle_friction']); leave "
                          f"{' and '.join(own)} out")
-    red = Reduction(mode=mode, physics=p.physics(state.provenance), steps=p.steps,
-                    slide_displacement=p.slide_displacement, tolerance=p.tolerance,
-                    toe_level=float(scene.toe[1]), stop_when_slid=p.stop_when_slid)
+    red = p.reduction(mode, state, scene)
     fs, trials = reduction_factor(state, red, p.start, p.step, p.max_factor, p.precision)
     arrays = {"factor": np.array([t.factor for t in trials]),
               "slid": np.array([t.slid for t in trials]),

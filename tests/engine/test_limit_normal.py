@@ -1,0 +1,95 @@
+"""Limit-state normal forces of the Mohr–Coulomb weights (docs/method.md §5b,
+"Limit-state normal forces")."""
+
+import numpy as np
+import pytest
+from geoslope_weights.crossed_contacts import crossed_contacts
+from geoslope_weights.limit_normal import limit_normal
+from geoslope_weights.mohr_coulomb import MohrCoulombParams, MohrCoulombWeights
+
+import geoslope
+
+from .conftest import SCENE
+
+LIMIT = MohrCoulombWeights(MohrCoulombParams(normal_force="limit-equilibrium"))
+
+
+def arc(k: int = 40, r: float = 5.0):
+    """Frame of k crossings on a circular arc about the origin: S′, N′ (k, 2), arm (k,)."""
+    t = np.linspace(np.radians(200), np.radians(330), k)
+    n_out = np.stack([np.cos(t), np.sin(t)], axis=1)
+    s_dir = np.stack([-n_out[:, 1], n_out[:, 0]], axis=1)
+    return s_dir, n_out, np.full(k, r)
+
+
+def limit_tractions(normal, cohesive, tan_phi, fs, s_dir, n_out, arm):
+    """Bed-on-mass forces (k, 2) and sliding moments (k,) of a limit state at `fs`."""
+    shear = (cohesive + tan_phi * normal) / fs
+    return -normal[:, None] * n_out - shear[:, None] * s_dir, shear * arm
+
+
+def solve(normal, cohesive, tan_phi, force, s_dir, n_out, arm, e1):
+    k = len(normal)
+    return limit_normal(normal, cohesive, tan_phi, force, s_dir, n_out, arm, np.full(k, 0.1),
+                        e1, np.zeros(k), np.zeros(2), np.ones(k, bool))
+
+
+def test_a_limit_state_is_its_own_fixed_point():
+    # tractions that already mobilise c + σ tanφ by one F everywhere and balance the mass
+    # are the limit state: nothing to change
+    rng = np.random.default_rng(3)
+    s_dir, n_out, arm = arc()
+    normal, cohesive = rng.uniform(1e3, 5e3, 40), rng.uniform(1e3, 2e3, 40)
+    tan_phi = np.full(40, np.tan(np.radians(25)))
+    force, e1 = limit_tractions(normal, cohesive, tan_phi, 1.3, s_dir, n_out, arm)
+    out, fs = solve(normal, cohesive, tan_phi, force, s_dir, n_out, arm, e1)
+    assert fs == pytest.approx(1.3, rel=1e-9)
+    np.testing.assert_allclose(out, normal, rtol=1e-9)
+
+
+def test_corrected_tractions_balance_the_mass_at_their_own_fs():
+    # normal forces that do not fit the shear: the result satisfies both force equations
+    # with T* = (C + tanφ N*) / F* and F* the moment ratio
+    rng = np.random.default_rng(4)
+    s_dir, n_out, arm = arc()
+    normal, cohesive = rng.uniform(1e3, 5e3, 40), rng.uniform(1e3, 2e3, 40)
+    tan_phi = np.full(40, np.tan(np.radians(25)))
+    force, e1 = limit_tractions(normal, cohesive, tan_phi, 1.3, s_dir, n_out, arm)
+    biased = normal * np.linspace(2.0, 0.5, 40)          # at-rest: toe-heavy
+    out, fs = solve(biased, cohesive, tan_phi, force, s_dir, n_out, arm, e1)
+    shear = (cohesive + tan_phi * out) / fs
+    balance = (out[:, None] * n_out + shear[:, None] * s_dir).sum(axis=0)
+    np.testing.assert_allclose(balance, -force.sum(axis=0), rtol=1e-5)
+    assert fs == pytest.approx((np.maximum(cohesive + tan_phi * out, 0) * arm).sum()
+                               / e1.sum(), rel=1e-9)
+    assert not np.allclose(out, biased)
+
+
+def test_on_the_packing_the_limit_tractions_carry_the_mass_and_give_its_fs(traced):
+    state, surfaces, seqs = traced
+    tan_phi = SCENE.material.tan_phi
+    for surface, seq in zip(surfaces, seqs, strict=True):
+        t = LIMIT.terms(state, seq, surface, SCENE)
+        _, fc, _, s_dir, n_out, arm, _ = crossed_contacts(state, seq, surface)
+        fs = np.maximum(t.cohesive + t.friction, 0.0).sum() / t.e1.sum()
+        w = LIMIT.weights(state, seq, surface, SCENE)
+        assert w.e2_pre.sum() / w.e1.sum() == pytest.approx(fs)
+        normal = t.friction / (tan_phi * arm)
+        shear = (t.cohesive / arm + tan_phi * normal) / fs
+        carried = (normal[:, None] * n_out + shear[:, None] * s_dir).sum(axis=0)
+        weight = state.weight[seq.in_mass].sum(axis=0)  # (2,) N, downward
+        # the bed's limit tractions on the mass, −(N* N′ + T* S′), hold up its weight (to the
+        # packing's own ΣFc = −W, 2 % on these cuts) and push it by nothing horizontally
+        assert carried[1] == pytest.approx(weight[1], rel=0.02)
+        assert abs(carried[0]) < 0.02 * abs(weight[1])
+
+
+def test_without_friction_the_normal_force_changes_nothing(traced):
+    state, surfaces, seqs = traced
+    scene = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0,
+                                 material=geoslope.Material(friction_angle=0.0))
+    plain = MohrCoulombWeights()
+    for surface, seq in zip(surfaces, seqs, strict=True):
+        a = plain.weights(state, seq, surface, scene)
+        b = LIMIT.weights(state, seq, surface, scene)
+        assert b.e2_pre.sum() / b.e1.sum() == pytest.approx(a.e2_pre.sum() / a.e1.sum())
