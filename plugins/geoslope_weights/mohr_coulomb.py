@@ -78,7 +78,8 @@ class MohrCoulombParams(geoslope.PluginParams):
         "packing", description="the normal force Fn′ on the surface: 'packing', the "
         "band-averaged contact forces as the DEM left them; 'limit-equilibrium', those "
         "changed as little as the sliding mass's force equilibrium at failure (shear = "
-        "strength / F on every crossing) requires (geoslope_weights.limit_normal)")
+        "strength / F on every crossing) requires (geoslope_weights.limit_normal); a "
+        "sequence that bounds no mass (graph-path's probes) keeps the packing's")
     load_passing: Literal["run", "edge"] = Field(
         "run", description="'run': a run of yielded edges passes its net overload; "
         "'edge': each yielded edge passes its own (the paper's rule)")
@@ -224,7 +225,9 @@ class MohrCoulombWeights(geoslope.WeightModel):
         if foot is not None and not crack.all():
             rest = np.flatnonzero(~crack)
             e1[rest[np.argmin(np.hypot(*(points[rest] - foot).T))]] += thrust
-        if self.params.normal_force == "limit-equilibrium":
+        if self.params.normal_force == "limit-equilibrium" and sequence.in_mass.any():
+            # balances the mass the sequence bounds; a probe bounding none (graph-path's
+            # one-contact probes) keeps the packing's forces
             push = scene.crack_thrust * state.thickness if foot is not None else 0.0
             normal = limit_normal(normal, cohesive_force, tan_phi, fc, s_dir, n_out, arm, ell,
                                   e1, water, np.array([scene.facing * push, 0.0]), ~crack)[0]

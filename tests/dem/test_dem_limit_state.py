@@ -4,6 +4,7 @@
 import numpy as np
 import pytest
 from geoslope_dem.params import DemParams, ReductionParams
+from geoslope_dem.plugin import NumbaDem
 from geoslope_dem.reference.limit_state import limit_state, pair_index, relaxed_state
 from geoslope_graph.plugin import VoidCells
 
@@ -58,3 +59,11 @@ def test_bad_limit_settings_are_refused(small_scene, bonded):
         relaxed_state(bonded, ReductionParams().reduction("strength", bonded, small_scene), 0.0)
     with pytest.raises(ValueError, match="limit_factor"):
         DemParams(limit_factor=1.2)
+
+
+def test_the_source_hands_on_the_state_relaxed_at_its_limit_factor(small_scene, bonded):
+    source = NumbaDem(DemParams(stress_state="limit", limit_factor=1.2))
+    state = source._limit(bonded, small_scene)
+    assert state.provenance["stress_state"] == "limit"
+    assert state.provenance["limit_factor"] == 1.2
+    assert state.n_particles == bonded.n_particles
