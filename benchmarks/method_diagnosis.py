@@ -69,6 +69,8 @@ SETTINGS = [
      {"normal_band": 0.0}, None, None),
     ("mohr-coulomb, tension cut-off (no friction, full cohesion in tension)", "mohr-coulomb",
      {"tension": "cutoff"}, None, None),
+    ("mohr-coulomb, the packing's normal forces (normal_force packing)", "mohr-coulomb",
+     {"normal_force": "packing"}, None, None),
     ("mohr-coulomb, brittle (residual_cohesion 0.8)", "mohr-coulomb",
      {"residual_cohesion": 0.8}, None, None),
     ("**mohr-coulomb (default)**", "mohr-coulomb", {}, None, None),

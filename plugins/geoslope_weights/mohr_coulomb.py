@@ -75,7 +75,7 @@ class MohrCoulombParams(geoslope.PluginParams):
         "the Mohr–Coulomb line c + σ·tanφ (to 0 at its apex), as limit equilibrium and limit "
         "analysis do; 'cutoff' keeps the cohesion and takes no friction")
     normal_force: Literal["packing", "limit-equilibrium"] = Field(
-        "packing", description="the normal force Fn′ on the surface: 'packing', the "
+        "limit-equilibrium", description="the normal force Fn′ on the surface: 'packing', the "
         "band-averaged contact forces as the DEM left them; 'limit-equilibrium', those "
         "changed as little as the sliding mass's force equilibrium at failure (shear = "
         "strength / F on every crossing) requires (geoslope_weights.limit_normal); a "

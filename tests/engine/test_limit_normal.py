@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from geoslope_weights.crossed_contacts import crossed_contacts
 from geoslope_weights.limit_normal import limit_normal
-from geoslope_weights.mohr_coulomb import MohrCoulombParams, MohrCoulombWeights
+from geoslope_weights.mohr_coulomb import MohrCoulombParams, MohrCoulombWeights, surface_lengths
 
 import geoslope
 
@@ -93,3 +93,31 @@ def test_without_friction_the_normal_force_changes_nothing(traced):
         a = plain.weights(state, seq, surface, scene)
         b = LIMIT.weights(state, seq, surface, scene)
         assert b.e2_pre.sum() / b.e1.sum() == pytest.approx(a.e2_pre.sum() / a.e1.sum())
+
+
+def test_with_water_and_a_crack_the_limit_tractions_carry_the_packings_load_and_thrust(traced):
+    # pore forces U below the table join the normal forces, the crack's crossings carry
+    # nothing, and the water in the crack pushes the mass toward the facing side
+    import dataclasses
+
+    state, surfaces, seqs = traced
+    wet = dataclasses.replace(SCENE, water_table=np.array([[0.0, 2.5], [9.0, 2.5]]),
+                              tension_crack_depth=0.4, tension_crack_water=1.0)
+    tan_phi = SCENE.material.tan_phi
+    for surface, seq in zip(surfaces, seqs, strict=True):
+        t = LIMIT.terms(state, seq, surface, wet)
+        _, fc, points, s_dir, n_out, arm, _ = crossed_contacts(state, seq, surface)
+        assert t.crack.any() and np.all(t.cohesive[t.crack] == 0)
+        assert np.all(t.friction[t.crack] == 0) and np.all(t.e1[t.crack] == 0)
+        ell = surface_lengths(surface.arc_position(points),
+                              tuple(surface.arc_position(seq.crossings)))
+        pore = wet.pore_pressure(points) * ell * state.thickness
+        fs = np.maximum(t.cohesive + t.friction, 0.0).sum() / t.e1.sum()
+        normal = t.friction / (tan_phi * arm)
+        shear = (t.cohesive / arm + tan_phi * normal) / fs
+        free = ~t.crack
+        carried = ((normal + pore)[free, None] * n_out[free]
+                   + shear[free, None] * s_dir[free]).sum(axis=0)
+        push = np.array([wet.facing * wet.crack_thrust * state.thickness, 0.0])
+        np.testing.assert_allclose(carried, push - fc.sum(axis=0), rtol=1e-5,
+                                   atol=1e-5 * abs(fc.sum(axis=0)).max())

@@ -146,14 +146,15 @@ def test_weights_from_the_recorded_crossings_are_identical(weighed):
 
 
 def test_pore_pressure_takes_tanphi_u_l_off_the_normal_force(weighed):
-    """Below a water table the friction falls by tanφ · (band-averaged u ℓ thickness) · arm
-    per contact (N′ = N − U, as in the slices); a table below the surfaces changes nothing."""
+    """Below a water table the friction of the packing's forces falls by tanφ · (band-averaged
+    u ℓ thickness) · arm per contact (N′ = N − U, as in the slices); a table below the
+    surfaces changes nothing."""
     import dataclasses
 
     from geoslope_weights.mohr_coulomb import surface_lengths
 
     state, surfaces, seqs = weighed
-    model = MohrCoulombWeights(MohrCoulombParams(tension="cutoff"))
+    model = MohrCoulombWeights(MohrCoulombParams(tension="cutoff", normal_force="packing"))
     wet = dataclasses.replace(SCENE, water_table=np.array([[0.0, 2.5], [9.0, 2.5]]))
     dry_low = dataclasses.replace(SCENE, water_table=np.array([[0.0, -1.0], [9.0, -1.0]]))
     width = model.params.normal_band * float(state.radius.mean())
@@ -181,7 +182,7 @@ def test_tension_crack_takes_the_strength_of_its_crest_side_crossings(weighed):
     import dataclasses
 
     state, surfaces, seqs = weighed
-    model = MohrCoulombWeights(MohrCoulombParams())
+    model = MohrCoulombWeights(MohrCoulombParams(normal_force="packing"))
     depth = 0.4
     cracked = dataclasses.replace(SCENE, tension_crack_depth=depth)
     for surface, seq in zip(surfaces, seqs, strict=True):
@@ -233,7 +234,7 @@ def test_crack_water_lowers_the_graph_fs_by_the_moment_ratio(weighed):
     import dataclasses
 
     state, surfaces, seqs = weighed
-    model = MohrCoulombWeights()
+    model = MohrCoulombWeights(MohrCoulombParams(normal_force="packing"))
     z = 0.8
     dry = dataclasses.replace(SCENE, tension_crack_depth=z)
     wet = dataclasses.replace(dry, tension_crack_water=1.0)
