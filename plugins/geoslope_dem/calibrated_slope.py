@@ -35,6 +35,17 @@ def lab_settings(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams
                        reconsolidate=params.reconsolidate)
 
 
+def material_calibration(scene: geoslope.Scene, run: SlopeRun,
+                         params: CalibrationParams) -> Calibration:
+    """The calibration of the scene's (top) material as `calibrated_slope` runs it: cached,
+    else it calibrates (`run`: the source's run; its layers are left out)."""
+    m = scene.material
+    run = dataclasses.replace(run, layers=())
+    cache = None if params.cache_dir is None else Path(params.cache_dir)
+    return calibrate(run, {"cohesion": m.cohesion, "friction_angle": m.friction_angle,
+                           "young": m.young}, lab_settings(scene, run, params), cache)
+
+
 def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
                      params: CalibrationParams) -> geoslope.ParticleState:
     """`build_slope` with the micro parameters `calibrate` finds for the scene's material

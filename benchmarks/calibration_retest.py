@@ -1,0 +1,114 @@
+"""Re-test of calibrated micro parameters on fresh specimens (issue 29, item 4;
+docs/calibration.md, "How far the calibration can be trusted").
+
+    python benchmarks/calibration_retest.py [--configs STUDY.yaml ...] [--seeds 1 2 3]
+        [--pressures 0.1 0.25 0.5 1.0 1.5] [--workers N] [--markdown PATH]
+
+For each study (default: the paper case and the suite materials frictional-45 and
+steep-cohesive-75) its calibration (`geoslope_dem.calibrated_slope.material_calibration`:
+cached, else it calibrates, ~5 min on one core) is re-tested by `geoslope_dem.lab.retest`:
+one specimen per seed, of the calibration's size, packed and consolidated with the
+calibrated kn, μp (μ_r), bonded with its NBS = SBS, sheared at σ3 = the pressures × the
+slope's γH/2. One markdown table: per study and seed c, φ, E, ν; mean ± sd; the targets;
+the calibration's own values (its one specimen, consolidated with the starting micro
+parameters); the verdict.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ("configs/paper-case.yaml", "configs/accuracy/frictional-45.yaml",
+           "configs/accuracy/steep-cohesive-75.yaml")
+
+
+def one(config: str, seeds: list[int], pressures: list[float] | None) -> tuple:
+    """(config, calibration, retest, the calibration specimen's seed) of one study."""
+    from geoslope_dem.calibrated_slope import lab_settings, material_calibration
+    from geoslope_dem.lab.retest import RetestSettings, retest
+
+    from geoslope.study.config import load_study
+
+    study = load_study(ROOT / config)
+    scene, p = study.scene, study.source.params
+    run = p.run(scene)
+    cal = material_calibration(scene, run, p.calibration)
+    lab = lab_settings(scene, run, p.calibration)
+    extra = {} if pressures is None else {"pressures": tuple(pressures)}
+    settings = RetestSettings(width=lab.width, height=lab.height, seeds=tuple(seeds),
+                              inertial_number=lab.inertial_number, max_strain=lab.max_strain,
+                              tolerance=lab.tolerance, phi_tolerance=lab.phi_tolerance,
+                              **extra)
+    level = 0.5 * scene.material.unit_weight * scene.height
+    t0 = time.perf_counter()
+    res = retest(run, cal.kn, cal.friction, cal.bond, cal.targets, settings, level)
+    print(f"{config}: re-test {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
+    return config, cal, res, lab.seed
+
+
+def table(results: list[tuple]) -> str:
+    """The markdown table of the module docstring."""
+    lines = ["| material | specimen | disks | c (kPa) | φ (°) | E (MPa) | ν |",
+             "|---|---|---|---|---|---|---|"]
+    for config, cal, res, seed in results:
+        name = Path(config).stem
+        t = res.targets
+        lines.append(f"| {name} | target | | {t['cohesion'] / 1e3:.2f} | "
+                     f"{t['friction_angle']:.2f} | {t['young'] / 1e6:.2f} | |")
+        lines.append(f"| {name} | calibration (seed {seed}, consolidated "
+                     f"with the start) | {cal.n_particles} | {cal.cohesion / 1e3:.2f} | "
+                     f"{cal.friction_angle:.2f} | {cal.young / 1e6:.2f} | {cal.poisson:.3f} |")
+        for s in res.seeds:
+            lines.append(f"| {name} | seed {s.seed} | {s.n_particles} | {s.cohesion / 1e3:.2f} "
+                         f"| {s.friction_angle:.2f} | {s.young / 1e6:.2f} | {s.poisson:.3f} |")
+        lines.append(
+            f"| {name} | **mean ± sd** | | {res.mean('cohesion') / 1e3:.2f} ± "
+            f"{res.sd('cohesion') / 1e3:.2f} | {res.mean('friction_angle'):.2f} ± "
+            f"{res.sd('friction_angle'):.2f} | {res.mean('young') / 1e6:.2f} ± "
+            f"{res.sd('young') / 1e6:.2f} | {res.mean('poisson'):.3f} |")
+        verdict = "holds" if res.holds else "**miss**: " + "; ".join(res.misses())
+        lines.append(f"| {name} | verdict | | {verdict} | | | |")
+    notes = []
+    for config, cal, res, _ in results:
+        s = res.settings
+        notes.append(f"- {Path(config).stem}: calibrated kn {cal.kn:.4g} N/m, μp "
+                     f"{cal.friction:.4g}, μ_r {cal.rolling_friction:.4g}, NBS = SBS "
+                     f"{cal.bond:.4g} N (met: {cal.met}); σ3 = "
+                     f"{', '.join(f'{m:g}' for m in s.pressures)} × γH/2 = "
+                     f"{res.level / 1e3:.1f} kPa; specimens {s.width:.2f} × {s.height:.2f} m; "
+                     f"tolerance {s.tolerance:g} (φ: max(tolerance φ, {s.phi_tolerance:g}°))")
+    return "\n".join(lines + [""] + notes)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--configs", nargs="+", default=list(CONFIGS))
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--pressures", type=float, nargs="+", default=None,
+                    help="σ3 as multiples of γH/2 (default: RetestSettings')")
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--markdown", type=Path, default=None)
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(args.workers) as pool:
+        results = list(pool.map(one, args.configs, [args.seeds] * len(args.configs),
+                                [args.pressures] * len(args.configs)))
+    commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip()
+    out = (f"Calibration re-test, commit {commit}, seeds {args.seeds}; "
+           f"{time.perf_counter() - t0:.0f} s wall, load {os.getloadavg()[0]:.1f}\n\n"
+           + table(results))
+    print(out)
+    if args.markdown is not None:
+        args.markdown.write_text(out + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,269 @@
+"""The DEM references on slopes whose FS is known without a slice method (issue 29, item 3;
+docs/validation.md, "Known cases").
+
+    python benchmarks/known_cases.py [--cases NAME ...] [--sizes 20 30] [--seeds 1 2 3]
+        [--variant LABEL[:key=value,...] ...] [--workers N] [--markdown PATH]
+
+Each study of configs/known/ is built at each particle size H / r̄ (its radii scaled from
+the study's own H / r̄ 20 and, where the bonds are given, NBS = SBS with them: in 2D a disk
+packing scaled by λ with bonds ∝ λ has the same c, φ, E, docs/calibration.md "Graded
+packings") and each seed; on each packing run the DEM strength reduction once per
+`--variant` (LABEL, then `dem-strength-reduction` parameters, e.g. ``micro`` = today's
+defaults, or the keys another reduction mode needs) and the DEM gravity increase once
+(its defaults). A slope of c = 0 has an FS that does not depend on gravity
+(FS = tan φ / tan β): the gravity increase runs only its trial at ``max_factor`` there.
+
+The known FS of each case (`KNOWN`):
+- ``cohesionless-25``: tan φ_m / tan β, φ_m the secant peak friction angle (c = 0) of
+  biaxial tests of the same unbonded micro parameters at 0.1–1.5 × γH/2, three specimen
+  seeds (`cohesionless_phi`);
+- ``vertical-cut-90``: the log-spiral upper bound (Chen 1975; `geoslope_lem.logspiral`)
+  for the c, φ its calibration reached (disks cannot reach φ = 0, docs/validation.md);
+- ``griffiths-lane-1``: 1.40, the finite-element strength reduction of Griffiths & Lane
+  (1999), example 1 (charts: 1.38; log-spiral 1.368).
+
+One markdown table (stdout, and `--markdown`): per case, size, variant: FS per seed, mean,
+error against the known FS, seed CV, the size-to-size difference (size against the first
+size's mean); then the gravity increase alike.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+KNOWN_DIR = ROOT / "configs" / "known"
+CASES = ("cohesionless-25", "vertical-cut-90", "griffiths-lane-1")
+BASE_SIZE = 20.0
+"""H / r̄ of the studies in configs/known/ as written."""
+GRIFFITHS_LANE_FE = 1.40
+"""Griffiths & Lane (1999), Géotechnique 49(3), example 1: FE strength reduction FS."""
+PHI_PRESSURES = (0.1, 0.25, 0.5, 1.0, 1.5)
+"""σ3 of the cohesionless biaxial tests, × γH/2: the slope's stress range."""
+PHI_SEEDS = (1, 2, 3)
+CALIBRATED_FROM = {"vertical-cut-90": "configs/accuracy/steep-cohesive-75.yaml",
+                   "griffiths-lane-1": "configs/accuracy/griffiths-lane-1.yaml"}
+"""The suite study whose calibration each known case's micro parameters are (scaled)."""
+
+
+def load(case: str, size: float, seed: int, sets: list[str] = ()):
+    """The study of `case` at H / r̄ = `size`, seed `seed`, with `sets` (--set items)."""
+    from geoslope.study.config import load_study
+
+    path = KNOWN_DIR / f"{case}.yaml"
+    src = yaml.safe_load(path.read_text())["source"]
+    lam = BASE_SIZE / size
+    items = [f"seed={seed}", f"source.rmin={src['rmin'] * lam:.6g}",
+             f"source.rmax={src['rmax'] * lam:.6g}"]
+    if src.get("bond_rule") == "given":
+        items += [f"source.nbs={src['nbs'] * lam:.6g}", f"source.sbs={src['sbs'] * lam:.6g}"]
+    return load_study(path, [*items, *sets])
+
+
+def cohesionless_phi(case: str) -> dict:
+    """Secant peak φ (deg, c = 0) of biaxial tests of the case's unbonded micro parameters
+    at `PHI_PRESSURES` × γH/2 on `PHI_SEEDS`, and the c-free fit (c Pa, φ deg) per seed."""
+    from geoslope_dem.lab.biaxial import biaxial
+
+    study = load(case, BASE_SIZE, 1)
+    scene, run = study.scene, study.source.params.run(study.scene)
+    level = 0.5 * scene.material.unit_weight * scene.height
+    width = 30 * run.rmax
+    secant, fits = [], []
+    for seed in PHI_SEEDS:
+        res = biaxial(run, 0.0, 0.0, [m * level for m in PHI_PRESSURES], width, 2 * width,
+                      seed)
+        s3, s1 = np.array([t.peak for t in res.tests]).T
+        secant.append(float(np.degrees(np.arcsin((s1 - s3) / (s1 + s3))).mean()))
+        fits.append((res.peak.cohesion, res.peak.friction_angle, res.n_particles))
+    return {"secant": secant, "fits": fits}
+
+
+def known_fs(case: str) -> tuple[float, str]:
+    """(known FS, where it comes from) of `case`."""
+    study = load(case, BASE_SIZE, 1)
+    scene = study.scene
+    m = scene.material
+    if case == "cohesionless-25":
+        phi = cohesionless_phi(case)
+        mean = float(np.mean(phi["secant"]))
+        fs = np.tan(np.radians(mean)) / np.tan(np.radians(scene_angle(study)))
+        fits = "; ".join(f"seed {s}: fit c {c / 1e3:.1f} kPa φ {p:.1f}° ({n} disks)"
+                         for s, (c, p, n) in zip(PHI_SEEDS, phi["fits"], strict=True))
+        return fs, (f"tan φ_m / tan β, φ_m = {mean:.2f}° (secant, seeds "
+                    f"{', '.join(f'{v:.2f}' for v in phi['secant'])}; {fits})")
+    if case == "vertical-cut-90":
+        from geoslope_lem.logspiral import log_spiral_fs
+
+        c, phi = reached(study)
+        beta, h, gamma = scene_angle(study), scene.height, m.unit_weight
+        fs = log_spiral_fs(h, beta, c, phi, gamma)
+        target = log_spiral_fs(h, beta, m.cohesion, m.friction_angle, gamma)
+        return fs, (f"log-spiral upper bound (Chen 1975) for the calibration's c {c / 1e3:.2f} "
+                    f"kPa, φ {phi:.2f}° (for the targets c {m.cohesion / 1e3:g} kPa, φ "
+                    f"{m.friction_angle:g}°: {target:.3f})")
+    if case == "griffiths-lane-1":
+        return GRIFFITHS_LANE_FE, "Griffiths & Lane (1999) ex. 1, FE strength reduction"
+    raise ValueError(f"--cases: unknown case {case!r}; expected one of {', '.join(CASES)}")
+
+
+def scene_angle(study) -> float:
+    return float(study.config.scene.angle)
+
+
+def calibration_of(case: str):
+    """The calibration the micro parameters of `case` come from: that of the suite study
+    `CALIBRATED_FROM[case]` (cached under ~/.cache/geoslope/calibration; else it runs,
+    ~5 min on one core)."""
+    from geoslope_dem.calibrated_slope import material_calibration
+
+    from geoslope.study.config import load_study
+
+    study = load_study(ROOT / CALIBRATED_FROM[case])
+    p = study.source.params
+    return material_calibration(study.scene, p.run(study.scene), p.calibration)
+
+
+def reached(study) -> tuple[float, float]:
+    """(c Pa, φ deg) the calibration of the study's micro parameters reached."""
+    cal = calibration_of(study.path.stem)
+    return cal.cohesion, cal.friction_angle
+
+
+def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> dict:
+    """Build `case` at `size`, `seed`; run every variant's strength reduction and the gravity
+    increase. Returns {"n": disks, "strength": {label: FS}, "gravity": FS, "seconds": ...}."""
+    from geoslope_dem.params import ReductionParams
+    from geoslope_dem.reference.run import run_reference
+
+    study = load(case, size, seed)
+    scene = study.scene
+    t0 = time.perf_counter()
+    state = study.source.load(scene, seed)
+    out = {"case": case, "size": size, "seed": seed, "n": state.n_particles,
+           "build": time.perf_counter() - t0, "strength": {}, "seconds": {}}
+    if state.provenance.get("collapsed"):
+        out["collapsed"] = str(state.provenance["collapsed"])
+        return out
+    for label, keys in variants:
+        t = time.perf_counter()
+        res = run_reference("dem-strength-reduction", "strength", ReductionParams(**keys),
+                            scene, state, 0)
+        out["strength"][label] = res.fs_min
+        out["seconds"][label] = time.perf_counter() - t
+    t = time.perf_counter()
+    params = ReductionParams()
+    if scene.material.cohesion == 0.0:  # FS independent of γ: one trial at max_factor
+        params = ReductionParams(start=params.max_factor, step=params.max_factor)
+    res = run_reference("dem-gravity-increase", "gravity", params, scene, state, 0)
+    out["gravity"] = res.fs_min
+    out["gravity_note"] = res.notes
+    out["seconds"]["gravity"] = time.perf_counter() - t
+    return out
+
+
+def parse_variant(text: str) -> tuple[str, dict]:
+    """``LABEL[:key=value,...]`` -> (label, dem-strength-reduction parameters)."""
+    label, _, rest = text.partition(":")
+    keys = {}
+    for item in filter(None, rest.split(",")):
+        k, sep, v = item.partition("=")
+        if not sep:
+            raise ValueError(f"--variant {text!r}: expected key=value items, got {item!r}")
+        keys[k] = yaml.safe_load(v)
+    return label, keys
+
+
+def stats(values: list[float]) -> tuple[float, float]:
+    """(mean, CV) of the finite values (NaN if none; CV NaN below two)."""
+    v = np.array([x for x in values if np.isfinite(x)])
+    if not len(v):
+        return np.nan, np.nan
+    return float(v.mean()), float(v.std(ddof=1) / v.mean()) if len(v) > 1 else np.nan
+
+
+def table(rows: list[dict], known: dict, variants: list[str], sizes: list[float]) -> str:
+    """The markdown table of the module docstring."""
+    lines = ["| case | H / r̄ | disks | method | FS per seed | mean | known | error | seed CV | "
+             "vs H / r̄ " + f"{sizes[0]:g} |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for case in known:
+        for method in [*variants, "gravity"]:
+            first = None
+            for size in sizes:
+                sel = [r for r in rows if r["case"] == case and r["size"] == size]
+                fs = [r.get("gravity", np.nan) if method == "gravity"
+                      else r["strength"].get(method, np.nan) for r in sel]
+                mean, cv = stats(fs)
+                first = mean if first is None else first
+                name = "gravity increase" if method == "gravity" else f"SRM {method}"
+                cells = ", ".join("collapsed" if "collapsed" in r else f"{f:.3f}"
+                                  for r, f in zip(sel, fs, strict=True))
+                k = known[case][0]
+                lines.append(
+                    f"| {case} | {size:g} | {int(np.mean([r['n'] for r in sel]))} | {name} | "
+                    f"{cells} | {mean:.3f} | {k:.3f} | {100 * (mean / k - 1):+.1f} % | "
+                    f"{100 * cv:.1f} % | {100 * (mean / first - 1):+.1f} % |")
+    notes = [f"- {case}: known FS {v[0]:.3f} = {v[1]}" for case, v in known.items()]
+    return "\n".join(lines + [""] + notes)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", nargs="+", default=list(CASES))
+    ap.add_argument("--sizes", type=float, nargs="+", default=[20.0, 30.0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--variant", action="append", default=None,
+                    help="LABEL[:key=value,...] of dem-strength-reduction (default: micro)")
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--markdown", type=Path, default=None)
+    ap.add_argument("--json", type=Path, default=None, help="also write the raw rows")
+    args = ap.parse_args()
+    for case in args.cases:
+        if case not in CASES:
+            ap.error(f"--cases: unknown case {case!r}; expected one of {', '.join(CASES)}")
+    variants = [parse_variant(v) for v in (args.variant or ["micro"])]
+    jobs = [(c, s, k, variants) for c in args.cases for s in args.sizes for k in args.seeds]
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(args.workers) as pool:
+        futures = [pool.submit(one, *j) for j in jobs]
+        known = {c: known_fs(c) for c in args.cases}
+        rows = []
+        for f in futures:
+            rows.append(f.result())
+            r = rows[-1]
+            print(f"{r['case']} H/r̄ {r['size']:g} seed {r['seed']}: {r['n']} disks, "
+                  f"{ {k: round(v, 3) for k, v in r['strength'].items()} }, gravity "
+                  f"{r.get('gravity', float('nan')):.3f} ({r.get('collapsed', '')})",
+                  file=sys.stderr, flush=True)
+    out = table(rows, known, [v[0] for v in variants], args.sizes)
+    head = (f"DEM references on the known cases; commit {commit()}; variants "
+            f"{', '.join(f'{lab} {keys}' for lab, keys in variants)}; "
+            f"{time.perf_counter() - t0:.0f} s wall, load {os.getloadavg()[0]:.1f}\n\n")
+    print(head + out)
+    if args.markdown is not None:
+        args.markdown.write_text(head + out + "\n")
+    if args.json is not None:
+        args.json.write_text(json.dumps(rows, default=float, indent=1))
+
+
+def commit() -> str:
+    import subprocess
+
+    try:
+        return subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "?"
+
+
+if __name__ == "__main__":
+    main()
