@@ -34,7 +34,7 @@ import json
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
@@ -166,6 +166,8 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
         params = ReductionParams(start=params.max_factor, step=params.max_factor)
     res = run_reference("dem-gravity-increase", "gravity", params, scene, state, 0)
     out["gravity"] = res.fs_min
+    out["gravity_trials"] = [[float(f), bool(d)] for f, d in
+                             zip(res.arrays["factor"], res.arrays["slid"], strict=True)]
     out["gravity_note"] = res.notes
     out["seconds"]["gravity"] = time.perf_counter() - t
     return out
@@ -191,6 +193,16 @@ def stats(values: list[float]) -> tuple[float, float]:
     return float(v.mean()), float(v.std(ddof=1) / v.mean()) if len(v) > 1 else np.nan
 
 
+def _cell(row: dict, fs: float, method: str) -> str:
+    """One seed's FS, or why there is none: collapsed, or (gravity) stood at every F tried."""
+    if "collapsed" in row:
+        return "collapsed"
+    trials = row.get("gravity_trials", [])
+    if method == "gravity" and not np.isfinite(fs) and trials and not any(s for _, s in trials):
+        return f"> {max(f for f, _ in trials):g} (stands)"
+    return f"{fs:.3f}"
+
+
 def table(rows: list[dict], known: dict, variants: list[str], sizes: list[float]) -> str:
     """The markdown table of the module docstring."""
     lines = ["| case | H / r̄ | disks | method | FS per seed | mean | known | error | seed CV | "
@@ -200,13 +212,14 @@ def table(rows: list[dict], known: dict, variants: list[str], sizes: list[float]
             first = None
             for size in sizes:
                 sel = [r for r in rows if r["case"] == case and r["size"] == size]
+                if not sel:
+                    continue
                 fs = [r.get("gravity", np.nan) if method == "gravity"
                       else r["strength"].get(method, np.nan) for r in sel]
                 mean, cv = stats(fs)
                 first = mean if first is None else first
                 name = "gravity increase" if method == "gravity" else f"SRM {method}"
-                cells = ", ".join("collapsed" if "collapsed" in r else f"{f:.3f}"
-                                  for r, f in zip(sel, fs, strict=True))
+                cells = ", ".join(_cell(r, f, method) for r, f in zip(sel, fs, strict=True))
                 k = known[case][0]
                 lines.append(
                     f"| {case} | {size:g} | {int(np.mean([r['n'] for r in sel]))} | {name} | "
@@ -225,25 +238,22 @@ def main() -> None:
                     help="LABEL[:key=value,...] of dem-strength-reduction (default: micro)")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--markdown", type=Path, default=None)
-    ap.add_argument("--json", type=Path, default=None, help="also write the raw rows")
+    ap.add_argument("--json", type=Path, default=None,
+                    help="rows so far, rewritten after each scene; with --render, read")
+    ap.add_argument("--render", action="store_true",
+                    help="no DEM: print the table of the --json rows")
     args = ap.parse_args()
     for case in args.cases:
         if case not in CASES:
             ap.error(f"--cases: unknown case {case!r}; expected one of {', '.join(CASES)}")
     variants = [parse_variant(v) for v in (args.variant or ["micro"])]
-    jobs = [(c, s, k, variants) for c in args.cases for s in args.sizes for k in args.seeds]
     t0 = time.perf_counter()
-    with ProcessPoolExecutor(args.workers) as pool:
-        futures = [pool.submit(one, *j) for j in jobs]
-        known = {c: known_fs(c) for c in args.cases}
-        rows = []
-        for f in futures:
-            rows.append(f.result())
-            r = rows[-1]
-            print(f"{r['case']} H/r̄ {r['size']:g} seed {r['seed']}: {r['n']} disks, "
-                  f"{ {k: round(v, 3) for k, v in r['strength'].items()} }, gravity "
-                  f"{r.get('gravity', float('nan')):.3f} ({r.get('collapsed', '')})",
-                  file=sys.stderr, flush=True)
+    if args.render:
+        saved = json.loads(args.json.read_text())
+        rows = [r for r in saved["rows"] if r["case"] in args.cases]
+        known = {c: tuple(saved["known"][c]) for c in args.cases}
+    else:
+        rows, known = run_all(args, variants)
     out = table(rows, known, [v[0] for v in variants], args.sizes)
     head = (f"DEM references on the known cases; commit {commit()}; variants "
             f"{', '.join(f'{lab} {keys}' for lab, keys in variants)}; "
@@ -251,8 +261,37 @@ def main() -> None:
     print(head + out)
     if args.markdown is not None:
         args.markdown.write_text(head + out + "\n")
-    if args.json is not None:
-        args.json.write_text(json.dumps(rows, default=float, indent=1))
+
+
+def run_all(args: argparse.Namespace, variants: list[tuple[str, dict]]
+            ) -> tuple[list[dict], dict]:
+    """(rows, known FS per case): `one` for every case, size and seed and `known_fs` of
+    every case on `args.workers` processes; what is done so far goes to `args.json` after
+    each (``{"rows": [...], "known": {case: [FS, source]}}``)."""
+    jobs = [(c, s, k, variants) for c in args.cases for s in args.sizes for k in args.seeds]
+    rows, known = [], {}
+    with ProcessPoolExecutor(args.workers) as pool:
+        pending = {pool.submit(known_fs, c): c for c in args.cases}
+        pending.update({pool.submit(one, *j): None for j in jobs})
+        for f in as_completed(pending):
+            if pending[f] is not None:
+                known[pending[f]] = f.result()
+                _save(args.json, rows, known)
+                continue
+            rows.append(f.result())
+            r = rows[-1]
+            print(f"{r['case']} H/r̄ {r['size']:g} seed {r['seed']}: {r['n']} disks, "
+                  f"{ {k: round(v, 3) for k, v in r['strength'].items()} }, gravity "
+                  f"{r.get('gravity', float('nan')):.3f} {r.get('collapsed', '')} "
+                  f"{ {k: round(v) for k, v in r['seconds'].items()} } s",
+                  file=sys.stderr, flush=True)
+            _save(args.json, rows, known)
+    return sorted(rows, key=lambda r: (r["case"], r["size"], r["seed"])), known
+
+
+def _save(path: Path | None, rows: list[dict], known: dict) -> None:
+    if path is not None:
+        path.write_text(json.dumps({"rows": rows, "known": known}, default=float, indent=1))
 
 
 def commit() -> str:
