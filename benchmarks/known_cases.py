@@ -50,7 +50,7 @@ GRIFFITHS_LANE_FE = 1.40
 PHI_PRESSURES = (0.1, 0.25, 0.5, 1.0, 1.5)
 """σ3 of the cohesionless biaxial tests, × γH/2: the slope's stress range."""
 PHI_SEEDS = (1, 2, 3)
-CALIBRATED_FROM = {"vertical-cut-90": "configs/accuracy/steep-cohesive-75.yaml",
+CALIBRATED_FROM = {"vertical-cut-90": "configs/paper-case.yaml",
                    "griffiths-lane-1": "configs/accuracy/griffiths-lane-1.yaml"}
 """The suite study whose calibration each known case's micro parameters are (scaled)."""
 
@@ -134,8 +134,17 @@ def calibration_of(case: str):
 
 
 def reached(study) -> tuple[float, float]:
-    """(c Pa, φ deg) the calibration of the study's micro parameters reached."""
+    """(c Pa, φ deg) the calibration of the study's micro parameters reached; ValueError if
+    the study's kn, μp or NBS / λ are not that calibration's (to 6 digits)."""
     cal = calibration_of(study.path.stem)
+    src = study.source.params
+    suite = yaml.safe_load((ROOT / CALIBRATED_FROM[study.path.stem]).read_text())["source"]
+    lam = src.rmin / suite["rmin"]
+    for name, mine, theirs in (("kn", src.kn, cal.kn), ("friction", src.friction, cal.friction),
+                               ("nbs", src.nbs / lam, cal.bond)):
+        if abs(mine / theirs - 1.0) > 1e-5:
+            raise ValueError(f"configs/known/{study.path.name}: source.{name} {mine:.6g} is not "
+                             f"the calibration's {theirs:.6g} (× λ = {lam:.6g} for bonds)")
     return cal.cohesion, cal.friction_angle
 
 
@@ -156,8 +165,13 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
         return out
     for label, keys in variants:
         t = time.perf_counter()
-        res = run_reference("dem-strength-reduction", "strength", ReductionParams(**keys),
-                            scene, state, 0)
+        try:
+            res = run_reference("dem-strength-reduction", "strength", ReductionParams(**keys),
+                                scene, state, 0)
+        except ValueError as err:  # a variant this packing cannot run: said in the table
+            out.setdefault("errors", {})[label] = str(err)
+            out["strength"][label] = float("nan")
+            continue
         out["strength"][label] = res.fs_min
         out["seconds"][label] = time.perf_counter() - t
     t = time.perf_counter()
@@ -226,6 +240,8 @@ def table(rows: list[dict], known: dict, variants: list[str], sizes: list[float]
                     f"{cells} | {mean:.3f} | {k:.3f} | {100 * (mean / k - 1):+.1f} % | "
                     f"{100 * cv:.1f} % | {100 * (mean / first - 1):+.1f} % |")
     notes = [f"- {case}: known FS {v[0]:.3f} = {v[1]}" for case, v in known.items()]
+    errors = {(label, msg) for r in rows for label, msg in r.get("errors", {}).items()}
+    notes += [f"- SRM {label} could not run: {msg}" for label, msg in sorted(errors)]
     return "\n".join(lines + [""] + notes)
 
 
@@ -240,6 +256,8 @@ def main() -> None:
     ap.add_argument("--markdown", type=Path, default=None)
     ap.add_argument("--json", type=Path, default=None,
                     help="rows so far, rewritten after each scene; with --render, read")
+    ap.add_argument("--known-from", type=Path, default=None,
+                    help="take the known FS from this --json file of an earlier run")
     ap.add_argument("--render", action="store_true",
                     help="no DEM: print the table of the --json rows")
     args = ap.parse_args()
@@ -269,9 +287,11 @@ def run_all(args: argparse.Namespace, variants: list[tuple[str, dict]]
     every case on `args.workers` processes; what is done so far goes to `args.json` after
     each (``{"rows": [...], "known": {case: [FS, source]}}``)."""
     jobs = [(c, s, k, variants) for c in args.cases for s in args.sizes for k in args.seeds]
-    rows, known = [], {}
+    rows = []
     with ProcessPoolExecutor(args.workers) as pool:
-        pending = {pool.submit(known_fs, c): c for c in args.cases}
+        given = {} if args.known_from is None else json.loads(args.known_from.read_text())["known"]
+        known = {c: tuple(given[c]) for c in args.cases if c in given}
+        pending = {pool.submit(known_fs, c): c for c in args.cases if c not in known}
         pending.update({pool.submit(one, *j): None for j in jobs})
         for f in as_completed(pending):
             if pending[f] is not None:
