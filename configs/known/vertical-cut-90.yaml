@@ -1,7 +1,8 @@
 # Known case (issue 29, item 3): a cohesive vertical cut. Taylor's φ = 0 chart (γ H_cr / c =
-# 3.83 for a vertical cut, 1 / 0.191 at 60°) is out of reach of bonded disks: interlocking
-# gives a bonded packing a friction angle even at μp = 0 (docs/validation.md, "Known
-# cases"). The closest right thing: a calibrated material of low φ cut vertically, and
+# 3.83 for a vertical cut, 1 / 0.191 at 60°) is not reached here: the calibration refuses a
+# φ = 0 target (bonded disks sheared with μp = 0 do give φ ≈ 0 at the peak, docs/
+# validation.md "Known cases"). The closest right thing: a calibrated material of low φ
+# cut vertically, and
 # the known FS of that c, φ: the log-spiral upper bound (Chen 1975, geoslope_lem.logspiral,
 # tests/lem/test_theory.py) for the c, φ its calibration reached; benchmarks/known_cases.py
 # computes it (1.269 for c 19.83 kPa, φ 14.87°). The material is the paper case's

@@ -29,13 +29,19 @@ def calibrated_and_retested(tmp_path_factory):
     settings = RetestSettings(width=LAB.width, height=LAB.height, pressures=(0.5, 1.0, 1.5),
                               seeds=(LAB.seed, 6, 7), inertial_number=LAB.inertial_number,
                               max_strain=LAB.max_strain, tolerance=LAB.tolerance)
-    return found, retest(start, found.kn, found.friction, found.bond, targets, settings,
-                         LEVEL)
+    # the calibration ends at its start up to rounding (exp(log x)); the re-test takes the
+    # start's own kn, μp, so that its specimen of seed 5 is consolidated as the calibration's
+    # was: a 1e-15 change of kn at consolidation moved this 100-disk specimen's c by 40 %
+    # (13.6 -> 8.0 kPa; the DEM is chaotic, docs/calibration.md)
+    return found, retest(start, start.physics.kn, start.physics.friction, MICRO["bond"],
+                         targets, settings, LEVEL)
 
 
 def test_retest_of_the_calibration_seed_reproduces_the_calibration(calibrated_and_retested):
     found, res = calibrated_and_retested
     assert [s.seed for s in res.seeds] == [LAB.seed, 6, 7]
+    assert (found.kn, found.friction, found.bond) == pytest.approx(
+        (MICRO["kn"], MICRO["friction"], MICRO["bond"]), rel=1e-9)
     mine = res.seeds[0]
     assert mine.cohesion == pytest.approx(found.cohesion, rel=LAB.tolerance)
     assert mine.friction_angle == pytest.approx(found.friction_angle, rel=LAB.tolerance)
