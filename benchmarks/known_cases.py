@@ -18,7 +18,7 @@ The known FS of each case (`KNOWN`):
   biaxial tests of the same unbonded micro parameters at 0.1–1.5 × γH/2, three specimen
   seeds (`cohesionless_phi`);
 - ``vertical-cut-90``: the log-spiral upper bound (Chen 1975; `geoslope_lem.logspiral`)
-  for the c, φ its calibration reached (disks cannot reach φ = 0, docs/validation.md);
+  for the c, φ its calibration reached (no φ = 0 calibration: docs/validation.md);
 - ``griffiths-lane-1``: 1.40, the finite-element strength reduction of Griffiths & Lane
   (1999), example 1 (charts: 1.38; log-spiral 1.368).
 
@@ -273,9 +273,10 @@ def main() -> None:
     else:
         rows, known = run_all(args, variants)
     out = table(rows, known, [v[0] for v in variants], args.sizes)
+    when = (f"rendered from {args.json}" if args.render else
+            f"{time.perf_counter() - t0:.0f} s wall, load {os.getloadavg()[0]:.1f}")
     head = (f"DEM references on the known cases; commit {commit()}; variants "
-            f"{', '.join(f'{lab} {keys}' for lab, keys in variants)}; "
-            f"{time.perf_counter() - t0:.0f} s wall, load {os.getloadavg()[0]:.1f}\n\n")
+            f"{', '.join(f'{lab} {keys}' for lab, keys in variants)}; {when}\n\n")
     print(head + out)
     if args.markdown is not None:
         args.markdown.write_text(head + out + "\n")
