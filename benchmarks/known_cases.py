@@ -50,9 +50,9 @@ GRIFFITHS_LANE_FE = 1.40
 PHI_PRESSURES = (0.1, 0.25, 0.5, 1.0, 1.5)
 """σ3 of the cohesionless biaxial tests, × γH/2: the slope's stress range."""
 PHI_SEEDS = (1, 2, 3)
-CALIBRATED_FROM = {"vertical-cut-90": "configs/paper-case.yaml",
-                   "griffiths-lane-1": "configs/accuracy/griffiths-lane-1.yaml"}
-"""The suite study whose calibration each known case's micro parameters are (scaled)."""
+CALIBRATED_FROM = {"vertical-cut-90": "configs/paper-case.yaml"}
+"""The study whose calibration a known case's given micro parameters are (scaled); a case
+with ``calibrate: true`` (griffiths-lane-1) is calibrated at each size instead."""
 
 
 def load(case: str, size: float, seed: int, sets: list[str] = ()):
