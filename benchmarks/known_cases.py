@@ -3,6 +3,11 @@ docs/validation.md, "Known cases").
 
     python benchmarks/known_cases.py [--cases NAME ...] [--sizes 20 30] [--seeds 1 2 3]
         [--variant LABEL[:key=value,...] ...] [--workers N] [--markdown PATH]
+        [--json PATH [--render]] [--known-from PATH]
+
+With the macro-srm branch: ``PYTHONPATH=/work/wt/macro-srm:/work/wt/macro-srm/plugins``
+and e.g. ``--variant macro:reduce=macro,criterion=energy``; ``--known-from`` an earlier
+``--json`` saves re-measuring the known FS (the cohesionless biaxial tests).
 
 Each study of configs/known/ is built at each particle size H / r̄ (its radii scaled from
 the study's own H / r̄ 20 and, where the bonds are given, NBS = SBS with them: in 2D a disk
