@@ -3,7 +3,7 @@
 # φ' = 20°: finite-element strength reduction FS 1.40 (Bishop & Morgenstern's charts 1.38;
 # the log-spiral upper bound 1.368; docs/lem-verification.md, case 2). H = 10 m, a 3 m
 # foundation (the critical mechanism is a toe one). ACADS 1(a) (referee 1.00) is not used:
-# a packing at FS 1.00 does not stand once its face walls go.
+# at FS 1.00 its packing would have to stand at its limit once its face walls go.
 # Micro parameters: calibrated at each particle size (calibrate: true, as the suite's
 # configs/accuracy/griffiths-lane-1.yaml from the same start), so that `reduce: macro` of
 # the DEM strength reduction can run on it; H / r̄ = 20 as written. Each size's calibration
