@@ -9,9 +9,11 @@ import logging
 from pathlib import Path
 
 import geoslope
+from geoslope_dem.engine.model import Physics
 from geoslope_dem.lab.calibration import (
     Calibration,
     LabSettings,
+    cache_key,
     calibrate,
     extra_group,
     with_micro,
@@ -96,7 +98,8 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
         group.attrs.update(layer_attrs(scene, per_layer, slope))
     state.provenance.update(
         bond_rule="calibrated", calibration={k: v for k, v in group.attrs.items()
-                                             if k not in ("history",)})
+                                             if k not in ("history",)},
+        calibration_inputs=inputs_record(run, lab, cache))
     state.extras["calibration"] = group
     return state
 
@@ -126,3 +129,44 @@ def layer_attrs(scene: geoslope.Scene, per_layer: list[Calibration | None],
             "layer_target_c": [lay.material.cohesion for lay in scene.layers],
             "layer_target_phi": [lay.material.friction_angle for lay in scene.layers],
             "layer_target_E": [lay.material.young for lay in scene.layers]}
+
+
+RUN_FIELDS = ("rmin", "rmax", "porosity", "thickness", "max_steps")
+"""The fields of a `SlopeRun` besides its physics that a calibration depends on (its key)."""
+
+
+def inputs_record(run: SlopeRun, lab: LabSettings, cache: Path | None) -> dict:
+    """What `calibrate` was given, JSON-able (provenance ``calibration_inputs``): the run's
+    physics and `RUN_FIELDS`, the lab settings, the cache folder (None: the default)."""
+    return {"run": {**{k: getattr(run, k) for k in RUN_FIELDS},
+                    "physics": dataclasses.asdict(run.physics)},
+            "lab": {**dataclasses.asdict(lab), "pressures": list(lab.pressures)},
+            "cache_dir": None if cache is None else str(cache)}
+
+
+def recorded_calibration(state: geoslope.ParticleState
+                         ) -> tuple[SlopeRun, LabSettings, Calibration, Path | None]:
+    """(run, lab, calibration, cache folder) of a packing `calibrated_slope` built with one
+    calibrated material, from its provenance; the calibration is read from its cache (or
+    found again). ValueError if the packing is not calibrated, holds more than one
+    calibrated layer, or its record does not give the calibration's key."""
+    prov = state.provenance
+    if prov.get("bond_rule") != "calibrated" or "calibration_inputs" not in prov:
+        raise ValueError("reduce: macro needs a calibrated packing (numba-dem with "
+                         "calibrate: true) whose provenance records calibration_inputs; "
+                         "use reduce: micro")
+    summary = prov["calibration"]
+    if len(summary.get("layers", [])) > 1:
+        raise ValueError("reduce: macro maps one calibrated material; this packing has "
+                         f"layers {summary['layers']}; use reduce: micro")
+    rec = prov["calibration_inputs"]
+    run = SlopeRun(**{k: rec["run"][k] for k in RUN_FIELDS},
+                   physics=Physics(**rec["run"]["physics"]))
+    lab = LabSettings(**{**rec["lab"], "pressures": tuple(rec["lab"]["pressures"])})
+    targets = {"cohesion": summary["target_c"], "friction_angle": summary["target_phi"],
+               "young": summary["target_E"]}
+    if cache_key(run, lab, targets) != summary["key"]:
+        raise ValueError("reduce: macro: the packing's calibration_inputs do not give its "
+                         f"calibration's key {summary['key'][:12]}…; use reduce: micro")
+    cache = None if rec["cache_dir"] is None else Path(rec["cache_dir"])
+    return run, lab, calibrate(run, targets, lab, cache), cache

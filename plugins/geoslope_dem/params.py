@@ -199,6 +199,21 @@ class DemParams(geoslope.PluginParams):
 class ReductionParams(geoslope.PluginParams):
     """The factor F at which the DEM slope slides (`geoslope_dem.reference.reduction`)."""
 
+    reduce: Literal["auto", "macro", "micro"] = Field(
+        "auto", description="dem-strength-reduction: what trial F reduces. 'macro': the "
+        "packing's c / F and atan(tan φ / F), E kept, by micro parameters from a strength "
+        "map built on the packing's calibration (a calibrated packing only); 'micro': NBS, "
+        "SBS and every friction coefficient divided by F; 'auto': macro for a calibrated "
+        "packing, else micro (docs/validation.md, \"Where the DEM itself fails\")")
+    map_factors: list[float] = Field(
+        [1.0, 1.25, 1.5, 1.75, 2.0, 2.5], min_length=2, description="reduce macro: the "
+        "factors F at which the strength map is calibrated (> 0, including 1); trials run "
+        "between its smallest and its largest reachable one")
+    criterion: Literal["displacement", "ratio", "energy", "displacement-or-ratio"] = Field(
+        "displacement-or-ratio", description="when a trial has slid "
+        "(geoslope_dem.reference.criteria): mean displacement above the toe > "
+        "slide_displacement, ratio >= tolerance after `steps`, kinetic energy not decaying "
+        "after the restart transient, or either of the first two")
     start: float = Field(1.0, gt=0, description="first trial factor F")
     step: float = Field(0.25, gt=0, description="bracketing step of F")
     max_factor: float = Field(4.0, gt=0, description="largest F tried")
@@ -228,6 +243,13 @@ class ReductionParams(geoslope.PluginParams):
         20_000, ge=0, description="the slid trial of smallest F runs on this many more "
         "steps, so the sliding mass moves clear of the bed, before its failure surface is "
         "read; 0: read it from the trial as it ran")
+
+    @model_validator(mode="after")
+    def _check_map(self) -> ReductionParams:
+        if 1.0 not in self.map_factors or min(self.map_factors) <= 0.0:
+            raise ValueError(f"map_factors: expected factors > 0 including 1, got "
+                             f"{self.map_factors}")
+        return self
 
     def physics(self, provenance: dict) -> Physics:
         """Micro parameters: given here, else those recorded by the source, else the defaults."""

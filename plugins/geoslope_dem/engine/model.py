@@ -18,6 +18,7 @@ processes are spawned (`geoslope.study.workers.side_by_side`).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from collections.abc import Callable
@@ -233,6 +234,21 @@ class DemModel:
         for k in (MU_WALL, BOND_MU):
             self.prm[k] /= factor
 
+    def scale_strength(self, bond: float, friction: float, stiffness: float = 1.0) -> None:
+        """Multiply NBS and SBS by `bond`, every friction coefficient (particles, walls,
+        the bonds' friction, the rolling friction) by `friction` and the particle and wall
+        stiffnesses by `stiffness` (the time step follows; gravity is kept)."""
+        self.nbs *= bond
+        self.sbs *= bond
+        self.mu *= friction
+        self.mur *= friction
+        p = self.physics
+        self.physics = dataclasses.replace(
+            p, kn=p.kn * stiffness, ks=p.ks * stiffness, wall_kn=p.wall_kn * stiffness,
+            wall_ks=p.wall_ks * stiffness, wall_friction=p.wall_friction * friction,
+            bond_friction=p.bond_friction * friction)
+        self.set_mass(self.mass)
+
     def rebuild(self) -> None:
         """Rebuild the Verlet list now (after radii or positions were changed from outside)
         and renew the internal order."""
@@ -383,7 +399,8 @@ class DemModel:
                 done += nst
                 bar.update(nst)
                 bar.set_postfix(ratio=f"{ratio:.2e}", refresh=False)
-                if ratio < tol or (until is not None and until(self)):
+                stop = until is not None and until(self)  # called every chunk
+                if ratio < tol or stop:
                     break
         return float(ratio), done
 

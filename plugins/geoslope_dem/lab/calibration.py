@@ -142,8 +142,10 @@ def default_cache_dir() -> Path:
     return Path(base) / "geoslope" / "calibration"
 
 
-def cache_key(run: SlopeRun, lab: LabSettings, targets: dict) -> str:
-    """SHA-256 of everything the calibration's result depends on."""
+def cache_key(run: SlopeRun, lab: LabSettings, targets: dict,
+              start: tuple[float, float, float] | None = None) -> str:
+    """SHA-256 of everything the calibration's result depends on (`start`: a first iterate
+    (kn, S, μp) given to `calibrate`; None keeps the keys of calibrations without one)."""
     # every particle parameter (the lab's walls are set by `lab.lab_physics`, not the run's)
     micro = {k: v for k, v in dataclasses.asdict(run.physics).items()
              if not k.startswith("wall_")}
@@ -151,12 +153,14 @@ def cache_key(run: SlopeRun, lab: LabSettings, targets: dict) -> str:
                  thickness=run.thickness, max_steps=run.max_steps)
     # on_miss changes what a miss does, not the iterations: a cached miss is refused later
     settings = {k: v for k, v in dataclasses.asdict(lab).items() if k != "on_miss"}
+    given = {} if start is None else {"start": [float(v) for v in start]}
     blob = json.dumps({"version": CACHE_VERSION, "micro": micro,
-                       "lab": settings, "targets": targets}, sort_keys=True)
+                       "lab": settings, "targets": targets, **given}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
-def _write_atomic(path: Path, data: dict) -> None:
+def write_atomic(path: Path, data: dict) -> None:
+    """Write `data` as JSON to `path` under a temporary name, then rename it."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".partial")
     try:
@@ -197,17 +201,20 @@ def _jacobian(xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
 
 
 def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | None = None,
-              start_bond: float | None = None) -> Calibration:
+              start_bond: float | None = None, start: tuple[float, float, float] | None = None,
+              consolidated: list | None = None) -> Calibration:
     """Find kn, μp and S = NBS = SBS so that the biaxial peak c, φ and E of a `run` packing
     match ``targets = {"cohesion": Pa, "friction_angle": deg, "young": Pa}`` within
     ``lab.tolerance``; cached (see the module docstring). The run's kn, ks, friction are
     the starting point; the bond strength starts at `start_bond` (N), default 2.5 c d̄
-    thickness (d̄ the mean diameter).
+    thickness (d̄ the mean diameter). `start` (kn N/m, S N, μp) replaces that first
+    iterate (the specimen is still consolidated with the run's); `consolidated`: the
+    specimens `specimens` gives for `run` and `lab`, if already built.
     """
     for name in ("cohesion", "friction_angle", "young"):
         if not targets.get(name, 0.0) > 0.0:
             raise ValueError(f"calibration target {name}: expected > 0, got {targets.get(name)}")
-    key = cache_key(run, lab, targets)
+    key = cache_key(run, lab, targets, start)
     path = (default_cache_dir() if cache_dir is None else Path(cache_dir)) / f"{key}.json"
     if path.is_file():
         return _cached(path, targets, lab)
@@ -216,12 +223,14 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
     goal = _macro(targets["young"], targets["cohesion"], targets["friction_angle"], s_ref)
     bond0 = 2.5 * targets["cohesion"] * (run.rmin + run.rmax) * run.thickness \
         if start_bond is None else start_bond
-    x = np.log([run.physics.kn, bond0, max(run.physics.friction, 0.05)])
+    x = np.log([run.physics.kn, bond0, max(run.physics.friction, 0.05)] if start is None
+               else start)
     xs: list[np.ndarray] = []
     ys: list[np.ndarray] = []
     history: list[dict] = []
     packed_with = x.copy()  # (ln kn, ·, ln μp) the specimens were consolidated with
-    consolidated = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
+    if consolidated is None:
+        consolidated = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
     best = None  # (misfit, kn, μp, S, biaxial result) of the closest iterate so far
     for _ in range(lab.max_iterations):
         kn, bond, mu = np.exp(x)
@@ -243,7 +252,7 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
             if not (lab.reconsolidate and moved.any()):
                 result = _result(run, kn, mu, bond, res, targets, history,
                                  time.perf_counter() - t0, key)
-                _write_atomic(path, result.to_json())
+                write_atomic(path, result.to_json())
                 return result
             # the contact network depends on kn and μp at consolidation: redo it with these
             packed_with = x.copy()
@@ -289,7 +298,7 @@ def _missed(run: SlopeRun, targets: dict, lab: LabSettings, history: list[dict],
         result = dataclasses.replace(
             _result(run, kn, mu, bond, res, targets, history, time.perf_counter() - t0, key),
             met=False)
-        _write_atomic(path, result.to_json())
+        write_atomic(path, result.to_json())
         log.warning("calibration missed its targets after %d iterations; the closest iterate "
                     "(misfit %.2f tolerances): c %.4g Pa, φ %.3g°, E %.4g Pa for targets c %g "
                     "Pa, φ %g°, E %g Pa", lab.max_iterations, score, result.cohesion,

@@ -3,16 +3,23 @@
 Each trial restarts the DEM from the given settled state (positions, velocities,
 shear forces, bonds) with the strengths or the load changed by a factor F:
 
-- ``strength``: NBS, SBS and the friction coefficients (particles, walls, the bonds'
-  friction and the rolling friction) divided by F;
+- ``strength``, reduce ``micro``: NBS, SBS and the friction coefficients (particles,
+  walls, the bonds' friction and the rolling friction) divided by F;
+- ``strength``, reduce ``macro``: the micro parameters a strength map gives the packing
+  c / F, atan(tan φ / F) and the same E with (`geoslope_dem.lab.strength_map`): NBS, SBS
+  times its bond scale, every friction coefficient times its friction scale, the
+  stiffnesses times its stiffness scale;
 - ``gravity``: gravity multiplied by F.
 
-Criterion for "slid": after `steps` steps the unbalanced-force ratio has not come
-below `tolerance` (the slope keeps moving), or the mean displacement of the
-particles above the toe level exceeds `slide_displacement` (m). With `stop_when_slid`
-a trial ends as soon as that displacement is passed (checked every 200 steps): a sliding
-mass does not come back, so the verdict is the full run's, at a fraction of its steps.
-The search brackets F upward from `start` in `step`s, then bisects to `precision`.
+A trial records its series every `RECORD_EVERY` steps and is judged by `criterion`
+(`geoslope_dem.reference.criteria`: displacement, ratio, energy, or displacement-or-ratio,
+the mean displacement above the toe level exceeding `slide_displacement` (m) or the
+unbalanced-force ratio not below `tolerance` after `steps` steps); every criterion's
+verdict is kept. It stops early once the ratio is below `tolerance`. With
+`stop_when_slid` a trial ends as soon as that displacement is passed (checked every
+200 steps): a sliding mass does not come back, so the verdict is the full run's, at a
+fraction of its steps. The search brackets F upward from `start` in `step`s, then
+bisects to `precision`.
 
 Every trial keeps its displacement field and the bonds it broke, so that the
 failure surface can be read off the first trial that slid
@@ -28,12 +35,15 @@ import numpy as np
 
 import geoslope
 from geoslope_dem.engine.model import DemModel, Physics
+from geoslope_dem.lab.strength_map import StrengthMap
+from geoslope_dem.reference.criteria import RECORD_EVERY, verdicts
 
 
 @dataclass(frozen=True)
 class Reduction:
-    """One trial's settings: mode "strength" or "gravity", steps, criterion thresholds,
-    whether a trial ends once it has slid."""
+    """One trial's settings: mode "strength" or "gravity", steps, criterion and its
+    thresholds, whether a trial ends once it has slid; `strength_map`: reduce the macro
+    strength by it (None: divide the micro strengths by F)."""
 
     mode: str
     physics: Physics
@@ -42,17 +52,22 @@ class Reduction:
     tolerance: float = 1e-4
     toe_level: float = -np.inf
     stop_when_slid: bool = False
+    criterion: str = "displacement-or-ratio"
+    strength_map: StrengthMap | None = field(default=None, repr=False)
 
 
 @dataclass(frozen=True)
 class Trial:
     """Outcome of one trial.
 
-    factor : trial factor F. slid : the criterion above says it slid.
+    factor : trial factor F. slid : the reduction's criterion says it slid.
     mean_displacement : mean displacement of the particles above the toe level (m).
     displacement : (N, 2) final minus initial centre of each particle (m).
     broken : (M,) bool over the state's contacts: bonded at the start, not at the end.
-    steps : DEM steps it ran. model, x0 : its model as it ended and the initial centres
+    steps : DEM steps it ran. series : (K, 4) its records (step, mean displacement m,
+    ratio, kinetic energy J). verdict : each criterion's (`criteria.CRITERIA`).
+    scales : (bond, friction, stiffness) multipliers of the state's micro parameters it
+    ran (gravity: ones). model, x0 : its model as it ended and the initial centres
     (N, 2) m, if kept (`extend`).
     """
 
@@ -62,6 +77,9 @@ class Trial:
     displacement: np.ndarray
     broken: np.ndarray
     steps: int = 0
+    series: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)), repr=False)
+    verdict: dict = field(default_factory=dict)
+    scales: tuple[float, float, float] = (1.0, 1.0, 1.0)
     model: DemModel | None = field(default=None, repr=False, compare=False)
     x0: np.ndarray | None = field(default=None, repr=False, compare=False)
 
@@ -77,13 +95,19 @@ def trial(state: geoslope.ParticleState, red: Reduction, factor: float,
           keep: bool = False) -> Trial:
     """Run one trial at `factor` from `state`; `keep`: the Trial keeps its model."""
     model = DemModel.from_state(state, red.physics)
-    if red.mode == "strength":
+    scales = (1.0, 1.0, 1.0)
+    if red.mode == "strength" and red.strength_map is None:
         model.reduce_strength(factor)
+        scales = (1.0 / factor, 1.0 / factor, 1.0)
+    elif red.mode == "strength":
+        scales = red.strength_map.scales(factor)
+        model.scale_strength(*scales)
     elif red.mode == "gravity":
         model.set_gravity(state.gravity * factor)
     else:
         raise ValueError(f"mode: expected 'strength' or 'gravity', got {red.mode!r}")
-    return _run(state, red, factor, model, model.x.copy(), red.steps, keep)
+    done = _run(state, red, factor, model, model.x.copy(), red.steps, keep)
+    return replace(done, scales=scales)
 
 
 def extend(state: geoslope.ParticleState, red: Reduction, done: Trial, steps: int) -> Trial:
@@ -93,8 +117,9 @@ def extend(state: geoslope.ParticleState, red: Reduction, done: Trial, steps: in
     red = replace(red, steps=steps, stop_when_slid=False)
     if done.model is None:
         return trial(state, red, done.factor)
-    return _run(state, red, done.factor, done.model, done.x0, steps - done.steps, False,
-                done.steps)
+    on = _run(state, red, done.factor, done.model, done.x0, steps - done.steps, False,
+              done.steps)
+    return replace(on, series=np.concatenate([done.series, on.series]), scales=done.scales)
 
 
 def _run(state: geoslope.ParticleState, red: Reduction, factor: float, model: DemModel,
@@ -105,27 +130,35 @@ def _run(state: geoslope.ParticleState, red: Reduction, factor: float, model: De
     def mean_displacement(m: DemModel) -> float:
         return float(np.linalg.norm(m.x[body] - x0[body], axis=1).mean()) if body.any() else 0.0
 
-    def has_slid(m: DemModel) -> bool:
-        return red.stop_when_slid and mean_displacement(m) > red.slide_displacement
+    rows: list[tuple[float, float, float, float]] = []
 
-    ratio, ran = model.cycle_to_equilibrium(red.tolerance, steps, until=has_slid,
-                                            desc=f"DEM {red.mode} F={factor:.3f}")
-    mean_disp = mean_displacement(model)
-    slid = bool(ratio >= red.tolerance or mean_disp > red.slide_displacement)
+    def record(m: DemModel) -> bool:
+        """Add a row to the series; True (stop) once slid and `stop_when_slid`."""
+        ratio, energy, _, _ = m.diagnostics()
+        rows.append((m.steps, mean_displacement(m), ratio, energy))
+        return red.stop_when_slid and rows[-1][1] > red.slide_displacement
+
+    record(model)  # the restart, before any step
+    _, ran = model.cycle_to_equilibrium(red.tolerance, steps, until=record, chunk=RECORD_EVERY,
+                                        desc=f"DEM {red.mode} F={factor:.3f}")
+    series = np.array(rows, float)
+    verdict = verdicts(series, red.slide_displacement, red.tolerance)
+    slid = verdict[red.criterion]
     kept = {"model": model, "x0": x0} if keep and slid else {}
-    return Trial(factor, slid, mean_disp, model.x - x0, broken_bonds(state, model),
-                 before + ran, **kept)
+    return Trial(factor, slid, float(series[-1, 1]), model.x - x0, broken_bonds(state, model),
+                 before + ran, series, verdict, **kept)
 
 
 def reduction_factor(state: geoslope.ParticleState, red: Reduction, start: float = 1.0,
-                     step: float = 0.25, max_factor: float = 4.0, precision: float = 0.01
-                     ) -> tuple[float, list[Trial]]:
-    """Bracket and bisect the factor at which the slope slides.
+                     step: float = 0.25, max_factor: float = 4.0, precision: float = 0.01,
+                     lowest: float = 0.0) -> tuple[float, list[Trial]]:
+    """Bracket and bisect the factor at which the slope slides, trying F in
+    [`lowest`, `max_factor`] (and > 0).
 
     Returns
     -------
     fs : midpoint of the final bracket (width <= `precision`); NaN if it stands up to
-        `max_factor`, or if it slides already at the smallest F > 0 tried below `start`.
+        `max_factor`, or if it slides already at the smallest F tried below `start`.
     trials : every trial, in order; the slid one of smallest F keeps its model.
     """
     trials: list[Trial] = []
@@ -140,9 +173,9 @@ def reduction_factor(state: geoslope.ParticleState, red: Reduction, start: float
 
     if run(start):
         hi, lo = start, start - step
-        while lo > 0 and run(lo):
+        while lo > 0 and lo >= lowest and run(lo):
             hi, lo = lo, lo - step
-        if lo <= 0:
+        if lo <= 0 or lo < lowest:
             return float("nan"), trials
     else:
         lo, hi = start, start + step

@@ -8,7 +8,9 @@ from __future__ import annotations
 import numpy as np
 
 import geoslope
+from geoslope_dem.lab.strength_map import StrengthMap, strength_map
 from geoslope_dem.params import ReductionParams
+from geoslope_dem.reference.criteria import CRITERIA
 from geoslope_dem.reference.failure_surface import extract_failure_surface
 from geoslope_dem.reference.reduction import Reduction, Trial, extend, reduction_factor
 
@@ -16,27 +18,33 @@ from geoslope_dem.reference.reduction import Reduction, Trial, extend, reduction
 def run_reference(name: str, mode: str, params: ReductionParams, scene: geoslope.Scene,
                   state: geoslope.ParticleState, n_surfaces: int) -> geoslope.ReferenceResult:
     """The reference method `name` of `mode` ("strength" or "gravity") on `state`:
-    ``fs_min`` = F, NaN if it does not slide up to ``params.max_factor``; no FS of the
-    `n_surfaces` given surfaces (NaN, flag 1)."""
+    ``fs_min`` = F, NaN if it does not slide up to ``params.max_factor`` (reduce macro:
+    the strength map's largest reachable F); no FS of the `n_surfaces` given surfaces
+    (NaN, flag 1)."""
     p = params
     own = [k for k in ("friction", "rolling_friction") if getattr(p, k) is not None]
     if own and "particle_friction" in state.extras:
         raise ValueError(f"{name}: {', '.join(own)} given, but the packing's particles "
                          "carry their own (layers, extras['particle_friction']); leave "
                          f"{' and '.join(own)} out")
+    smap = _strength_map(name, mode, p, state)
     red = Reduction(mode=mode, physics=p.physics(state.provenance), steps=p.steps,
                     slide_displacement=p.slide_displacement, tolerance=p.tolerance,
-                    toe_level=float(scene.toe[1]), stop_when_slid=p.stop_when_slid)
-    fs, trials = reduction_factor(state, red, p.start, p.step, p.max_factor, p.precision)
-    arrays = {"factor": np.array([t.factor for t in trials]),
-              "slid": np.array([t.slid for t in trials]),
-              "displacement": np.array([t.mean_displacement for t in trials])}
-    notes = (f"{name}: slid = mean displacement of the particles above the toe "
-             f"exceeds {p.slide_displacement} m, or the ratio stays above "
-             f"{p.tolerance} after {p.steps} steps; {len(trials)} trials "
-             f"({sum(t.steps for t in trials)} steps"
+                    toe_level=float(scene.toe[1]), stop_when_slid=p.stop_when_slid,
+                    criterion=p.criterion, strength_map=smap)
+    lo, hi = (0.0, p.max_factor) if smap is None else smap.span
+    fs, trials = reduction_factor(state, red, p.start, p.step, min(p.max_factor, hi),
+                                  p.precision, lowest=lo)
+    arrays = trial_arrays(trials) | ({} if smap is None else map_arrays(smap))
+    notes = (f"{name}: slid by criterion {p.criterion} (mean displacement above the toe "
+             f"> {p.slide_displacement} m; ratio >= {p.tolerance} after {p.steps} steps; "
+             "kinetic energy not decaying); "
+             + ("" if mode != "strength" else _reduce_notes(smap))
+             + f"{len(trials)} trials ({sum(t.steps for t in trials)} steps"
              + (", each ended once slid); " if p.stop_when_slid else "); ")
-             + (f"FS = {fs:.3f}" if np.isfinite(fs) else f"no slide up to F = {p.max_factor}"))
+             + (f"FS = {fs:.3f}" if np.isfinite(fs) else
+                f"no slide between F = {lo:g} and {min(p.max_factor, hi):g}")
+             + _other_criteria(trials, p.criterion))
     critical = None
     slid = [t for t in trials if t.slid]
     if slid:
@@ -48,6 +56,77 @@ def run_reference(name: str, mode: str, params: ReductionParams, scene: geoslope
     return geoslope.ReferenceResult(fs=np.full(n_surfaces, np.nan),
                                     flags=np.ones(n_surfaces, np.int64), fs_min=fs,
                                     critical=critical, arrays=arrays, notes=notes)
+
+
+def _strength_map(name: str, mode: str, p: ReductionParams, state: geoslope.ParticleState
+                  ) -> StrengthMap | None:
+    """The strength map of a macro reduction (None: micro, or gravity)."""
+    calibrated = state.provenance.get("bond_rule") == "calibrated"
+    macro = p.reduce == "macro" or (p.reduce == "auto" and calibrated)
+    if mode != "strength":
+        if p.reduce == "macro":
+            raise ValueError(f"{name}: reduce: macro applies to dem-strength-reduction "
+                             "only; leave reduce out")
+        return None
+    if not macro:
+        return None
+    from geoslope_dem.calibrated_slope import recorded_calibration
+
+    run, lab, cal, cache = recorded_calibration(state)
+    return strength_map(run, lab, cal, tuple(p.map_factors), cache)
+
+
+def _reduce_notes(smap: StrengthMap | None) -> str:
+    if smap is None:
+        return "reduce micro: NBS, SBS and every friction coefficient divided by F; "
+    lo, hi = smap.span
+    text = (f"reduce macro: micro parameters of a strength map (c / F, atan(tan φ / F), E "
+            f"kept) at F = {', '.join(f'{q.factor:g}' for q in smap.met)}")
+    if np.isfinite(smap.unreachable):
+        miss = smap.points[-1]
+        text += (f"; targets unreachable from F = {smap.unreachable:g} (closest: c "
+                 f"{miss.cohesion / 1e3:.3g} kPa, φ {miss.friction_angle:.3g}°, E "
+                 f"{miss.young / 1e6:.3g} MPa at μp {miss.friction:.3g})")
+    return text + f"; trials between F = {lo:g} and {hi:g}; "
+
+
+def _other_criteria(trials: list[Trial], used: str) -> str:
+    """'; F by the other criteria on the same trials: ...' (bracket midpoints)."""
+    parts = []
+    for name in CRITERIA:
+        if name == used:
+            continue
+        stood = [t.factor for t in trials if not t.verdict[name]]
+        slid = [t.factor for t in trials if t.verdict[name]]
+        lo = max((f for f in stood if not slid or f < min(slid)), default=float("nan"))
+        hi = min(slid, default=float("nan"))
+        parts.append(f"{name} [{lo:.3f}, {hi:.3f}]")
+    return "; the same trials judged by the other criteria, (stood, slid) brackets: " + \
+        ", ".join(parts)
+
+
+def trial_arrays(trials: list[Trial]) -> dict[str, np.ndarray]:
+    """Per trial: ``factor``, ``slid``, ``displacement`` (m), ``slid_<criterion>`` (bool),
+    ``scales`` (T, 3) bond, friction and stiffness multipliers it ran; their series,
+    concatenated: ``series`` (S, 4) step, mean displacement m, ratio, kinetic energy J, and
+    ``series_trial`` (S,) the trial's index."""
+    out = {"factor": np.array([t.factor for t in trials]),
+           "slid": np.array([t.slid for t in trials]),
+           "displacement": np.array([t.mean_displacement for t in trials]),
+           "scales": np.array([t.scales for t in trials]).reshape(-1, 3),
+           "series": np.concatenate([t.series for t in trials]).reshape(-1, 4),
+           "series_trial": np.concatenate([np.full(len(t.series), k)
+                                           for k, t in enumerate(trials)]).astype(np.int64)}
+    for name in CRITERIA:
+        out[f"slid_{name.replace('-', '_')}"] = np.array([t.verdict[name] for t in trials])
+    return out
+
+
+def map_arrays(smap: StrengthMap) -> dict[str, np.ndarray]:
+    """The strength map's points: ``map_<field>`` for every `MapPoint` field."""
+    return {f"map_{k}": np.array([getattr(q, k) for q in smap.points])
+            for k in ("factor", "kn", "bond", "friction", "rolling_friction", "cohesion",
+                      "friction_angle", "young", "met")}
 
 
 def _failure_surface(state: geoslope.ParticleState, scene: geoslope.Scene, red: Reduction,
