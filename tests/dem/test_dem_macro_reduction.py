@@ -74,7 +74,9 @@ def test_the_map_is_cached(mapped, monkeypatch):
 
     monkeypatch.setattr(sm, "calibrate", no_dem)
     monkeypatch.setattr(sm, "specimens", no_dem)
-    assert sm.strength_map(start, LAB, found, (1.3, 1.0), cache) == smap
+    again = sm.strength_map(start, LAB, found, (1.3, 1.0), cache)
+    assert (again.points, again.key) == (smap.points, smap.key)
+    assert np.isnan(again.unreachable) and np.isnan(smap.unreachable)
 
 
 def test_a_macro_reduction_runs_the_maps_micro_parameters(mapped, small_scene):
@@ -128,7 +130,8 @@ def test_the_energy_criterion_on_decay_creep_and_jump():
     t = np.arange(60.0)
     rise = np.r_[np.linspace(0, 1, 5), np.ones(55)]
     assert not energy_slid(rise * np.exp(-0.1 * t))  # damped to rest
-    assert energy_slid(rise * (1.0 + 1e-3 * t))  # creep at a steady, slowly rising rate
+    creep = np.r_[0.0, 1.0, 0.6, 0.4, 0.3 + 1e-4 * np.arange(56)]  # transient, then steady
+    assert energy_slid(creep) and not energy_slid(np.r_[creep[:4], 0.3 * np.exp(-0.1 * t[4:])])
     assert energy_slid(np.exp(0.05 * t))  # accelerating
     series = np.stack([t * 200, 0.2 * t / 60, np.full(60, 1e-5), np.exp(-0.1 * t)], axis=1)
     assert verdicts(series, 0.1, 1e-4) == {"displacement": True, "ratio": False,

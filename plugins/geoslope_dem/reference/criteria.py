@@ -7,12 +7,16 @@ kinetic energy, translational + rotational (J). Each criterion says whether it s
 
 - ``displacement``: the mean displacement at its end exceeds `slide_displacement` (m);
 - ``ratio``: the unbalanced-force ratio at its end has not come below `tolerance`;
-- ``energy``: its kinetic energy does not decay after the restart transient. The
-  transient's peak is the record of largest energy in the first half of the series;
-  the records after it are split into an earlier and a later half, and the trial slid
-  when the later half's mean energy is not below the earlier half's. Damped motion
-  towards equilibrium loses energy; a mass that slides or creeps keeps or gains it. The
-  comparison is of the trial with itself: no scale, no threshold;
+- ``energy``: its kinetic energy rises, or does not decay, after the restart transient.
+  The transient's peak is the first record whose energy the next one does not exceed
+  (the restart sets the packing moving; damping then takes the energy out). The trial
+  slid when a later record's energy exceeds that peak (the mass accelerates), or when,
+  the records from the peak on split into four quarters, the last quarter's mean energy
+  is not below the third's (it creeps at a steady rate; the first half holds the
+  transient's decay). A trial whose
+  energy never stops rising slid. Damped motion towards equilibrium loses energy; a mass
+  that slides or creeps keeps or gains it. The comparison is of the trial with itself:
+  no scale, no threshold;
 - ``displacement-or-ratio``: either of the first two (the criterion used before).
 
 A trial ended once it slid (`stop_when_slid`) is judged on the series it ran: its
@@ -37,11 +41,13 @@ RECORD_EVERY = 200
 def energy_slid(energy: np.ndarray) -> bool:
     """Energy criterion on the (K,) kinetic energies of a trial's records (see above)."""
     k = len(energy)
-    if k == 0:
-        return False
-    peak = int(np.argmax(energy[:max((k + 1) // 2, 1)]))
-    h = max((k - peak) // 2, 1)
-    return bool(energy[k - h:].mean() >= energy[peak:peak + h].mean())
+    falls = np.nonzero(np.diff(energy) <= 0.0)[0]
+    if k == 0 or len(falls) == 0:
+        return k > 1  # one record: nothing ran; else it never stopped rising
+    peak = int(falls[0])
+    q = max((k - peak) // 4, 1)
+    rises = energy[peak + 1:].max() > energy[peak]
+    return bool(rises or energy[k - q:].mean() >= energy[k - 2 * q:k - q].mean())
 
 
 def verdicts(series: np.ndarray, slide_displacement: float, tolerance: float
