@@ -98,8 +98,12 @@ class _DemReference(geoslope.ReferenceMethod):
     run on `surface_steps` longer (a polyline, `geoslope_dem.reference.failure_surface`;
     docs/validation.md "Where the DEM itself fails"); None if nothing slid.
 
-    ``arrays``: every trial's ``factor``, ``slid`` and ``displacement`` (mean above the
-    toe, m); of the run the surface comes from: ``surface_factor`` (F),
+    ``arrays``: every trial's ``factor``, ``slid`` (by ``criterion``), ``displacement``
+    (mean above the toe, m), ``slid_<criterion>`` for every criterion, ``scales`` (T, 3)
+    bond, friction and stiffness multipliers it ran, and its records ``series`` (S, 4:
+    step, mean displacement m, ratio, kinetic energy J) with ``series_trial`` (S,);
+    reduce macro: the strength map's ``map_<field>`` (`geoslope_dem.reference.run.map_arrays`);
+    of the run the surface comes from: ``surface_factor`` (F),
     ``particle_displacement`` (N, 2) m, ``moved`` (N,) bool (the sliding mass),
     ``broken`` (M,) bool (bonds it broke, over the state's contacts), ``band_points``
     (K, 2) m (contacts joining mass and bed), ``circle_fit`` (cx, cy, r) m.
@@ -128,7 +132,8 @@ class _DemReference(geoslope.ReferenceMethod):
 
 class DemStrengthReduction(_DemReference):
     name = "dem-strength-reduction"
-    description = "DEM strength reduction: NBS, SBS and friction divided by F until it slides"
+    description = ("DEM strength reduction: the packing's c, tan φ divided by F (a strength map), "
+                   "or its NBS, SBS and friction, until it slides")
     mode = "strength"
 
 

@@ -160,4 +160,7 @@ def test_macro_needs_a_calibrated_packing_and_a_strength_reduction(small_scene, 
         **bonded.provenance, "bond_rule": "calibrated", "calibration_inputs": {},
         "calibration": {"layers": ["a", "b"]}})
     with pytest.raises(ValueError, match="one calibrated material"):
-        DemStrengthReduction(ReductionParams()).evaluate(small_scene, [], layered, 0)
+        DemStrengthReduction(ReductionParams(reduce="macro")).evaluate(small_scene, [],
+                                                                      layered, 0)
+    assert "reduce micro" in DemStrengthReduction(ReductionParams(steps=200)).evaluate(
+        small_scene, [], layered, 0).notes  # auto: micro where macro cannot map

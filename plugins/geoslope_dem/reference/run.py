@@ -60,9 +60,12 @@ def run_reference(name: str, mode: str, params: ReductionParams, scene: geoslope
 
 def _strength_map(name: str, mode: str, p: ReductionParams, state: geoslope.ParticleState
                   ) -> StrengthMap | None:
-    """The strength map of a macro reduction (None: micro, or gravity)."""
-    calibrated = state.provenance.get("bond_rule") == "calibrated"
-    macro = p.reduce == "macro" or (p.reduce == "auto" and calibrated)
+    """The strength map of a macro reduction (None: micro, or gravity). Auto is macro on a
+    packing of one calibrated material that records its calibration's inputs."""
+    prov = state.provenance
+    mappable = (prov.get("bond_rule") == "calibrated" and "calibration_inputs" in prov
+                and len(prov.get("calibration", {}).get("layers", [])) <= 1)
+    macro = p.reduce == "macro" or (p.reduce == "auto" and mappable)
     if mode != "strength":
         if p.reduce == "macro":
             raise ValueError(f"{name}: reduce: macro applies to dem-strength-reduction "
