@@ -164,3 +164,17 @@ def test_macro_needs_a_calibrated_packing_and_a_strength_reduction(small_scene, 
                                                                       layered, 0)
     assert "reduce micro" in DemStrengthReduction(ReductionParams(steps=200)).evaluate(
         small_scene, [], layered, 0).notes  # auto: micro where macro cannot map
+
+
+def test_a_map_ends_where_its_targets_become_unreachable():
+    def point(f, met):
+        return sm.MapPoint(f, 1e8, 1e4 / f, 0.3 / f**1.5, 0.0, 2e4 / f, 15.0, 2e7, met, 3)
+
+    smap = sm.StrengthMap((point(1.0, True), point(1.5, True), point(2.0, False)), 2.0, "k",
+                          0.0)
+    assert smap.span == (1.0, 1.5)
+    bond, mu, kn = smap.scales(1.2)
+    assert (bond, mu, kn) == pytest.approx((1 / 1.2, 1.2**-1.5, 1.0))
+    with pytest.raises(ValueError, match="unreachable from F = 2"):
+        smap.scales(1.75)
+    assert sm.StrengthMap.from_json(smap.to_json()).points == smap.points
