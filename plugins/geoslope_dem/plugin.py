@@ -100,7 +100,8 @@ class _DemReference(geoslope.ReferenceMethod):
 
     ``arrays``: every trial's ``factor``, ``slid`` (by ``criterion``), ``displacement``
     (mean above the toe, m), ``slid_<criterion>`` for every criterion, ``scales`` (T, 3)
-    bond, friction and stiffness multipliers it ran, and its records ``series`` (S, 4:
+    bond, friction and stiffness multipliers it ran, ``micro`` (T, 4) what they made
+    of the largest NBS (N), μp, μ_r and kn (N/m), and its records ``series`` (S, 4:
     step, mean displacement m, ratio, kinetic energy J) with ``series_trial`` (S,);
     reduce macro: the strength map's ``map_<field>`` (`geoslope_dem.reference.run.map_arrays`);
     of the run the surface comes from: ``surface_factor`` (F),

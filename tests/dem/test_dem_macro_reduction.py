@@ -101,6 +101,8 @@ def test_a_macro_reduction_runs_the_maps_micro_parameters(mapped, small_scene):
         small_scene, [], state, seed=0)
     assert "reduce micro" in micro.notes
     np.testing.assert_allclose(micro.arrays["scales"][:, 0], 1.0 / micro.arrays["factor"])
+    np.testing.assert_allclose(res.arrays["micro"][:, 1],
+                               found.friction * res.arrays["scales"][:, 1])
 
 
 def test_micro_reduction_is_as_before(small_scene, bonded):

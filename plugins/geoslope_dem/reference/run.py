@@ -36,6 +36,9 @@ def run_reference(name: str, mode: str, params: ReductionParams, scene: geoslope
     fs, trials = reduction_factor(state, red, p.start, p.step, min(p.max_factor, hi),
                                   p.precision, lowest=lo)
     arrays = trial_arrays(trials) | ({} if smap is None else map_arrays(smap))
+    ph = red.physics
+    base = np.array([state.nbs.max(initial=0.0), ph.friction, ph.rolling_friction, ph.kn])
+    arrays["micro"] = base * arrays["scales"][:, [0, 1, 1, 2]]
     notes = (f"{name}: slid by criterion {p.criterion} (mean displacement above the toe "
              f"> {p.slide_displacement} m; ratio >= {p.tolerance} after {p.steps} steps; "
              "kinetic energy not decaying); "
