@@ -34,6 +34,7 @@ from geoslope_dem.lab.biaxial import specimens
 from geoslope_dem.lab.calibration import (
     Calibration,
     LabSettings,
+    cache_key,
     calibrate,
     default_cache_dir,
     write_atomic,
@@ -138,11 +139,14 @@ def strength_map(run: SlopeRun, lab: LabSettings, cal: Calibration,
     if path.is_file():
         return StrengthMap.from_json(json.loads(path.read_text()))
     t0 = time.perf_counter()
-    spec = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
-    one = MapPoint.of(1.0, cal)
-    points, unreachable = [one], float("nan")
+    spec = None  # consolidated once, when a point is not cached
+    points, unreachable = [MapPoint.of(1.0, cal)], float("nan")
     for side in ([f for f in ladder if f > 1.0], [f for f in reversed(ladder) if f < 1.0]):
         for f in side:
+            start = first_iterate(cal, f)
+            cached = folder / f"{cache_key(run, lab, reduced_targets(cal.targets, f), start)}.json"
+            if spec is None and not cached.is_file():
+                spec = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
             found = map_point(run, lab, cal, f, folder, spec)
             points.append(MapPoint.of(f, found))
             if not found.met:
