@@ -40,15 +40,18 @@ def lab_settings(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams
                        reconsolidate=params.reconsolidate)
 
 
-def material_calibration(scene: geoslope.Scene, run: SlopeRun,
-                         params: CalibrationParams) -> Calibration:
-    """The calibration of the scene's (top) material as `calibrated_slope` runs it: cached,
-    else it calibrates (`run`: the source's run; its layers are left out)."""
+def material_calibration(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams,
+                         given: frozenset[str] = frozenset()) -> Calibration:
+    """The calibration of the scene's (top) material as `calibrated_slope` runs it, from
+    the same `table_start`: shipped or cached, else it calibrates (`run`: the source's
+    run; its layers are left out; `given` as in `calibrated_slope`)."""
     m = scene.material
     run = dataclasses.replace(run, layers=())
     cache = None if params.cache_dir is None else Path(params.cache_dir)
-    return calibrate(run, {"cohesion": m.cohesion, "friction_angle": m.friction_angle,
-                           "young": m.young}, lab_settings(scene, run, params), cache)
+    targets = {"cohesion": m.cohesion, "friction_angle": m.friction_angle, "young": m.young}
+    lab = lab_settings(scene, run, params)
+    start = table_start(run, targets, lab, given)
+    return calibrate(start.run, targets, lab, cache, start.bond)
 
 
 def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
@@ -69,13 +72,13 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
     """
     lab = lab_settings(scene, run, params)
     cache = None if params.cache_dir is None else Path(params.cache_dir)
-    given = run.layers or (LayerMicro(),) * len(scene.layers)
+    own_micro = run.layers or (LayerMicro(),) * len(scene.layers)
     run = dataclasses.replace(run, layers=())  # the specimen has no layers
     found: dict[tuple, tuple[Calibration, Start]] = {}
     per_layer: list[Calibration | None] = []
     starts: list[Start] = []
     uncalibrated: list[LayerMicro] = []  # each layer's micro parameters if c = 0
-    for layer, own in zip(scene.layers, given, strict=True):
+    for layer, own in zip(scene.layers, own_micro, strict=True):
         m = layer.material
         key = (m.cohesion, m.friction_angle, m.young)
         mu = run.physics.friction if own.friction is None else own.friction
@@ -120,7 +123,7 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
     state.provenance.update(
         bond_rule="calibrated", calibration={k: v for k, v in group.attrs.items()
                                              if k not in ("history",)},
-        calibration_inputs=inputs_record(run, lab, cache))
+        calibration_inputs=inputs_record(starts[0].run, lab, cache, starts[0].bond))
     state.extras["calibration"] = group
     return state
 
@@ -156,13 +159,15 @@ RUN_FIELDS = ("rmin", "rmax", "porosity", "thickness", "max_steps")
 """The fields of a `SlopeRun` besides its physics that a calibration depends on (its key)."""
 
 
-def inputs_record(run: SlopeRun, lab: LabSettings, cache: Path | None) -> dict:
+def inputs_record(run: SlopeRun, lab: LabSettings, cache: Path | None,
+                  start_bond: float | None = None) -> dict:
     """What `calibrate` was given, JSON-able (provenance ``calibration_inputs``): the run's
-    physics and `RUN_FIELDS`, the lab settings, the cache folder (None: the default)."""
+    physics and `RUN_FIELDS`, the lab settings, the cache folder (None: the default), the
+    starting bond strength (N; None: `calibrate`'s default)."""
     return {"run": {**{k: getattr(run, k) for k in RUN_FIELDS},
                     "physics": dataclasses.asdict(run.physics)},
             "lab": {**dataclasses.asdict(lab), "pressures": list(lab.pressures)},
-            "cache_dir": None if cache is None else str(cache)}
+            "cache_dir": None if cache is None else str(cache), "start_bond": start_bond}
 
 
 def recorded_calibration(state: geoslope.ParticleState
@@ -186,8 +191,9 @@ def recorded_calibration(state: geoslope.ParticleState
     lab = LabSettings(**{**rec["lab"], "pressures": tuple(rec["lab"]["pressures"])})
     targets = {"cohesion": summary["target_c"], "friction_angle": summary["target_phi"],
                "young": summary["target_E"]}
-    if cache_key(run, lab, targets) != summary["key"]:
+    bond = rec.get("start_bond")
+    if cache_key(run, lab, targets, bond) != summary["key"]:
         raise ValueError("reduce: macro: the packing's calibration_inputs do not give its "
                          f"calibration's key {summary['key'][:12]}…; use reduce: micro")
     cache = None if rec["cache_dir"] is None else Path(rec["cache_dir"])
-    return run, lab, calibrate(run, targets, lab, cache), cache
+    return run, lab, calibrate(run, targets, lab, cache, bond), cache

@@ -26,7 +26,9 @@ def mapped(tmp_path_factory):
     """A calibration whose targets are reachable (measured at known micro parameters on its
     own specimen) and its strength map at F = 1, 1.3."""
     run = DemParams().run()
-    start = cal.with_micro(run, TRUTH["kn"] / 1.08, TRUTH["friction"] / 1.08, 0.0)
+    # on the calibration's grid, so that it consolidates the specimen the targets come from
+    start = cal.with_micro(run, cal.on_grid(TRUTH["kn"] / 1.08),
+                           cal.on_grid(TRUTH["friction"] / 1.08), 0.0)
     spec = specimens(start, list(LAB.pressures), LAB.width, LAB.height, LAB.seed)
     truth = biaxial(cal.with_micro(run, TRUTH["kn"], TRUTH["friction"], TRUTH["bond"]),
                     TRUTH["bond"], TRUTH["bond"], list(LAB.pressures), LAB.width, LAB.height,

@@ -13,7 +13,8 @@ interlocking gives at the smallest μp, or c / F below what its bonds can be mad
 with that φ (`StrengthMap.unreachable`). Between points the micro parameters are
 interpolated linearly in ln F on ln S, ln μp and ln kn.
 
-The map is cached as JSON beside the calibrations (atomic write), named by the SHA-256
+The map is cached as JSON beside the calibrations (atomic write; a map shipped with the
+plugin, like a shipped calibration, is read first), named by the SHA-256
 of the calibration's key and the ladder; its points' calibrations are cached too (by the
 calibration's run, lab, targets c / F, atan(tan φ / F), E and first iterate), so points
 found apart beforehand (`map_point`) are read, not run again.
@@ -37,6 +38,7 @@ from geoslope_dem.lab.calibration import (
     cache_key,
     calibrate,
     default_cache_dir,
+    shipped_dir,
     write_atomic,
 )
 from geoslope_dem.slope import SlopeRun
@@ -136,16 +138,17 @@ def strength_map(run: SlopeRun, lab: LabSettings, cal: Calibration,
     blob = json.dumps({"version": MAP_VERSION, "calibration": cal.key, "factors": ladder})
     key = hashlib.sha256(blob.encode()).hexdigest()
     path = folder / f"map-{key}.json"
-    if path.is_file():
-        return StrengthMap.from_json(json.loads(path.read_text()))
+    for found in (shipped_dir() / path.name, path):
+        if found.is_file():
+            return StrengthMap.from_json(json.loads(found.read_text()))
     t0 = time.perf_counter()
     spec = None  # consolidated once, when a point is not cached
     points, unreachable = [MapPoint.of(1.0, cal)], float("nan")
     for side in ([f for f in ladder if f > 1.0], [f for f in reversed(ladder) if f < 1.0]):
         for f in side:
             start = first_iterate(cal, f)
-            cached = folder / f"{cache_key(run, lab, reduced_targets(cal.targets, f), start)}.json"
-            if spec is None and not cached.is_file():
+            name = f"{cache_key(run, lab, reduced_targets(cal.targets, f), start=start)}.json"
+            if spec is None and not any((d / name).is_file() for d in (shipped_dir(), folder)):
                 spec = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
             found = map_point(run, lab, cal, f, folder, spec)
             points.append(MapPoint.of(f, found))
