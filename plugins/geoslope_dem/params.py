@@ -215,12 +215,13 @@ class ReductionParams(geoslope.PluginParams):
     """The factor F at which the DEM slope slides (`geoslope_dem.reference.reduction`)."""
 
     reduce: Literal["auto", "macro", "micro"] = Field(
-        "auto", description="dem-strength-reduction: what trial F reduces. 'macro': the "
+        "micro", description="dem-strength-reduction: what trial F reduces. 'macro': the "
         "packing's c / F and atan(tan φ / F), E kept, by micro parameters from a strength "
         "map built on the packing's calibration (a calibrated packing only); 'micro': NBS, "
         "SBS and every friction coefficient divided by F; 'auto': macro for a packing of one "
         "calibrated material that records its calibration_inputs, else micro "
-        "(docs/validation.md, \"Where the DEM itself fails\")")
+        "(docs/validation.md, \"Where the DEM itself fails\"; micro is the default while "
+        "a map costs five calibrations a material and is shipped for no study)")
     map_factors: list[float] = Field(
         [1.0, 1.25, 1.5, 1.75, 2.0, 2.5], min_length=2, description="reduce macro: the "
         "factors F at which the strength map is calibrated (> 0, including 1); trials run "

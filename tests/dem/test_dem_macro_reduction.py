@@ -166,8 +166,9 @@ def test_macro_needs_a_calibrated_packing_and_a_strength_reduction(small_scene, 
     with pytest.raises(ValueError, match="one calibrated material"):
         DemStrengthReduction(ReductionParams(reduce="macro")).evaluate(small_scene, [],
                                                                       layered, 0)
-    assert "reduce micro" in DemStrengthReduction(ReductionParams(steps=200)).evaluate(
-        small_scene, [], layered, 0).notes  # auto: micro where macro cannot map
+    assert "reduce micro" in DemStrengthReduction(ReductionParams(steps=200, reduce="auto")
+                                                  ).evaluate(small_scene, [], layered, 0
+                                                             ).notes  # micro: cannot map
 
 
 def test_a_map_ends_where_its_targets_become_unreachable():
