@@ -23,6 +23,8 @@ surfaces:
   plugin: circular
   centers: {x: [0.5, 5.0, 0.5], y: [4.0, 8.0, 0.5]}
   radii: {through_toe: true, extra: 4, step: 0.5}
+search: false                   # the paper's weights: their minimum falls with every circle
+                                # tried (docs/validation.md), a search would find F_0
 weights: {plugin: paper}
 criterion: {plugin: broken-fraction}
 references: [{plugin: bishop}]  # limit equilibrium on the same scene, for comparison

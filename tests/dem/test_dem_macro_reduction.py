@@ -88,11 +88,14 @@ def test_a_macro_reduction_runs_the_maps_micro_parameters(mapped, small_scene):
     start, _, found, cache, smap = mapped
     state = build_slope(small_scene, 3, cal.with_micro(start, found.kn, found.friction,
                                                        found.bond))
-    state.provenance.update(bond_rule="calibrated", calibration_inputs=inputs_record(
-        start, LAB, cache), calibration={"key": found.key, "target_c": found.targets[
-            "cohesion"], "target_phi": found.targets["friction_angle"],
-            "target_E": found.targets["young"]})
-    params = ReductionParams(map_factors=[1.0, 1.3], steps=3000, surface_steps=0,
+    summary = {"key": found.key, "target_c": found.targets["cohesion"],
+               "target_phi": found.targets["friction_angle"],
+               "target_E": found.targets["young"]}
+    state.provenance.update(bond_rule="calibrated", calibration=summary,
+                            calibration_inputs=inputs_record(start, LAB, cache,
+                                                             1.2 * TRUTH["bond"]))
+    params = ReductionParams(reduce="macro", map_factors=[1.0, 1.3], steps=3000,
+                             surface_steps=0,
                              criterion="displacement")
     res = DemStrengthReduction(params).evaluate(small_scene, [], state, seed=0)
     assert "reduce macro" in res.notes
