@@ -8,7 +8,6 @@ import pytest
 from geoslope_dem.calibrated_slope import lab_settings
 from geoslope_dem.lab import calibration as cal
 from geoslope_dem.lab import calibration_table as table
-from geoslope_dem.lab.biaxial import biaxial, specimens
 from geoslope_dem.lab.calibration_figure import calibration_figure
 from geoslope_dem.params import CalibrationParams, DemParams
 
@@ -20,24 +19,10 @@ TRUTH = {"kn": 2.6e7, "friction": 0.3, "bond": 8000.0}
 
 
 @pytest.fixture(scope="module")
-def calibrated(tmp_path_factory):
-    """Targets measured on the calibration's own specimen (consolidated with its starting
-    micro parameters) at known micro parameters, so they are reachable; the calibration
-    starts 8 % away in kn and μp and 20 % away in the bond strength, on a fixed specimen
-    (the start on the calibration's grid, so that it consolidates this very specimen)."""
-    run = DemParams().run()
-    start = cal.with_micro(run, cal.on_grid(TRUTH["kn"] / 1.08),
-                           cal.on_grid(TRUTH["friction"] / 1.08), 0.0)
-    spec = specimens(start, list(LAB.pressures), LAB.width, LAB.height, LAB.seed)
-    truth = biaxial(cal.with_micro(run, TRUTH["kn"], TRUTH["friction"], TRUTH["bond"]),
-                    TRUTH["bond"], TRUTH["bond"], list(LAB.pressures), LAB.width, LAB.height,
-                    LAB.seed, consolidated=spec, inertial_number=LAB.inertial_number,
-                    max_strain=LAB.max_strain)
-    targets = {"cohesion": truth.peak.cohesion, "friction_angle": truth.peak.friction_angle,
-               "young": truth.young}
-    cache = tmp_path_factory.mktemp("calibration")
-    return start, targets, cache, cal.calibrate(start, targets, LAB, cache,
-                                                start_bond=1.2 * TRUTH["bond"])
+def calibrated(reachable_calibration):
+    """(start run, targets, cache folder, calibration): `reachable_calibration`."""
+    start, _, targets, cache, found = reachable_calibration
+    return start, targets, cache, found
 
 
 def test_calibration_reaches_its_targets(calibrated):

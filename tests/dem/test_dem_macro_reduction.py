@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from geoslope_dem.lab import calibration as cal
 from geoslope_dem.lab import strength_map as sm
-from geoslope_dem.lab.biaxial import biaxial, specimens
-from geoslope_dem.params import DemParams, ReductionParams
+from geoslope_dem.lab.biaxial import biaxial
+from geoslope_dem.params import ReductionParams
 from geoslope_dem.plugin import DemGravityIncrease, DemStrengthReduction
 from geoslope_dem.reference.criteria import energy_jump, energy_slid, verdicts
 from geoslope_dem.reference.reduction import Reduction, trial
@@ -22,22 +22,9 @@ REFERENCE = Path(__file__).with_name("test_dem_micro_reduction_reference.npz")
 
 
 @pytest.fixture(scope="module")
-def mapped(tmp_path_factory):
-    """A calibration whose targets are reachable (measured at known micro parameters on its
-    own specimen) and its strength map at F = 1, 1.3."""
-    run = DemParams().run()
-    # on the calibration's grid, so that it consolidates the specimen the targets come from
-    start = cal.with_micro(run, cal.on_grid(TRUTH["kn"] / 1.08),
-                           cal.on_grid(TRUTH["friction"] / 1.08), 0.0)
-    spec = specimens(start, list(LAB.pressures), LAB.width, LAB.height, LAB.seed)
-    truth = biaxial(cal.with_micro(run, TRUTH["kn"], TRUTH["friction"], TRUTH["bond"]),
-                    TRUTH["bond"], TRUTH["bond"], list(LAB.pressures), LAB.width, LAB.height,
-                    LAB.seed, consolidated=spec, inertial_number=LAB.inertial_number,
-                    max_strain=LAB.max_strain)
-    targets = {"cohesion": truth.peak.cohesion, "friction_angle": truth.peak.friction_angle,
-               "young": truth.young}
-    cache = tmp_path_factory.mktemp("calibration")
-    found = cal.calibrate(start, targets, LAB, cache, start_bond=1.2 * TRUTH["bond"])
+def mapped(reachable_calibration):
+    """`reachable_calibration` and its strength map at F = 1, 1.3."""
+    start, spec, _, cache, found = reachable_calibration
     return start, spec, found, cache, sm.strength_map(start, LAB, found, (1.0, 1.3), cache)
 
 
