@@ -21,7 +21,8 @@ defaults, or the keys another reduction mode needs) and the DEM gravity increase
 The known FS of each case (`KNOWN`):
 - ``cohesionless-25``: tan φ_m / tan β, φ_m the secant peak friction angle (c = 0) of
   biaxial tests of the same unbonded micro parameters at 0.1–1.5 × γH/2, three specimen
-  seeds (`cohesionless_phi`);
+  seeds (`cohesionless_phi`), beside the tilt test's tan(β + δ) / tan β (the slope tilted
+  until it slides: its own φ);
 - ``vertical-cut-90``: the log-spiral upper bound (Chen 1975; `geoslope_lem.logspiral`)
   for the c, φ its calibration reached (no φ = 0 calibration: docs/validation.md);
 - ``griffiths-lane-1``: 1.40, the finite-element strength reduction of Griffiths & Lane
@@ -52,9 +53,9 @@ BASE_SIZE = 20.0
 """H / r̄ of the studies in configs/known/ as written."""
 GRIFFITHS_LANE_FE = 1.40
 """Griffiths & Lane (1999), Géotechnique 49(3), example 1: FE strength reduction FS."""
-PHI_PRESSURES = (0.1, 0.25, 0.5, 1.0, 1.5)
-"""σ3 of the cohesionless biaxial tests, × γH/2: the slope's stress range."""
 PHI_SEEDS = (1, 2, 3)
+DEFAULT_VARIANTS = ("macro:reduce=macro", "micro:reduce=micro")
+"""The strength reductions run by default: of the macro strength, and of the micro one."""
 CALIBRATED_FROM = {"vertical-cut-90": "configs/paper-case.yaml"}
 """The study whose calibration a known case's given micro parameters are (scaled); a case
 with ``calibrate: true`` (griffiths-lane-1) is calibrated at each size instead."""
@@ -76,16 +77,19 @@ def load(case: str, size: float, seed: int, sets: list[str] = ()):
 
 def cohesionless_phi(case: str) -> dict:
     """Secant peak φ (deg, c = 0) of biaxial tests of the case's unbonded micro parameters
-    at `PHI_PRESSURES` × γH/2 on `PHI_SEEDS`, and the c-free fit (c Pa, φ deg) per seed."""
+    at the friction map's confinement (``map_confinement`` × γH/2) on `PHI_SEEDS`, and the
+    c-free fit (c Pa, φ deg) per seed."""
     from geoslope_dem.lab.biaxial import biaxial
+    from geoslope_dem.params import ReductionParams
 
+    pressures = ReductionParams().map_confinement  # the friction map's σ3, × γH/2
     study = load(case, BASE_SIZE, 1)
     scene, run = study.scene, study.source.params.run(study.scene)
     level = 0.5 * scene.material.unit_weight * scene.height
     width = 30 * run.rmax
     secant, fits = [], []
     for seed in PHI_SEEDS:
-        res = biaxial(run, 0.0, 0.0, [m * level for m in PHI_PRESSURES], width, 2 * width,
+        res = biaxial(run, 0.0, 0.0, [m * level for m in pressures], width, 2 * width,
                       seed)
         s3, s1 = np.array([t.peak for t in res.tests]).T
         secant.append(float(np.degrees(np.arcsin((s1 - s3) / (s1 + s3))).mean()))
@@ -157,6 +161,8 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
     """Build `case` at `size`, `seed`; run every variant's strength reduction and the gravity
     increase. Returns {"n": disks, "strength": {label: FS}, "gravity": FS, "seconds": ...}."""
     from geoslope_dem.params import ReductionParams
+    from geoslope_dem.reference.criteria import CRITERIA, bracket
+    from geoslope_dem.reference.reduction import reduction_factor
     from geoslope_dem.reference.run import run_reference
 
     study = load(case, size, seed)
@@ -179,6 +185,22 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
             continue
         out["strength"][label] = res.fs_min
         out["seconds"][label] = time.perf_counter() - t
+        out.setdefault("criteria", {})[label] = criteria_brackets(res.arrays)
+        out.setdefault("trial_records", {})[label] = [
+            [float(f), int(n)] for f, n in zip(res.arrays["factor"],
+                                               np.bincount(res.arrays["series_trial"]),
+                                               strict=True)]
+    if scene.material.cohesion == 0.0:  # the slope's own φ: tilt it until it slides
+        t = time.perf_counter()
+        params = ReductionParams()
+        red = params.reduction("tilt", state, scene)
+        fs, trials = reduction_factor(state, red, params.start, params.step,
+                                      params.max_factor, params.precision)
+        out["tilt"] = fs
+        out["tilt_criteria"] = {c: list(bracket([q.factor for q in trials],
+                                                [q.verdict[c] for q in trials]))
+                                for c in CRITERIA}
+        out["seconds"]["tilt"] = time.perf_counter() - t
     t = time.perf_counter()
     params = ReductionParams()
     if scene.material.cohesion == 0.0:  # FS independent of γ: one trial at max_factor
@@ -190,6 +212,14 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
     out["gravity_note"] = res.notes
     out["seconds"]["gravity"] = time.perf_counter() - t
     return out
+
+
+def criteria_brackets(arrays: dict) -> dict[str, list[float]]:
+    """{criterion: [stood, slid]} of a strength reduction's trials (its result arrays)."""
+    from geoslope_dem.reference.criteria import CRITERIA, bracket
+
+    return {c: list(bracket(arrays["factor"], arrays[f"slid_{c.replace('-', '_')}"]))
+            for c in CRITERIA}
 
 
 def parse_variant(text: str) -> tuple[str, dict]:
@@ -226,28 +256,57 @@ def table(rows: list[dict], known: dict, variants: list[str], sizes: list[float]
     """The markdown table of the module docstring."""
     lines = ["| case | H / r̄ | disks | method | FS per seed | mean | known | error | seed CV | "
              "vs H / r̄ " + f"{sizes[0]:g} |", "|---|---|---|---|---|---|---|---|---|---|"]
+    names = {"gravity": "gravity increase", "tilt": "tilt test tan(β + δ) / tan β"}
     for case in known:
-        for method in [*variants, "gravity"]:
+        tilted = any("tilt" in r for r in rows if r["case"] == case)
+        for method in [*variants, "gravity", *(["tilt"] if tilted else [])]:
             first = None
             for size in sizes:
                 sel = [r for r in rows if r["case"] == case and r["size"] == size]
                 if not sel:
                     continue
-                fs = [r.get("gravity", np.nan) if method == "gravity"
+                fs = [r.get(method, np.nan) if method in names
                       else r["strength"].get(method, np.nan) for r in sel]
                 mean, cv = stats(fs)
                 first = mean if first is None else first
-                name = "gravity increase" if method == "gravity" else f"SRM {method}"
+                name = names.get(method, f"SRM {method}")
                 cells = ", ".join(_cell(r, f, method) for r, f in zip(sel, fs, strict=True))
                 k = known[case][0]
                 lines.append(
                     f"| {case} | {size:g} | {int(np.mean([r['n'] for r in sel]))} | {name} | "
                     f"{cells} | {mean:.3f} | {k:.3f} | {100 * (mean / k - 1):+.1f} % | "
                     f"{100 * cv:.1f} % | {100 * (mean / first - 1):+.1f} % |")
+    lines += ["", criteria_table(rows, known, variants, sizes)]
     notes = [f"- {case}: known FS {v[0]:.3f} = {v[1]}" for case, v in known.items()]
     errors = {(label, msg) for r in rows for label, msg in r.get("errors", {}).items()}
     notes += [f"- SRM {label} could not run: {msg}" for label, msg in sorted(errors)]
     return "\n".join(lines + [""] + notes)
+
+
+def criteria_table(rows: list[dict], known: dict, variants: list[str], sizes: list[float]
+                   ) -> str:
+    """Per case, size and variant (and the tilt test): the mean over seeds of each
+    criterion's F (its bracket's midpoint) on the same trials, and its error."""
+    from geoslope_dem.reference.criteria import CRITERIA
+
+    lines = ["| case | H / r̄ | trials of | " + " | ".join(f"F by {c}" for c in CRITERIA) + " |",
+             "|---|---|---|" + "---|" * len(CRITERIA)]
+    for case in known:
+        for size in sizes:
+            sel = [r for r in rows if r["case"] == case and r["size"] == size]
+            for label in [*variants, "tilt"]:
+                got = [r["tilt_criteria"] if label == "tilt" else r.get("criteria", {})
+                       .get(label) for r in sel]
+                got = [g for g in got if g]
+                if not got:
+                    continue
+                cells = []
+                for c in CRITERIA:
+                    mean, cv = stats([float(np.mean(g[c])) for g in got])
+                    cells.append(f"{mean:.3f} ({100 * (mean / known[case][0] - 1):+.0f} %, "
+                                 f"CV {100 * cv:.0f} %)")
+                lines.append(f"| {case} | {size:g} | {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def main() -> None:
@@ -256,7 +315,8 @@ def main() -> None:
     ap.add_argument("--sizes", type=float, nargs="+", default=[20.0, 30.0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--variant", action="append", default=None,
-                    help="LABEL[:key=value,...] of dem-strength-reduction (default: micro)")
+                    help="LABEL[:key=value,...] of dem-strength-reduction (default: "
+                    f"{' and '.join(DEFAULT_VARIANTS)})")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--markdown", type=Path, default=None)
     ap.add_argument("--json", type=Path, default=None,
@@ -269,7 +329,7 @@ def main() -> None:
     for case in args.cases:
         if case not in CASES:
             ap.error(f"--cases: unknown case {case!r}; expected one of {', '.join(CASES)}")
-    variants = [parse_variant(v) for v in (args.variant or ["micro"])]
+    variants = [parse_variant(v) for v in (args.variant or list(DEFAULT_VARIANTS))]
     t0 = time.perf_counter()
     if args.render:
         saved = json.loads(args.json.read_text())

@@ -11,7 +11,7 @@ seed: 1
 scene:
   height: 4.0
   angle: 25
-  toe: [3.0, 1.0]
+  toe: [3.0, 1.1]
   width: 16.6
   base: 0.0
   material: {unit_weight: 19e3, cohesion: 0, friction_angle: 35, young: 20.0e6, poisson: 0.2}

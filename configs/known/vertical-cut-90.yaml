@@ -18,7 +18,7 @@ seed: 1
 scene:
   height: 4.0
   angle: 90
-  toe: [2.0, 1.0]
+  toe: [2.0, 1.1]
   width: 12.0
   base: 0.0
   material: {unit_weight: 18.5e3, cohesion: 20.0e3, friction_angle: 15.0, young: 20.0e6,

@@ -226,6 +226,14 @@ class ReductionParams(geoslope.PluginParams):
         [1.0, 1.25, 1.5, 1.75, 2.0, 2.5], min_length=2, description="reduce macro: the "
         "factors F at which the strength map is calibrated (> 0, including 1); trials run "
         "between its smallest and its largest reachable one")
+    friction_scales: list[float] = Field(
+        [1.0, 0.7, 0.5, 0.4, 0.3, 0.2, 0.1], min_length=2, description="reduce "
+        "macro of an unbonded packing of given micro parameters: the scales s of μp and μ_r "
+        "at which its friction map φ(s) is measured (> 0, including 1; "
+        "geoslope_dem.lab.friction_map)")
+    map_confinement: list[float] = Field(
+        [0.1, 0.25, 0.5, 1.0, 1.5], min_length=2, description="reduce macro of an unbonded "
+        "packing: the friction map's confining pressures σ3, × γH/2 of the scene (> 0)")
     criterion: Literal["displacement", "ratio", "energy", "displacement-or-ratio"] = Field(
         "displacement-or-ratio", description="when a trial has slid "
         "(geoslope_dem.reference.criteria): mean displacement above the toe > "
@@ -266,6 +274,12 @@ class ReductionParams(geoslope.PluginParams):
         if 1.0 not in self.map_factors or min(self.map_factors) <= 0.0:
             raise ValueError(f"map_factors: expected factors > 0 including 1, got "
                              f"{self.map_factors}")
+        if 1.0 not in self.friction_scales or min(self.friction_scales) <= 0.0:
+            raise ValueError(f"friction_scales: expected scales > 0 including 1, got "
+                             f"{self.friction_scales}")
+        if min(self.map_confinement) <= 0.0:
+            raise ValueError(f"map_confinement: expected factors of γH/2 > 0, got "
+                             f"{self.map_confinement}")
         return self
 
     def physics(self, provenance: dict) -> Physics:
@@ -283,11 +297,14 @@ class ReductionParams(geoslope.PluginParams):
 
     def reduction(self, mode: str, state: geoslope.ParticleState, scene: geoslope.Scene,
                   strength_map: StrengthMap | None = None) -> Reduction:
-        """One trial's settings of `mode` ("strength" or "gravity") on `state` in `scene`;
-        `strength_map`: reduce the macro strength by it (None: the micro strengths)."""
+        """One trial's settings of `mode` ("strength", "gravity" or "tilt") on `state` in
+        `scene`; `strength_map`: reduce the macro strength by it (None: the micro strengths)."""
         from geoslope_dem.reference.reduction import Reduction
 
+        dx, dy = scene.crest - scene.toe
         return Reduction(mode=mode, physics=self.physics(state.provenance), steps=self.steps,
                          slide_displacement=self.slide_displacement, tolerance=self.tolerance,
                          toe_level=float(scene.toe[1]), stop_when_slid=self.stop_when_slid,
-                         criterion=self.criterion, strength_map=strength_map)
+                         criterion=self.criterion, strength_map=strength_map,
+                         face_angle=float(np.degrees(np.arctan2(abs(dy), abs(dx)))),
+                         downslope=-1.0 if dx > 0 else 1.0)

@@ -108,7 +108,8 @@ class StrengthMap:
         lnf = np.log([p.factor for p in pts])
         one = next(p for p in pts if p.factor == 1.0)
         out = [np.exp(np.interp(np.log(factor), lnf, np.log([getattr(p, k) for p in pts])))
-               / getattr(one, k) for k in ("bond", "friction", "kn")]
+               / getattr(one, k) if getattr(one, k) > 0.0 else 1.0
+               for k in ("bond", "friction", "kn")]  # no bonds (a friction map): bond 1
         return out[0], out[1], out[2]
 
     def to_json(self) -> dict:

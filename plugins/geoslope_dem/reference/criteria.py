@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CRITERIA", "RECORD_EVERY", "energy_jump", "energy_slid", "verdicts"]
+__all__ = ["CRITERIA", "RECORD_EVERY", "bracket", "energy_jump", "energy_slid", "verdicts"]
 
 CRITERIA = ("displacement", "ratio", "energy", "displacement-or-ratio")
 RECORD_EVERY = 200
@@ -70,3 +70,13 @@ def energy_jump(factors: np.ndarray, end_energy: np.ndarray) -> float:
     f, e = np.asarray(factors)[order], np.log(np.maximum(np.asarray(end_energy)[order], 1e-300))
     k = int(np.argmax(np.diff(e)))
     return float(0.5 * (f[k] + f[k + 1]))
+
+
+def bracket(factors: np.ndarray, slid: np.ndarray) -> tuple[float, float]:
+    """(stood, slid): the smallest factor of the trials (T,) that `slid` (T,) bool says slid,
+    and the largest below it that stood (NaN where there is none): a criterion's bracket of F
+    on trials another criterion chose."""
+    f, s = np.asarray(factors, float), np.asarray(slid, bool)
+    hi = float(f[s].min()) if s.any() else float("nan")
+    below = f[~s & ~(f > hi)] if s.any() else f[~s]
+    return (float(below.max()) if len(below) else float("nan")), hi

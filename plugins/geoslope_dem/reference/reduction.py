@@ -9,7 +9,10 @@ shear forces, bonds) with the strengths or the load changed by a factor F:
   c / F, atan(tan φ / F) and the same E with (`geoslope_dem.lab.strength_map`): NBS, SBS
   times its bond scale, every friction coefficient times its friction scale, the
   stiffnesses times its stiffness scale;
-- ``gravity``: gravity multiplied by F.
+- ``gravity``: gravity multiplied by F;
+- ``tilt``: gravity rotated by δ towards the downslope side (its magnitude kept), so that
+  the face stands at β + δ with tan(β + δ) = F tan β (the tilt test: a cohesionless
+  slope's F is then tan φ_operative / tan β, its own φ read on the slope).
 
 A trial records its series every `RECORD_EVERY` steps and is judged by `criterion`
 (`geoslope_dem.reference.criteria`: displacement, ratio, energy, or displacement-or-ratio,
@@ -41,9 +44,10 @@ from geoslope_dem.reference.criteria import RECORD_EVERY, verdicts
 
 @dataclass(frozen=True)
 class Reduction:
-    """One trial's settings: mode "strength" or "gravity", steps, criterion and its
+    """One trial's settings: mode "strength", "gravity" or "tilt", steps, criterion and its
     thresholds, whether a trial ends once it has slid; `strength_map`: reduce the macro
-    strength by it (None: divide the micro strengths by F)."""
+    strength by it (None: divide the micro strengths by F); `face_angle` β (deg) and
+    `downslope` (+1 or -1, the x sign of the way the face looks): the tilt's."""
 
     mode: str
     physics: Physics
@@ -54,6 +58,8 @@ class Reduction:
     stop_when_slid: bool = False
     criterion: str = "displacement-or-ratio"
     strength_map: StrengthMap | None = field(default=None, repr=False)
+    face_angle: float = 0.0
+    downslope: float = -1.0
 
 
 @dataclass(frozen=True)
@@ -104,10 +110,23 @@ def trial(state: geoslope.ParticleState, red: Reduction, factor: float,
         model.scale_strength(*scales)
     elif red.mode == "gravity":
         model.set_gravity(state.gravity * factor)
+    elif red.mode == "tilt":
+        model.set_gravity(tilted(state.gravity, red.face_angle, red.downslope, factor))
     else:
-        raise ValueError(f"mode: expected 'strength' or 'gravity', got {red.mode!r}")
+        raise ValueError(f"mode: expected 'strength', 'gravity' or 'tilt', got {red.mode!r}")
     done = _run(state, red, factor, model, model.x.copy(), red.steps, keep)
     return replace(done, scales=scales)
+
+
+def tilted(gravity: np.ndarray, beta: float, downslope: float, factor: float) -> np.ndarray:
+    """(2,) `gravity` (m/s²) rotated by δ = atan(F tan β) − β (β deg, 0 < β < 90) towards
+    the x sign `downslope`, magnitude kept."""
+    if not 0.0 < beta < 90.0:
+        raise ValueError(f"tilt: expected a face angle 0 < β < 90°, got {beta}")
+    b = np.radians(beta)
+    delta = np.arctan(factor * np.tan(b)) - b
+    g = float(np.hypot(*gravity))
+    return np.array([downslope * g * np.sin(delta), -g * np.cos(delta)])
 
 
 def extend(state: geoslope.ParticleState, red: Reduction, done: Trial, steps: int) -> Trial:

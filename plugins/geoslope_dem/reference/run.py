@@ -10,7 +10,7 @@ import numpy as np
 import geoslope
 from geoslope_dem.lab.strength_map import StrengthMap, strength_map
 from geoslope_dem.params import ReductionParams
-from geoslope_dem.reference.criteria import CRITERIA
+from geoslope_dem.reference.criteria import CRITERIA, bracket
 from geoslope_dem.reference.failure_surface import extract_failure_surface
 from geoslope_dem.reference.reduction import Reduction, Trial, extend, reduction_factor
 
@@ -27,7 +27,7 @@ def run_reference(name: str, mode: str, params: ReductionParams, scene: geoslope
         raise ValueError(f"{name}: {', '.join(own)} given, but the packing's particles "
                          "carry their own (layers, extras['particle_friction']); leave "
                          f"{' and '.join(own)} out")
-    smap = _strength_map(name, mode, p, state)
+    smap = _strength_map(name, mode, p, state, scene)
     red = p.reduction(mode, state, scene, smap)
     lo, hi = (0.0, p.max_factor) if smap is None else smap.span
     fs, trials = reduction_factor(state, red, p.start, p.step, min(p.max_factor, hi),
@@ -58,10 +58,11 @@ def run_reference(name: str, mode: str, params: ReductionParams, scene: geoslope
                                     critical=critical, arrays=arrays, notes=notes)
 
 
-def _strength_map(name: str, mode: str, p: ReductionParams, state: geoslope.ParticleState
-                  ) -> StrengthMap | None:
+def _strength_map(name: str, mode: str, p: ReductionParams, state: geoslope.ParticleState,
+                  scene: geoslope.Scene) -> StrengthMap | None:
     """The strength map of a macro reduction (None: micro, or gravity). Auto is macro on a
-    packing of one calibrated material that records its calibration's inputs."""
+    packing of one calibrated material that records its calibration's inputs. Macro on an
+    unbonded packing of given micro parameters: its friction map (`lab.friction_map`)."""
     prov = state.provenance
     mappable = (prov.get("bond_rule") == "calibrated" and "calibration_inputs" in prov
                 and len(prov.get("calibration", {}).get("layers", [])) <= 1)
@@ -73,6 +74,13 @@ def _strength_map(name: str, mode: str, p: ReductionParams, state: geoslope.Part
         return None
     if not macro:
         return None
+    if prov.get("bond_rule") == "none" and not state.bonded.any():
+        from geoslope_dem.lab.friction_map import friction_map, packing_run
+
+        level = 0.5 * scene.material.unit_weight * scene.height
+        return friction_map(packing_run(state, p.reduction(mode, state, scene).physics),
+                            tuple(m * level for m in p.map_confinement),
+                            tuple(p.friction_scales))
     from geoslope_dem.calibrated_slope import recorded_calibration
 
     run, lab, cal, cache = recorded_calibration(state)
@@ -84,7 +92,7 @@ def _reduce_notes(smap: StrengthMap | None) -> str:
         return "reduce micro: NBS, SBS and every friction coefficient divided by F; "
     lo, hi = smap.span
     text = (f"reduce macro: micro parameters of a strength map (c / F, atan(tan φ / F), E "
-            f"kept) at F = {', '.join(f'{q.factor:g}' for q in smap.met)}")
+            f"kept) at F = {', '.join(f'{q.factor:.4g}' for q in smap.met)}")
     if np.isfinite(smap.unreachable):
         miss = smap.points[-1]
         text += (f"; targets unreachable from F = {smap.unreachable:g} (closest: c "
@@ -94,16 +102,10 @@ def _reduce_notes(smap: StrengthMap | None) -> str:
 
 
 def _other_criteria(trials: list[Trial], used: str) -> str:
-    """'; F by the other criteria on the same trials: ...' (bracket midpoints)."""
-    parts = []
-    for name in CRITERIA:
-        if name == used:
-            continue
-        stood = [t.factor for t in trials if not t.verdict[name]]
-        slid = [t.factor for t in trials if t.verdict[name]]
-        lo = max((f for f in stood if not slid or f < min(slid)), default=float("nan"))
-        hi = min(slid, default=float("nan"))
-        parts.append(f"{name} [{lo:.3f}, {hi:.3f}]")
+    """'; F by the other criteria on the same trials: ...' (stood, slid brackets)."""
+    f = [t.factor for t in trials]
+    parts = [f"{name} [{lo:.3f}, {hi:.3f}]" for name in CRITERIA if name != used
+             for lo, hi in [bracket(f, [t.verdict[name] for t in trials])]]
     return "; the same trials judged by the other criteria, (stood, slid) brackets: " + \
         ", ".join(parts)
 

@@ -1,0 +1,129 @@
+"""Strength map of an unbonded packing of given micro parameters (docs/calibration.md,
+"Friction map"): the one macro strength of a c = 0 material, its friction angle φ, as a
+function of the scale s of its friction coefficients μp and μ_r.
+
+Biaxial tests (`geoslope_dem.lab.biaxial`) of one specimen of the packing's radii and
+micro parameters, consolidated once with them (as the slope's packing settled), are
+sheared with μp and μ_r times s at each s of a ladder (1 included) and at confining
+pressures σ3 spanning the slope's stresses. φ(s) is their secant peak friction angle,
+asin((σ1 − σ3) / (σ1 + σ3)), averaged over the pressures (c = 0: no cohesion is fitted,
+as the known FS of a cohesionless slope uses). The map point of s reduces the macro
+strength by F(s) = tan φ(1) / tan φ(s); the F = 1 point is the given parameters, measured.
+Going down the ladder, the first s whose φ is not below the previous point's ends the map:
+below it friction no longer weakens what the interlocking gives (`StrengthMap.unreachable`:
+no larger F is reachable).
+
+The map is a `StrengthMap` (bond 0, the friction and stiffness scales interpolated in ln F),
+so a macro strength reduction runs it as it runs a calibrated one; it is cached as JSON
+beside the calibrations, named by the SHA-256 of everything it depends on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+import geoslope
+from geoslope_dem.engine.model import Physics
+from geoslope_dem.lab.biaxial import biaxial, specimens
+from geoslope_dem.lab.calibration import default_cache_dir, write_atomic
+from geoslope_dem.lab.strength_map import MapPoint, StrengthMap
+from geoslope_dem.slope import SlopeRun
+
+__all__ = ["FRICTION_MAP_VERSION", "INERTIAL_NUMBER", "SPECIMEN_WIDTH", "friction_map",
+           "packing_run", "secant_phi"]
+
+FRICTION_MAP_VERSION = 1
+"""Bump when the map's construction changes, so old cache files are not reused."""
+INERTIAL_NUMBER = 5e-4
+"""Inertial number of the map's compressions: quasi-static (< 1e-3), 5 × faster than the
+lab's 1e-4 (docs/calibration.md, "Friction map", measures what it changes)."""
+SPECIMEN_WIDTH = 20.0
+"""Specimen width in largest radii (its height twice that): ~360 disks, one specimen for
+every s, so that φ(s) / φ(1) carries the specimen's scatter once, not at each point."""
+
+
+def packing_run(state: geoslope.ParticleState, physics: Physics) -> SlopeRun:
+    """The `SlopeRun` of an unbonded numba-dem packing `state` with the restart's
+    `physics`: its recorded radii and porosity, and the density of its masses (after any
+    unit-weight match), kg/m³. ValueError if the provenance lacks the radii."""
+    prov = state.provenance
+    missing = [k for k in ("rmin", "rmax") if k not in prov]
+    if missing:
+        raise ValueError(f"reduce: macro of an unbonded packing: its provenance lacks "
+                         f"{', '.join(missing)} (a numba-dem packing records them)")
+    density = float(state.mass.sum() / (np.pi * (state.radius ** 2).sum() * state.thickness))
+    return SlopeRun(rmin=float(prov["rmin"]), rmax=float(prov["rmax"]),
+                    porosity=float(prov.get("porosity_target", SlopeRun.porosity)),
+                    physics=dataclasses.replace(physics, density=density), bond_rule="none",
+                    thickness=float(state.thickness))
+
+
+def secant_phi(peaks: np.ndarray) -> float:
+    """Mean secant friction angle (deg) of (K, 2) peak states (σ3, σ1) (Pa), c = 0."""
+    s3, s1 = np.asarray(peaks, float).T
+    return float(np.degrees(np.arcsin((s1 - s3) / (s1 + s3))).mean())
+
+
+def friction_map(run: SlopeRun, pressures: tuple[float, ...], scales: tuple[float, ...],
+                 seed: int = 1, cache_dir: Path | None = None) -> StrengthMap:
+    """The friction map of `run` (unbonded) at friction scales `scales` (> 0, including 1)
+    and confining pressures `pressures` (Pa, at least 2), on a `SPECIMEN_WIDTH` specimen
+    of `seed`; cached (see the module docstring)."""
+    ladder = sorted({float(s) for s in scales}, reverse=True)
+    if 1.0 not in ladder or ladder[-1] <= 0.0:
+        raise ValueError(f"friction_scales: expected scales > 0 including 1, got {list(scales)}")
+    if len(pressures) < 2 or min(pressures) <= 0.0:
+        raise ValueError(f"map_confinement: expected at least 2 pressures > 0, got "
+                         f"{list(pressures)}")
+    width = SPECIMEN_WIDTH * run.rmax
+    blob = json.dumps({"version": FRICTION_MAP_VERSION, "run": dataclasses.asdict(run),
+                       "pressures": [float(p) for p in pressures], "scales": ladder,
+                       "seed": seed, "width": width, "inertial_number": INERTIAL_NUMBER},
+                      default=str)
+    key = hashlib.sha256(blob.encode()).hexdigest()
+    path = (default_cache_dir() if cache_dir is None else Path(cache_dir)) / f"fmap-{key}.json"
+    if path.is_file():
+        return StrengthMap.from_json(json.loads(path.read_text()))
+    t0 = time.perf_counter()
+    spec = specimens(run, list(pressures), width, 2.0 * width, seed)
+    one = _point(run, pressures, spec, seed, 1.0, None)
+    points, unreachable = [one], float("nan")
+    for side in ([s for s in reversed(ladder) if s > 1.0], [s for s in ladder if s < 1.0]):
+        prev = one
+        for s in side:
+            q = _point(run, pressures, spec, seed, s, one)
+            # weaker friction must give a smaller φ, stronger a larger one
+            met = (q.friction_angle < prev.friction_angle) == (s < 1.0)
+            points.append(dataclasses.replace(q, met=met))
+            if not met:
+                unreachable = prev.factor if s < 1.0 else unreachable
+                break
+            prev = q
+    ordered = sorted((q for q in points if q.met), key=lambda q: q.factor)
+    out = StrengthMap(tuple(ordered + [q for q in points if not q.met]), unreachable, key,
+                      time.perf_counter() - t0)
+    write_atomic(path, out.to_json())
+    return out
+
+
+def _point(run: SlopeRun, pressures: tuple[float, ...], spec: list, seed: int, s: float,
+           one: MapPoint | None) -> MapPoint:
+    """The map point of friction scale `s` on the consolidated specimens `spec`; `one`: the
+    s = 1 point (None: this is it, F = 1)."""
+    p = run.physics
+    scaled = dataclasses.replace(p, friction=p.friction * s,
+                                 rolling_friction=p.rolling_friction * s)
+    width = SPECIMEN_WIDTH * run.rmax
+    res = biaxial(dataclasses.replace(run, physics=scaled), 0.0, 0.0, list(pressures),
+                  width, 2.0 * width, seed, consolidated=spec, inertial_number=INERTIAL_NUMBER)
+    phi = secant_phi(np.array([t.peak for t in res.tests]))
+    factor = 1.0 if one is None else float(np.tan(np.radians(one.friction_angle))
+                                            / np.tan(np.radians(phi)))
+    return MapPoint(factor, p.kn, 0.0, scaled.friction, scaled.rolling_friction, 0.0, phi,
+                    res.young, True, len(pressures))

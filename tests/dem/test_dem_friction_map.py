@@ -1,0 +1,72 @@
+"""Macro strength reduction of an unbonded packing of given micro parameters: its friction
+map φ(s), and the tilt test's gravity; the criteria's brackets on the same trials."""
+
+import numpy as np
+import pytest
+from geoslope_dem.lab import friction_map as fm
+from geoslope_dem.lab import strength_map as sm
+from geoslope_dem.params import DemParams, ReductionParams
+from geoslope_dem.reference.criteria import bracket
+from geoslope_dem.reference.reduction import tilted
+from pydantic import ValidationError
+
+
+@pytest.mark.parametrize("beta,factor,side", [(25.0, 1.0, -1.0), (25.0, 1.6, -1.0),
+                                              (60.0, 1.2, 1.0)])
+def test_the_tilt_keeps_gravity_and_steepens_the_face(beta, factor, side):
+    g = tilted(np.array([0.0, -9.81]), beta, side, factor)
+    assert np.hypot(*g) == pytest.approx(9.81)
+    delta = np.degrees(np.arctan2(abs(g[0]), -g[1]))
+    assert np.tan(np.radians(beta + delta)) == pytest.approx(factor * np.tan(np.radians(beta)))
+    assert g[0] == 0.0 if factor == 1.0 else np.sign(g[0]) == side
+    with pytest.raises(ValueError, match="face angle"):
+        tilted(np.array([0.0, -9.81]), 90.0, side, factor)
+
+
+def test_a_criterions_bracket_on_trials_another_chose():
+    f = [1.0, 1.25, 1.5, 1.375, 1.4375]
+    assert bracket(f, [False, False, True, False, True]) == (1.375, 1.4375)
+    assert bracket(f, [False, True, True, True, True]) == (1.0, 1.25)
+    lo, hi = bracket(f, [False] * 5)
+    assert lo == 1.5 and np.isnan(hi)
+    lo, hi = bracket([1.0, 2.0], [True, True])
+    assert np.isnan(lo) and hi == 1.0
+
+
+def test_a_map_without_bonds_scales_friction_only():
+    def point(f, mu):
+        return sm.MapPoint(f, 2e7, 0.0, mu, mu, 0.0, 30.0 / f, 2e7, True, 3)
+
+    smap = sm.StrengthMap((point(1.0, 0.5), point(2.0, 0.1)), float("nan"), "k", 0.0)
+    bond, mu, kn = smap.scales(np.sqrt(2.0))
+    assert (bond, kn) == (1.0, 1.0) and mu == pytest.approx(np.sqrt(0.2))
+
+
+@pytest.mark.parametrize("bad", [{"friction_scales": [0.5, 0.2]},
+                                 {"friction_scales": [1.0, 0.0]},
+                                 {"map_confinement": [0.0, 1.0]}])
+def test_bad_map_keys_are_refused_by_name(bad):
+    with pytest.raises(ValidationError, match=next(iter(bad))):
+        ReductionParams(**bad)
+
+
+def test_the_friction_map_weakens_with_friction_and_is_cached(tmp_path, monkeypatch):
+    monkeypatch.setattr(fm, "SPECIMEN_WIDTH", 8.0)
+    run = DemParams(friction=0.5, rolling_friction=0.5, bond_rule="none").run()
+    smap = fm.friction_map(run, (20e3, 40e3), (1.0, 0.2), seed=3, cache_dir=tmp_path)
+    one, weak = smap.points
+    assert (one.factor, one.friction, one.rolling_friction) == (1.0, 0.5, 0.5)
+    assert weak.friction == pytest.approx(0.1) and weak.rolling_friction == pytest.approx(0.1)
+    assert weak.friction_angle < one.friction_angle and weak.met
+    assert weak.factor == pytest.approx(np.tan(np.radians(one.friction_angle))
+                                        / np.tan(np.radians(weak.friction_angle)))
+    assert smap.scales(weak.factor) == pytest.approx((1.0, 0.2, 1.0))
+
+    def no_dem(*a, **k):
+        raise AssertionError("the cached map ran the DEM")
+
+    monkeypatch.setattr(fm, "biaxial", no_dem)
+    monkeypatch.setattr(fm, "specimens", no_dem)
+    assert fm.friction_map(run, (20e3, 40e3), (1.0, 0.2), seed=3, cache_dir=tmp_path) == smap
+    with pytest.raises(ValueError, match="friction_scales"):
+        fm.friction_map(run, (20e3, 40e3), (0.5, 0.2), cache_dir=tmp_path)
