@@ -59,6 +59,13 @@ DEFAULT_VARIANTS = ("macro:reduce=macro", "micro:reduce=micro")
 CALIBRATED_FROM = {"vertical-cut-90": "configs/paper-case.yaml"}
 """The study whose calibration a known case's given micro parameters are (scaled); a case
 with ``calibrate: true`` (griffiths-lane-1) is calibrated at each size instead."""
+CALIBRATION_KEYS = {"vertical-cut-90": "9baae09caf0c"}
+"""The calibration cache key (prefix) of the calibration a case's given micro parameters
+are: configs/known/vertical-cut-90.yaml holds the paper case's calibration at 8f9941d
+(kn 9.99e7 N/m, μp 0.2029, S 11.8 kN), not the one shipped since (780afb3b…)."""
+CALIBRATION_MAP_FACTORS = (1.0, 1.25, 1.5, 1.75)
+"""The factors of the strength map of those calibrations (the paper case's is cached at
+these: docs/calibration.md, "Strength map")."""
 
 
 def load(case: str, size: float, seed: int, sets: list[str] = ()):
@@ -130,16 +137,39 @@ def scene_angle(study) -> float:
 
 
 def calibration_of(case: str):
-    """The calibration the micro parameters of `case` come from: that of the suite study
-    `CALIBRATED_FROM[case]` (cached under ~/.cache/geoslope/calibration; else it runs,
-    ~5 min on one core)."""
+    """The calibration the micro parameters of `case` come from: the one of key
+    `CALIBRATION_KEYS[case]` in the calibration cache (the paper case's as calibrated before
+    its calibration was shipped), else the suite study `CALIBRATED_FROM[case]`'s (shipped or
+    cached; else it runs, ~5 min on one core)."""
     from geoslope_dem.calibrated_slope import material_calibration
+    from geoslope_dem.lab.calibration import Calibration, default_cache_dir
+
+    from geoslope.study.config import load_study
+
+    found = sorted(default_cache_dir().glob(f"{CALIBRATION_KEYS.get(case, '-')}*.json"))
+    if found:
+        return Calibration.from_json(json.loads(found[0].read_text()))
+    study = load_study(ROOT / CALIBRATED_FROM[case])
+    p = study.source.params
+    return material_calibration(study.scene, p.run(study.scene), p.calibration)
+
+
+def calibration_map(case: str, factors: list[float]):
+    """The strength map (`geoslope_dem.lab.strength_map`) of the calibration `case`'s given
+    micro parameters are (`calibration_of`), at `factors`: cached beside it, else each
+    point is a calibration (~5 min on one core)."""
+    from geoslope_dem.calibrated_slope import lab_settings
+    from geoslope_dem.lab.calibration_table import table_start
+    from geoslope_dem.lab.strength_map import strength_map
 
     from geoslope.study.config import load_study
 
     study = load_study(ROOT / CALIBRATED_FROM[case])
     p = study.source.params
-    return material_calibration(study.scene, p.run(study.scene), p.calibration)
+    run = p.run(study.scene)
+    lab = lab_settings(study.scene, run, p.calibration)
+    start = table_start(run, calibration_of(case).targets, lab, frozenset())
+    return strength_map(start.run, lab, calibration_of(case), tuple(factors))
 
 
 def reached(study) -> tuple[float, float]:
@@ -177,8 +207,10 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
     for label, keys in variants:
         t = time.perf_counter()
         try:
+            smap = (calibration_map(case, keys.get("map_factors", CALIBRATION_MAP_FACTORS))
+                    if keys.get("reduce") == "macro" and case in CALIBRATED_FROM else None)
             res = run_reference("dem-strength-reduction", "strength", ReductionParams(**keys),
-                                scene, state, 0)
+                                scene, state, 0, smap)
         except ValueError as err:  # a variant this packing cannot run: said in the table
             out.setdefault("errors", {})[label] = str(err)
             out["strength"][label] = float("nan")

@@ -50,14 +50,18 @@ every s, so that φ(s) / φ(1) carries the specimen's scatter once, not at each 
 
 def packing_run(state: geoslope.ParticleState, physics: Physics) -> SlopeRun:
     """The `SlopeRun` of an unbonded numba-dem packing `state` with the restart's
-    `physics`: its recorded radii and porosity, and the density of its masses (after any
-    unit-weight match), kg/m³. ValueError if the provenance lacks the radii."""
+    `physics`: its recorded radii and porosity, and the density it was built with (kg/m³:
+    its masses' over the recorded unit-weight mass factor, which differs from seed to seed,
+    so that the packings of one study share a map). ValueError if the provenance lacks the
+    radii."""
     prov = state.provenance
     missing = [k for k in ("rmin", "rmax") if k not in prov]
     if missing:
         raise ValueError(f"reduce: macro of an unbonded packing: its provenance lacks "
                          f"{', '.join(missing)} (a numba-dem packing records them)")
-    density = float(state.mass.sum() / (np.pi * (state.radius ** 2).sum() * state.thickness))
+    density = float(state.mass.sum() / (np.pi * (state.radius ** 2).sum() * state.thickness)
+                    / prov.get("unit_weight_mass_factor", 1.0))
+    density = float(f"{density:.6g}")  # the configured value, not its rounding errors
     return SlopeRun(rmin=float(prov["rmin"]), rmax=float(prov["rmax"]),
                     porosity=float(prov.get("porosity_target", SlopeRun.porosity)),
                     physics=dataclasses.replace(physics, density=density), bond_rule="none",

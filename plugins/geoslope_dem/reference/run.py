@@ -16,18 +16,24 @@ from geoslope_dem.reference.reduction import Reduction, Trial, extend, reduction
 
 
 def run_reference(name: str, mode: str, params: ReductionParams, scene: geoslope.Scene,
-                  state: geoslope.ParticleState, n_surfaces: int) -> geoslope.ReferenceResult:
+                  state: geoslope.ParticleState, n_surfaces: int,
+                  smap: StrengthMap | None = None) -> geoslope.ReferenceResult:
     """The reference method `name` of `mode` ("strength" or "gravity") on `state`:
     ``fs_min`` = F, NaN if it does not slide up to ``params.max_factor`` (reduce macro:
     the strength map's largest reachable F); no FS of the `n_surfaces` given surfaces
-    (NaN, flag 1)."""
+    (NaN, flag 1). `smap`: the strength map of a macro reduction of a packing whose given
+    micro parameters are a calibration's (its scales multiply the packing's own), instead
+    of the one `params` and the packing's provenance give."""
     p = params
     own = [k for k in ("friction", "rolling_friction") if getattr(p, k) is not None]
     if own and "particle_friction" in state.extras:
         raise ValueError(f"{name}: {', '.join(own)} given, but the packing's particles "
                          "carry their own (layers, extras['particle_friction']); leave "
                          f"{' and '.join(own)} out")
-    smap = _strength_map(name, mode, p, state, scene)
+    if smap is None:
+        smap = _strength_map(name, mode, p, state, scene)
+    elif mode != "strength":
+        raise ValueError(f"{name}: a strength map applies to dem-strength-reduction only")
     red = p.reduction(mode, state, scene, smap)
     lo, hi = (0.0, p.max_factor) if smap is None else smap.span
     fs, trials = reduction_factor(state, red, p.start, p.step, min(p.max_factor, hi),
