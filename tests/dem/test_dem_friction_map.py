@@ -39,7 +39,7 @@ def test_a_map_without_bonds_scales_friction_only():
 
     smap = sm.StrengthMap((point(1.0, 0.5), point(2.0, 0.1)), float("nan"), "k", 0.0)
     bond, mu, kn = smap.scales(np.sqrt(2.0))
-    assert (bond, kn) == (1.0, 1.0) and mu == pytest.approx(np.sqrt(0.2))
+    assert bond == 1.0 and kn == pytest.approx(1.0) and mu == pytest.approx(np.sqrt(0.2))
 
 
 @pytest.mark.parametrize("bad", [{"friction_scales": [0.5, 0.2]},
