@@ -5,18 +5,21 @@ docs/validation.md, "Known cases").
         [--variant LABEL[:key=value,...] ...] [--workers N] [--markdown PATH]
         [--json PATH [--render]] [--known-from PATH]
 
-With the macro-srm branch: ``PYTHONPATH=/work/wt/macro-srm:/work/wt/macro-srm/plugins``
-and e.g. ``--variant macro:reduce=macro,criterion=energy``; ``--known-from`` an earlier
+E.g. ``--variant macro-energy:reduce=macro,criterion=energy``; ``--known-from`` an earlier
 ``--json`` saves re-measuring the known FS (the cohesionless biaxial tests).
 
 Each study of configs/known/ is built at each particle size H / r̄ (its radii scaled from
 the study's own H / r̄ 20 and, where the bonds are given, NBS = SBS with them: in 2D a disk
 packing scaled by λ with bonds ∝ λ has the same c, φ, E, docs/calibration.md "Graded
 packings") and each seed; on each packing run the DEM strength reduction once per
-`--variant` (LABEL, then `dem-strength-reduction` parameters, e.g. ``micro`` = today's
-defaults, or the keys another reduction mode needs) and the DEM gravity increase once
-(its defaults). A slope of c = 0 has an FS that does not depend on gravity
-(FS = tan φ / tan β): the gravity increase runs only its trial at ``max_factor`` there.
+`--variant` (LABEL, then `dem-strength-reduction` parameters; default `DEFAULT_VARIANTS`:
+``macro`` and ``micro``) and the DEM gravity increase once (its defaults). A macro variant
+of a case whose given micro parameters are a calibration's (vertical-cut-90) runs that
+calibration's strength map (`calibration_map`); of an unbonded case, the packing's friction
+map (docs/calibration.md, "Friction map"). On a c = 0 case the tilt test too (gravity
+rotated until the slope slides: F = tan(β + δ) / tan β, the slope's own φ). A slope of
+c = 0 has an FS that does not depend on gravity (FS = tan φ / tan β): the gravity increase
+runs only its trial at ``max_factor`` there.
 
 The known FS of each case (`KNOWN`):
 - ``cohesionless-25``: tan φ_m / tan β, φ_m the secant peak friction angle (c = 0) of
@@ -30,7 +33,8 @@ The known FS of each case (`KNOWN`):
 
 One markdown table (stdout, and `--markdown`): per case, size, variant: FS per seed, mean,
 error against the known FS, seed CV, the size-to-size difference (size against the first
-size's mean); then the gravity increase alike.
+size's mean); then the gravity increase and the tilt test alike. A second: per case, size
+and variant, the F of each failure criterion on the same trials (`criteria_table`).
 """
 
 from __future__ import annotations
