@@ -217,7 +217,9 @@ class ReductionParams(geoslope.PluginParams):
     reduce: Literal["auto", "macro", "micro"] = Field(
         "micro", description="dem-strength-reduction: what trial F reduces. 'macro': the "
         "packing's c / F and atan(tan φ / F), E kept, by micro parameters from a strength "
-        "map built on the packing's calibration (a calibrated packing only); 'micro': NBS, "
+        "map built on the packing's calibration (a calibrated packing), or, on an unbonded "
+        "packing of given micro parameters, μp and μ_r scaled by its friction map "
+        "(geoslope_dem.lab.friction_map); 'micro': NBS, "
         "SBS and every friction coefficient divided by F; 'auto': macro for a packing of one "
         "calibrated material that records its calibration_inputs, else micro "
         "(docs/validation.md, \"Where the DEM itself fails\"; micro is the default while "
