@@ -279,12 +279,16 @@ def stats(values: list[float]) -> tuple[float, float]:
 
 
 def _cell(row: dict, fs: float, method: str) -> str:
-    """One seed's FS, or why there is none: collapsed, or (gravity) stood at every F tried."""
+    """One seed's FS, or why there is none: collapsed, or stood at every F tried (gravity;
+    a strength reduction whose every criterion says stood up to its largest F)."""
     if "collapsed" in row:
         return "collapsed"
     trials = row.get("gravity_trials", [])
     if method == "gravity" and not np.isfinite(fs) and trials and not any(s for _, s in trials):
         return f"> {max(f for f, _ in trials):g} (stands)"
+    brackets = row.get("criteria", {}).get(method, {})
+    if not np.isfinite(fs) and brackets and all(np.isnan(b[1]) for b in brackets.values()):
+        return f"> {max(b[0] for b in brackets.values()):g} (stands)"
     return f"{fs:.3f}"
 
 
