@@ -335,7 +335,7 @@ def criteria_table(rows: list[dict], known: dict, variants: list[str], sizes: li
         for size in sizes:
             sel = [r for r in rows if r["case"] == case and r["size"] == size]
             for label in [*variants, "tilt"]:
-                got = [r["tilt_criteria"] if label == "tilt" else r.get("criteria", {})
+                got = [r.get("tilt_criteria") if label == "tilt" else r.get("criteria", {})
                        .get(label) for r in sel]
                 got = [g for g in got if g]
                 if not got:

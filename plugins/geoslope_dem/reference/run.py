@@ -87,6 +87,11 @@ def _strength_map(name: str, mode: str, p: ReductionParams, state: geoslope.Part
         return friction_map(packing_run(state, p.reduction(mode, state, scene).physics),
                             tuple(m * level for m in p.map_confinement),
                             tuple(p.friction_scales))
+    if prov.get("bond_rule") != "calibrated":
+        raise ValueError(f"{name}: reduce: macro needs a calibrated packing (numba-dem with "
+                         "calibrate: true, its calibration's strength map) or an unbonded one "
+                         "(bond_rule: none, its friction map); this one has bond_rule "
+                         f"{prov.get('bond_rule')!r}; use reduce: micro")
     from geoslope_dem.calibrated_slope import recorded_calibration
 
     run, lab, cal, cache = recorded_calibration(state)
