@@ -67,6 +67,7 @@ def test_the_friction_map_weakens_with_friction_and_is_cached(tmp_path, monkeypa
 
     monkeypatch.setattr(fm, "biaxial", no_dem)
     monkeypatch.setattr(fm, "specimens", no_dem)
-    assert fm.friction_map(run, (20e3, 40e3), (1.0, 0.2), seed=3, cache_dir=tmp_path) == smap
+    again = fm.friction_map(run, (20e3, 40e3), (1.0, 0.2), seed=3, cache_dir=tmp_path)
+    assert (again.points, again.key) == (smap.points, smap.key)
     with pytest.raises(ValueError, match="friction_scales"):
         fm.friction_map(run, (20e3, 40e3), (0.5, 0.2), cache_dir=tmp_path)
