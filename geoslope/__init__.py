@@ -45,7 +45,7 @@ from geoslope.roles.base import (
     WeightModel,
 )
 from geoslope.roles.hookspecs import hookimpl
-from geoslope.roles.registry import surface_from_params
+from geoslope.roles.registry import plugin_class, surface_from_params
 from geoslope.runtime.progress import progress_bar
 from geoslope.runtime.threads import thread_budget
 
@@ -64,7 +64,7 @@ __all__ = [
     "SurfaceGenerator", "surface_from_params", "surface_kinds",
     "VoidGraph", "Walls", "WeightModel", "agreement", "cohesion_bond_strength",
     "contact_force_vectors", "hookimpl", "inside_polygon", "load_results",
-    "particles_touching_walls", "polygon_area",
+    "particles_touching_walls", "plugin_class", "polygon_area",
     "progress_bar", "slope_scene", "surface_distance", "thread_budget", "__version__",
 ]
 

@@ -82,7 +82,7 @@ import numpy as np
 
 from geoslope.method.settings import ReductionConfig
 from geoslope.model.edge_sequence import EdgeWeights
-from geoslope.roles.base import FailureCriterion, SofteningLaw
+from geoslope.roles.base import READ_ONLY_HINT, FailureCriterion, SofteningLaw, read_only
 from geoslope.runtime.progress import progress_bar
 
 __all__ = ["ReductionResult", "reduce_strength", "pack_weights", "ratio_table", "law_ratio"]
@@ -441,13 +441,14 @@ class _Engine:
     """The flat state of one `reduce_strength` call: a 'lo' (last standing) and 'hi' state."""
 
     def __init__(self, e1, e2pre, e2post, e2fix, e3, ptr, table, impact, criterion, fixed_point,
-                 net_runs):
+                 net_runs, fields):
         self.e1, self.e2pre, self.e2post, self.e2fix = e1, e2pre, e2post, e2fix
         self.initial, self.ptr = e3, ptr
         self.table = table
         self.impact, self.fixed_point = impact, fixed_point
         self.criterion, self.criterion_label = criterion
         self.net_runs = net_runs
+        self.fields = fields
         n_e, n_s = len(e1), len(ptr) - 1
         self.lo = (e3.copy(), e1.copy(), np.zeros(n_e))
         self.hi = (e3.copy(), e1.copy(), np.zeros(n_e))
@@ -475,14 +476,19 @@ class _Engine:
         broken, load, cap = state
         if len(seqs) == len(self.ptr) - 1:  # all sequences, in order: no gather needed
             arrays = (self.e1, broken, load, cap, self.ptr)
+            fields = self.fields
         else:
             idx, sub_ptr = _edge_index(seqs, self.ptr)
             arrays = (self.e1[idx], broken[idx], load[idx], cap[idx], sub_ptr)
+            fields = {name: value[idx] for name, value in self.fields.items()}
         try:
-            out = np.asarray(self.criterion.slid(*arrays, f))
+            out = np.asarray(self.criterion.slid(*map(read_only, arrays), f, **{
+                name: read_only(value) for name, value in fields.items()}))
         except Exception as exc:
+            hint = (f"; {READ_ONLY_HINT}" if isinstance(exc, ValueError)
+                    and "read-only" in str(exc) else "")
             raise ValueError(f"{self.criterion_label}: slid() at F = {f:.4g} raised "
-                             f"{type(exc).__name__}: {exc}") from exc
+                             f"{type(exc).__name__}: {exc}{hint}") from exc
         if out.shape != (len(seqs),):
             raise ValueError(f"{self.criterion_label}: slid() at F = {f:.4g} returned shape "
                              f"{out.shape}, expected ({len(seqs)},): one bool per sequence")
@@ -500,7 +506,8 @@ class _Engine:
 def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
                     laws: list[SofteningLaw] | SofteningLaw,
                     settings: ReductionConfig = ReductionConfig(), impact_factor: float = 2.0,
-                    passing: str = "edge", criterion_label: str | None = None) -> ReductionResult:
+                    passing: str = "edge", criterion_label: str | None = None,
+                    fields: dict[str, np.ndarray] | None = None) -> ReductionResult:
     """Factor of safety of every sequence by progressive strength reduction.
 
     Parameters
@@ -535,6 +542,8 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
         redistribution, docs/method.md). "run" needs ``mode="fixed-point"``.
     criterion_label : str, optional
         How errors of ``criterion.slid`` name the criterion (default: its name and module).
+    fields : dict of str to (E,) arrays, optional
+        Packing fields the criterion reads, per edge: keyword arguments of ``slid``.
 
     Returns
     -------
@@ -551,11 +560,10 @@ def reduce_strength(weights: list[EdgeWeights], criterion: FailureCriterion,
                          "load edge by edge)")
     e1, e2pre, e2post, e2fix, e3, ptr = pack_weights(weights)
     n_s = len(weights)
-    label = criterion_label or (f"criterion plugin {criterion.name!r} "
-                                f"({type(criterion).__module__})")
+    label = criterion_label or f"criterion plugin {criterion.name!r} ({criterion.__module__})"
     eng = _Engine(e1, e2pre, e2post, e2fix, e3, ptr, ratio_table(laws, ptr),
                   float(impact_factor), (criterion, label), mode == "fixed-point",
-                  passing == "run")
+                  passing == "run", dict(fields or {}))
     scan = start + step * np.arange(int(math.floor((stop - start) / step + 1e-9)) + 1)
     fs_hi = np.full(n_s, np.nan)
     active = np.arange(n_s, dtype=np.int64)

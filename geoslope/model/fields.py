@@ -26,7 +26,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["FieldInfo", "FIELDS", "LOCATIONS", "CORE_LOCATIONS", "declaration_problems",
+__all__ = ["FieldInfo", "FIELDS", "LOCATIONS", "CORE_LOCATIONS", "EDGE_STATE_FIELDS",
+           "declaration_problems",
            "unmet_reads", "undeclared_writes", "provided"]
 
 
@@ -140,6 +141,12 @@ FIELDS: dict[str, FieldInfo] = dict([
 ])
 """Field name -> `FieldInfo`, grouped by location."""
 
+EDGE_STATE_FIELDS: dict[str, str] = {
+    n: "contact" if f.shape.startswith("(M") else "particle" for n, f in FIELDS.items()
+    if f.location == "state" and f.shape.startswith(("(M", "(N"))}
+"""The packing's fields a failure criterion can read, one value per edge: per contact (at
+the edge's contact) or per particle (at the edge's sliding-mass particle)."""
+
 
 def declaration_problems(cls: type) -> list[str]:
     """What is wrong with a plugin class's ``reads`` / ``writes`` against the catalogue.
@@ -167,6 +174,11 @@ def declaration_problems(cls: type) -> list[str]:
                         f"writes {where}")
     reads_state = [n for n in getattr(cls, "reads", ())
                    if n in FIELDS and FIELDS[n].location == "state"]
+    not_per_edge = [n for n in reads_state if n not in EDGE_STATE_FIELDS]
+    if getattr(cls, "role", "") == "criterion" and not_per_edge:
+        problems.append(f"reads packing field(s) {', '.join(map(repr, not_per_edge))}, but a "
+                        "criterion gets packing fields per edge: only those per contact (M) or "
+                        "per particle (N)")
     if reads_state and getattr(cls, "needs_state", True) is False:
         problems.append(f"reads packing field(s) {', '.join(map(repr, reads_state))} but "
                         "sets needs_state = False")

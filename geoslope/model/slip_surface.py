@@ -20,14 +20,17 @@ For a circle the frame is taken at p itself (radial direction of p), so that
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
+from importlib.metadata import packages_distributions
 from typing import ClassVar
 
 import numpy as np
 
 from geoslope.model.state import distance_to_segments
 
-__all__ = ["SlipSurface", "CircularSurface", "PolylineSurface", "surface_kinds"]
+__all__ = ["SlipSurface", "CircularSurface", "PolylineSurface", "SurfaceKindError",
+           "surface_kinds", "kind_label"]
 
 _KINDS: dict[str, type[SlipSurface]] = {}
 
@@ -39,12 +42,83 @@ def _rot_out(s: np.ndarray, facing: int) -> np.ndarray:
     return np.stack([s[:, 1], -s[:, 0]], axis=1)
 
 
+class SurfaceKindError(ValueError):
+    """A surface kind's `SlipSurface.signed_distance` or `SlipSurface.frame` returned what
+    the core cannot use; the message names the kind, its class, module and package."""
+
+
+@functools.cache
+def _package_of(module: str) -> str:
+    top = module.split(".")[0]
+    return ", ".join(packages_distributions().get(top, [top]))
+
+
+def kind_label(cls: type) -> str:
+    """How errors name the plugin code behind a surface kind: kind, class, module, package."""
+    return (f"surface kind {cls.kind!r} (class {cls.__qualname__}, module {cls.__module__}, "
+            f"package {_package_of(cls.__module__)})")
+
+
+def _finite_rows(p: np.ndarray) -> np.ndarray:
+    return np.isfinite(p).all(axis=1)
+
+
+def _check_array(cls: type, call: str, what: str, value, shape: tuple, p: np.ndarray) -> None:
+    """Refuse `value` (one output of `call`) unless it has `shape` and is finite at every
+    finite point of `p` (K, 2): a NaN point (the graph's outside vertex) may give NaN."""
+    value = np.asarray(value)
+    if value.shape != shape:
+        raise SurfaceKindError(f"{kind_label(cls)}: {call} returned {what} of shape "
+                               f"{value.shape} for {len(p)} points, expected {shape}")
+    if not len(p):
+        return
+    bad = ~np.isfinite(value.reshape(len(p), -1)).all(axis=1) & _finite_rows(p)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise SurfaceKindError(f"{kind_label(cls)}: {call} returned {int(bad.sum())} "
+                               f"non-finite {what} value(s) at finite points (first at "
+                               f"({p[k, 0]:.6g}, {p[k, 1]:.6g}) m)")
+
+
+def _checked_distance(method):
+    """`signed_distance` refusing a result that is not (K,) or not finite (`_check_array`)."""
+    @functools.wraps(method)
+    def signed_distance(self, p):
+        out = method(self, p)
+        q = np.atleast_2d(np.asarray(p, float))
+        _check_array(type(self), "signed_distance()", "distance", out, (len(q),), q)
+        return out
+
+    signed_distance.checked = True
+    return signed_distance
+
+
+def _checked_frame(method):
+    """`frame` refusing S′, N′ not (K, 2) or arm not (K,), or non-finite (`_check_array`)."""
+    @functools.wraps(method)
+    def frame(self, p):
+        out = method(self, p)
+        q = np.atleast_2d(np.asarray(p, float))
+        if not (isinstance(out, tuple | list) and len(out) == 3):
+            raise SurfaceKindError(f"{kind_label(type(self))}: frame() returned "
+                                   f"{type(out).__name__}, expected (S′, N′, arm)")
+        for what, value, shape in zip(("S′", "N′", "arm"), out,
+                                      ((len(q), 2), (len(q), 2), (len(q),)), strict=True):
+            _check_array(type(self), "frame()", what, value, shape, q)
+        return out
+
+    frame.checked = True
+    return frame
+
+
 class SlipSurface:
     """A trial slip surface. Subclasses define the geometry.
 
     A subclass that sets ``kind`` (a name not yet taken) is registered under it, and
     must define `from_params`, `params`, `signed_distance`, `frame`, `sample` and
-    `arc_position`; `pivot`, `param_names` and `describe` are optional.
+    `arc_position`; `pivot`, `param_names` and `describe` are optional. What its
+    `signed_distance` and `frame` return is checked on every call (shapes, finite values
+    at finite points): a `SurfaceKindError` names the kind's class and package.
     """
 
     kind: ClassVar[str] = ""
@@ -54,6 +128,11 @@ class SlipSurface:
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
+        for name, checked in (("signed_distance", _checked_distance),
+                              ("frame", _checked_frame)):
+            method = cls.__dict__.get(name)
+            if callable(method) and not getattr(method, "checked", False):
+                setattr(cls, name, checked(method))
         kind = cls.__dict__.get("kind")
         if not kind:
             return  # an abstract intermediate class, or a subclass of a registered kind

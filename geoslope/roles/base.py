@@ -40,8 +40,19 @@ if TYPE_CHECKING:
 __all__ = [
     "PluginParams", "Plugin", "ParticleSource", "GraphBuilder", "SurfaceGenerator",
     "WeightModel", "SofteningModel", "SofteningLaw", "FailureCriterion", "ReferenceMethod",
-    "ReferenceResult", "SearchContext", "ROLES",
+    "ReferenceResult", "SearchContext", "ROLES", "read_only", "READ_ONLY_HINT",
 ]
+
+READ_ONLY_HINT = ("the arrays geoslope hands a plugin are read-only (numpy flags.writeable = "
+                  "False): work on a copy (np.array(x)) instead")
+"""What an error adds when a plugin wrote into an array the core handed it."""
+
+
+def read_only(a: np.ndarray) -> np.ndarray:
+    """A view of `a` that cannot be written (no copy): what the core hands a plugin."""
+    view = np.asarray(a).view()
+    view.flags.writeable = False
+    return view
 
 
 class PluginParams(Settings):
@@ -173,6 +184,10 @@ class SurfaceGenerator(Plugin):
     """True if the generator searches the packing's void graph with the study's weight
     model: the runner builds the graph first and calls `search` instead of `generate`
     (set ``needs_state`` too; a study without a particle source is refused)."""
+    kinds: ClassVar[tuple[str, ...] | None] = None
+    """The surface kinds (`SlipSurface.kind`) it returns, None if not known before it runs:
+    ``geoslope validate`` checks them against the references' `ReferenceMethod.kinds`
+    when the generator needs the packing (otherwise it sees the surfaces themselves)."""
 
     @abstractmethod
     def generate(self, scene: Scene, state: ParticleState | None) -> list[SlipSurface]:
@@ -318,9 +333,12 @@ class FailureCriterion(Plugin):
         """Which of the S sequences have slid at trial factor `factor` (> 0).
 
         `e1`, `load`, `capacity` (E,) float in the weights' units, `broken` (E,) bool,
-        `ptr` (S+1,) int64. Must return an (S,) bool array and must not modify the
-        arrays (the engine reuses them). An exception is reported as a ValueError
-        naming the plugin.
+        `ptr` (S+1,) int64. A criterion that reads packing fields (``reads``, a field per
+        contact or per particle) gets each as a keyword argument of its name after
+        `factor`, one value per edge like the others: a contact field at the edge's
+        contact, a particle field at its sliding-mass particle. Must return an (S,) bool
+        array; every array is read-only (the engine reuses them). An exception is
+        reported as a ValueError naming the plugin.
         """
         raise NotImplementedError
 
@@ -356,6 +374,10 @@ class ReferenceMethod(Plugin):
     needs_state: ClassVar[bool] = False
     """True if `evaluate` needs the packing (a study without a particle source that
     names the method is refused)."""
+    kinds: ClassVar[tuple[str, ...] | None] = None
+    """The surface kinds (`SlipSurface.kind`) `evaluate` takes, None for any. A study
+    whose surfaces include another kind is warned by ``geoslope validate``; the run hands
+    the method only the surfaces of its kinds and marks the others not evaluated (NaN)."""
 
     @abstractmethod
     def evaluate(self, scene: Scene, surfaces: list[SlipSurface],

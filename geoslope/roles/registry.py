@@ -24,7 +24,7 @@ from geoslope.roles import hookspecs
 from geoslope.roles.base import ROLES, Plugin
 
 __all__ = ["PluginRegistry", "PluginError", "get_registry", "surface_from_params",
-           "ENTRY_POINT_GROUP"]
+           "plugin_class", "ENTRY_POINT_GROUP"]
 
 ENTRY_POINT_GROUP = "geoslope"
 
@@ -172,6 +172,35 @@ def get_registry(reload: bool = False) -> PluginRegistry:
     if _REGISTRY is None or reload:
         _REGISTRY = PluginRegistry()
     return _REGISTRY
+
+
+def plugin_class(role: str, name: str) -> type[Plugin]:
+    """The installed plugin class of `role` named `name`, to subclass (docs/plugin-authoring.md,
+    "Extending a built-in plugin"): ``class Mine(geoslope.plugin_class("weights",
+    "mohr-coulomb"))``. Safe at the top of a plugin module, while the registry itself is
+    loading it: it reads the entry-point modules' hooks directly (a module still being
+    imported is skipped), not through the registry. PluginError lists the choices."""
+    if role not in ROLES:
+        raise PluginError(f"unknown role {role!r}; roles are {', '.join(ROLES)}")
+    modules = [] if _REGISTRY is None else [m for m in _REGISTRY.pm.get_plugins()]
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            modules.append(ep.load())
+        except Exception:  # the registry reports broken plugins
+            continue
+    names = set()
+    for module in modules:
+        hook = getattr(module, HOOKS[role], None)
+        try:
+            classes = (hook() or []) if callable(hook) else []
+        except Exception:  # reported by the registry, charged to its plugin
+            continue
+        for cls in classes:
+            if getattr(cls, "name", None) == name:
+                return cls
+            names.add(getattr(cls, "name", "?"))
+    raise PluginError(f"no {role} plugin named {name!r} to extend; installed: "
+                      f"{', '.join(sorted(names)) or '(none)'}")
 
 
 def surface_from_params(kind: str, params: np.ndarray, facing: int = -1) -> SlipSurface:

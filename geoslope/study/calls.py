@@ -6,17 +6,25 @@ plugin (`plugin_label`): role, name, package and version, module, study section.
 
 from __future__ import annotations
 
+import dataclasses
+from contextlib import contextmanager
+
 import numpy as np
 
 from geoslope.model.edge_sequence import EdgeSequence, EdgeWeights
-from geoslope.model.fields import undeclared_writes
-from geoslope.model.slip_surface import SlipSurface
+from geoslope.model.fields import EDGE_STATE_FIELDS, undeclared_writes
+from geoslope.model.slip_surface import SlipSurface, SurfaceKindError
 from geoslope.model.state import ParticleState
-from geoslope.roles.base import ReferenceResult, SearchContext, SofteningLaw
+from geoslope.roles.base import (
+    READ_ONLY_HINT,
+    ReferenceResult,
+    SearchContext,
+    SofteningLaw,
+)
 from geoslope.roles.registry import get_registry
 
 __all__ = ["plugin_label", "call_plugin", "returned", "check_writes", "generate", "evaluate",
-           "weigh", "softening_law"]
+           "weigh", "softening_law", "criterion_fields", "frozen", "refused_kinds"]
 
 
 def plugin_label(plugin, section: str | None = None) -> str:
@@ -31,10 +39,19 @@ def plugin_label(plugin, section: str | None = None) -> str:
 
 def call_plugin(plugin, section: str | None, call: str, *args, value_errors: bool = True):
     """``plugin.<call>(*args)``; an exception becomes a ValueError naming the plugin (one
-    that is a ValueError, the plugin's own message on bad input, only if `value_errors`)."""
+    that is a ValueError, the plugin's own message on bad input, only if `value_errors`).
+    A `SurfaceKindError` is the fault of the kind's code, not the caller's: it stays one,
+    naming the kind first and the plugin that met it after. An in-place change of a
+    read-only input (the arrays the core hands over) is reported as such."""
     try:
         return getattr(plugin, call)(*args)
+    except SurfaceKindError as exc:
+        raise SurfaceKindError(f"{exc} (met by {plugin_label(plugin, section)} in "
+                               f"{call}())") from exc
     except ValueError as exc:
+        if "read-only" in str(exc):
+            raise ValueError(f"{plugin_label(plugin, section)}: {call}() modified an input "
+                             f"in place ({exc}); {READ_ONLY_HINT}") from exc
         if not value_errors:
             raise
         raise ValueError(f"{plugin_label(plugin, section)}: {call}(): {exc}") from exc
@@ -76,10 +93,40 @@ def generate(plugin, scene, state, value_errors: bool = True,
     return list(out)
 
 
+def refused_kinds(ref, surfaces: list[SlipSurface]) -> list[str]:
+    """The kinds of `surfaces` that reference `ref` does not take (`ReferenceMethod.kinds`)."""
+    if ref.kinds is None:
+        return []
+    return sorted({s.kind for s in surfaces} - set(ref.kinds))
+
+
 def evaluate(ref, section: str, scene, surfaces: list[SlipSurface], state, seed: int
              ) -> ReferenceResult:
     """``ref.evaluate(...)``, checked: a `ReferenceResult` with fs, flags (S,), fs finite or
-    NaN, fs_min not infinite."""
+    NaN, fs_min not infinite. The method gets only the surfaces of the kinds it takes
+    (`refused_kinds`); the others get NaN and flags 0, and its notes say so; a method that
+    takes none of them is not called (fs_min NaN, notes "not evaluated: ...")."""
+    refused = refused_kinds(ref, surfaces)
+    if not refused:
+        return _evaluated(ref, section, scene, surfaces, state, seed)
+    why = (f"cannot take surface kind{'s' if len(refused) > 1 else ''} "
+           f"{', '.join(refused)} (takes {', '.join(ref.kinds)})")
+    take = np.array([s.kind in ref.kinds for s in surfaces], bool)
+    n = len(surfaces)
+    if not take.any():
+        return ReferenceResult(fs=np.full(n, np.nan), flags=np.zeros(n, np.int64),
+                               fs_min=float("nan"), notes=f"{ref.name}: not evaluated: {why}")
+    r = _evaluated(ref, section, scene, [s for s, t in zip(surfaces, take, strict=True) if t],
+                   state, seed)
+    fs, flags = np.full(n, np.nan), np.zeros(n, np.asarray(r.flags).dtype)
+    fs[take], flags[take] = r.fs, r.flags
+    note = f"not evaluated on {n - int(take.sum())} of {n} surfaces: {why}"
+    return dataclasses.replace(r, fs=fs, flags=flags,
+                               notes="; ".join(x for x in (r.notes, note) if x))
+
+
+def _evaluated(ref, section: str, scene, surfaces: list[SlipSurface], state, seed: int
+               ) -> ReferenceResult:
     r = returned(ref, section, "evaluate()", call_plugin(ref, section, "evaluate", scene,
                                                          surfaces, state, seed), ReferenceResult)
     n = len(surfaces)
@@ -133,3 +180,42 @@ def softening_law(model, section: str, tan_phi: float) -> SofteningLaw:
         raise ValueError(f"{plugin_label(model, section)}: law() returned a law the engine "
                          f"cannot evaluate: {str(exc).removeprefix('laws: ')}") from exc
     return law
+
+
+def criterion_fields(criterion, state: ParticleState, sequences: list[EdgeSequence]
+                     ) -> dict[str, np.ndarray]:
+    """The packing fields `criterion` reads (``reads``), each (E,) flat over `sequences` in
+    their order, as the reduction engine packs the weights: a contact field at each edge's
+    contact, a particle field at its sliding-mass particle (`EDGE_STATE_FIELDS`)."""
+    out = {}
+    for name in criterion.reads:
+        at = EDGE_STATE_FIELDS.get(name)
+        if at is None:
+            continue
+        index = [q.contacts if at == "contact" else q.mass_particle for q in sequences]
+        value = np.asarray(getattr(state, name))
+        out[name] = (value[np.concatenate(index)] if index else value[:0])
+    return out
+
+
+@contextmanager
+def frozen(*objects):
+    """Within the block, the arrays of `objects` (dataclasses such as the packing, a graph,
+    edge sequences) are read-only, so a plugin that writes into them raises; their flags are
+    restored after. Arrays the core does not own (views) are left as they are."""
+    arrays = [a for obj in objects for a in _arrays(obj) if a.flags.writeable and a.flags.owndata]
+    for a in arrays:
+        a.flags.writeable = False
+    try:
+        yield
+    finally:
+        for a in arrays:
+            a.flags.writeable = True
+
+
+def _arrays(obj) -> list[np.ndarray]:
+    if isinstance(obj, np.ndarray):
+        return [obj]
+    if not dataclasses.is_dataclass(obj):
+        return []
+    return [a for f in dataclasses.fields(obj) for a in _arrays(getattr(obj, f.name))]

@@ -9,15 +9,15 @@ from pathlib import Path
 
 import numpy as np
 
-from geoslope.model.fields import FIELDS, provided
+from geoslope.model.fields import EDGE_STATE_FIELDS, FIELDS, provided
 from geoslope.model.polygon import polygon_area
 from geoslope.model.slip_surface import SlipSurface
 from geoslope.runtime.progress import note
 from geoslope.study.calls import call_plugin, generate, plugin_label, softening_law
 from geoslope.study.config import Study
 
-__all__ = ["preflight", "contract_errors", "output_dir_problem", "estimate_particles",
-           "MIN_HEIGHT_RMAX", "MIN_FOUNDATION_RMAX"]
+__all__ = ["preflight", "contract_errors", "kind_warnings", "output_dir_problem",
+           "estimate_particles", "MIN_HEIGHT_RMAX", "MIN_FOUNDATION_RMAX"]
 
 log = logging.getLogger("geoslope")
 
@@ -105,9 +105,43 @@ def contract_errors(study: Study) -> list[tuple[tuple, str]]:
                                                                    "criterion")}
         need(v.weights, section["weights"], upstream, v.weights)
         need(v.softening, section["softening"], scene, v.weights)
-        need(v.criterion, section["criterion"],
-             provided("reduction", None) | provided("weights", v.weights), v.weights)
+        need(v.criterion, section["criterion"], provided("reduction", None)
+             | provided("weights", v.weights) | (have["state"] & set(EDGE_STATE_FIELDS)),
+             v.weights)
     return errors
+
+
+def _unread_scene(study: Study) -> list[str]:
+    """One sentence for each weight model that does not read a scene field the scene uses."""
+    scene, out = study.scene, []
+    for v in study.variants:
+        unread = [name for name, present in (
+            ("layers", len(scene.layers) > 1), ("water_table", scene.water_table is not None),
+            ("tension_crack_depth", scene.tension_crack_depth > 0),
+            ("tension_crack_water", scene.tension_crack_water > 0))
+            if present and name not in v.weights.reads]
+        if unread:
+            out.append(f"{plugin_label(v.weights, v.sections.get('weights', 'weights'))} "
+                       f"does not read the scene's {', '.join(unread)}: its graph FS leaves "
+                       f"{'them' if len(unread) > 1 else 'it'} out")
+    return out
+
+
+def kind_warnings(study: Study, surfaces: list[SlipSurface] | None) -> list[str]:
+    """One sentence for each reference that cannot take a kind of the study's surfaces
+    (`ReferenceMethod.kinds`): those of `surfaces` if made, else those the generator
+    declares (`SurfaceGenerator.kinds`; none if it does not)."""
+    kinds = ({s.kind for s in surfaces} if surfaces is not None
+             else set(study.surfaces.kinds or ()))
+    out = []
+    for k, ref in enumerate(study.references):
+        refused = sorted(kinds - set(ref.kinds)) if ref.kinds is not None else []
+        if refused:
+            out.append(f"{plugin_label(ref, f'references.{k}')} cannot take surface kind "
+                       f"{', '.join(refused)} (it takes {', '.join(ref.kinds)}), which "
+                       f"{plugin_label(study.surfaces, 'surfaces')} makes: the run marks it "
+                       "not evaluated on those surfaces")
+    return out
 
 
 def preflight(study: Study, outdir: Path | None = None,
@@ -171,16 +205,8 @@ def preflight(study: Study, outdir: Path | None = None,
             errors.append((("surfaces",), str(exc).removeprefix("surfaces: ")))
     if errors:
         raise study.error(errors)
-    for v in study.variants:
-        unread = [name for name, present in (
-            ("layers", len(scene.layers) > 1), ("water_table", scene.water_table is not None),
-            ("tension_crack_depth", scene.tension_crack_depth > 0),
-            ("tension_crack_water", scene.tension_crack_water > 0))
-            if present and name not in v.weights.reads]
-        if unread:
-            log.warning("%s does not read the scene's %s: its graph FS leaves %s out",
-                        plugin_label(v.weights, v.sections.get("weights", "weights")),
-                        ", ".join(unread), "them" if len(unread) > 1 else "it")
+    for warning in _unread_scene(study) + kind_warnings(study, surfaces):
+        log.warning("%s", warning)
     facts = []
     if surfaces is not None:
         facts.append(f"{len(surfaces)} trial surfaces cut the slope"

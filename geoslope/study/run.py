@@ -27,7 +27,9 @@ from geoslope.runtime.progress import progress_bar, stage, stage_done
 from geoslope.study.calls import (
     call_plugin,
     check_writes,
+    criterion_fields,
     evaluate,
+    frozen,
     generate,
     plugin_label,
     returned,
@@ -257,8 +259,9 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
     valid = [k for k, s in enumerate(sequences) if s.valid]
     section = {role: variant.sections.get(role, role) for role in ("weights", "softening",
                                                                      "criterion")}
-    weights = [weigh(variant.weights, section["weights"], state, sequences[k], surfaces[k],
-                     scene, k) for k in valid]
+    with frozen(state, *(sequences[k] for k in valid)):
+        weights = [weigh(variant.weights, section["weights"], state, sequences[k],
+                         surfaces[k], scene, k) for k in valid]
     for w in weights:
         check_writes(variant.weights, section["weights"], "weights", w)
     law = softening_law(variant.softening, section["softening"], scene.material.tan_phi)
@@ -270,7 +273,9 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
                               impact_factor=variant.weights.impact_factor,
                               passing=variant.weights.load_passing,
                               criterion_label=plugin_label(variant.criterion,
-                                                           section["criterion"]))
+                                                           section["criterion"]),
+                              fields=criterion_fields(variant.criterion, state,
+                                                      [sequences[k] for k in valid]))
         idx = np.asarray(valid)
         fs[idx] = np.where(red.slid, red.fs, np.nan)
         status[idx] = np.where(red.below_start, Status.SLID_AT_START,

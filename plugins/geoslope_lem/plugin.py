@@ -92,6 +92,7 @@ class _SliceMethod(geoslope.ReferenceMethod):
 
     Params = LemParams
     method: ClassVar[str] = ""
+    kinds = ("circle", "polyline")
     reads = ("ground", "layers", "water_table", "tension_crack_depth", "tension_crack_water",
              "surfaces")
 

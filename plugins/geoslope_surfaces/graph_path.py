@@ -157,6 +157,7 @@ def polish(candidate: _Candidate, scene: geoslope.Scene, context: geoslope.Searc
 
 class GraphPath(geoslope.SurfaceGenerator):
     name = "graph-path"
+    kinds = ("polyline",)
     description = ("Critical noncircular surfaces searched on the void graph: minimum "
                    "capacity/load dual paths (Dinkelbach) from the weight model")
     Params = GraphPathParams

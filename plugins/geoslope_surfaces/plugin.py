@@ -129,6 +129,7 @@ class CircularParams(geoslope.PluginParams):
 
 class Circular(geoslope.SurfaceGenerator):
     name = "circular"
+    kinds = ("circle",)
     description = "Circles on a grid of centres times a set of radii (list, range, through toe)"
     Params = CircularParams
     reads = ("ground",)

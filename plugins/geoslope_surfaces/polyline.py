@@ -55,6 +55,7 @@ class PolylineParams(geoslope.PluginParams):
 
 class Polyline(geoslope.SurfaceGenerator):
     name = "polyline"
+    kinds = ("polyline",)
     description = "Random noncircular polylines from the toe region to behind the crest"
     Params = PolylineParams
     reads = ("ground",)

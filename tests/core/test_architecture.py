@@ -56,7 +56,8 @@ PUBLIC_API = [
     "SearchContext", "SlipSurface", "SofteningLaw", "SofteningModel", "Status",
     "SurfaceDistance", "SurfaceGenerator", "surface_from_params", "surface_kinds", "VoidGraph",
     "Walls", "WeightModel", "agreement", "cohesion_bond_strength", "contact_force_vectors",
-    "hookimpl", "inside_polygon", "load_results", "particles_touching_walls", "polygon_area",
+    "hookimpl", "inside_polygon", "load_results", "particles_touching_walls", "plugin_class",
+    "polygon_area",
     "progress_bar", "slope_scene", "surface_distance", "thread_budget", "__version__",
 ]
 TESTING_API = ["PluginContractError", "check_plugin", "contract_problems", "private_imports",
