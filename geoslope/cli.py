@@ -200,6 +200,24 @@ def _type_name(annotation) -> str:
             else str(annotation).replace("typing.", ""))
 
 
+def _not_loaded(reg, name: str) -> str:
+    """Why ``--params NAME`` has no plugin `name`: the class was refused (and why), or a
+    plugin module failed to import (its error: it may be the one that defines `name`), or
+    it is not installed (the choices)."""
+    refused = [why for (_, n), why in reg.rejected.items() if n == name]
+    if refused:
+        return f"plugin {name!r} was not loaded: " + "; ".join(refused)
+    known = sorted({n for role in reg.index for n in reg.index[role]})
+    broken = [e for e in reg.errors if e.error not in reg.rejected.values()]
+    head = f"no plugin named {name!r}"
+    if any(e.entry_point == name for e in broken):
+        head = f"the plugin module {name!r} failed to load"
+    if broken:
+        head += ("; plugin modules that failed to load (one of them may define it): "
+                 + "; ".join(f"{e.entry_point} ({e.module}): {e.error}" for e in broken))
+    return f"{head}; installed: {', '.join(known)}"
+
+
 def plugin_params(name: str) -> str:
     """What ``geoslope plugins --params NAME`` prints: each plugin called `name` with its
     parameters (type, default, range, description with units) and the fields it reads and
@@ -210,8 +228,7 @@ def plugin_params(name: str) -> str:
     reg = get_registry()
     infos = [reg.index[role][name] for role in reg.index if name in reg.index[role]]
     if not infos:
-        known = sorted({n for role in reg.index for n in reg.index[role]})
-        raise ValueError(f"no plugin named {name!r}; installed: {', '.join(known)}")
+        raise ValueError(_not_loaded(reg, name))
     out = []
     for info in infos:
         cls = info.cls
@@ -246,6 +263,7 @@ def plugin_params(name: str) -> str:
 
 def cmd_plugins(args) -> int:
     import geoslope
+    from geoslope.model.slip_surface import package_of
     from geoslope.roles.base import ROLES
     from geoslope.roles.registry import get_registry
 
@@ -262,6 +280,14 @@ def cmd_plugins(args) -> int:
         for name in sorted(infos):
             i = infos[name]
             print(f"  {name:24s} {i.package + ' ' + i.version:28s} {i.description}")
+    print("\nsurface kinds:")
+    for kind, cls in sorted(geoslope.surface_kinds().items()):
+        print(f"  {kind:24s} {package_of(cls.__module__):28s} {cls.__module__}.{cls.__qualname__}")
+        made = [n for n, i in sorted(reg.index["surfaces"].items()) if kind in (i.cls.kinds or ())]
+        refused = [n for n, i in sorted(reg.index["references"].items())
+                   if i.cls.kinds is not None and kind not in i.cls.kinds]
+        print(f"  {'':24s} made by {', '.join(made) or '(no generator declares it)'}; "
+              f"references that cannot take it: {', '.join(refused) or 'none'}")
     for w in reg.warnings:
         print(f"\nwarning: {w}")
     if reg.errors:
@@ -309,6 +335,21 @@ def state_summary(path: Path) -> dict:
             "provenance": prov}
 
 
+def _stored_surface(r, k: int) -> dict:
+    """Surface `k` of results `r` as `show` reports it: its kind, params and summary line,
+    and, where no installed plugin defines its kind, a note saying so (the stored kind and
+    parameters are still shown)."""
+    kind = r.surfaces["kind"][k].decode()
+    params = r.surfaces["params"][k][:int(r.surfaces["n_params"][k])]
+    out = {"kind": kind, "params": [float(x) for x in params]}
+    try:
+        out["line"] = r.surface(k).describe()
+    except ValueError as exc:
+        out["line"] = f"{kind} {[round(float(x), 3) for x in params]}"
+        out["note"] = str(exc)
+    return out
+
+
 def results_summary(path: Path) -> dict:
     """What `geoslope show` reports of a results file, as plain data (NaN FS -> None + why)."""
     from geoslope.analysis.comparison import compare, from_results
@@ -318,16 +359,15 @@ def results_summary(path: Path) -> dict:
     a = r.attrs
     rows = compare(from_results(r))  # the variants in study order, first = baseline
     crit = int(a.get("critical_surface", -1))
-    surf = r.surface(crit) if crit >= 0 and r.surfaces else None
     return {
         "file": str(path), "kind": "results", "title": a.get("title") or "",
         "fs": _number(float(a["fs_min"])), "fs_status": a.get("fs_min_status", "n/a"),
-        "critical_surface": None if surf is None else
-        {"kind": surf.kind, "params": [float(x) for x in surf.params]},
+        "critical_surface": {key: v for key, v in _stored_surface(r, crit).items()
+                             if key != "line"} if crit >= 0 and r.surfaces else None,
         "variants": {row["variant"]: _number(row["fs_min"]) for row in rows},
         "variant_critical": {row["variant"]: {
             "surfaces": [int(k) for k in row["critical_surfaces"].split()],
-            "first": r.surface(int(row["critical_surfaces"].split()[0])).describe()
+            "first": _stored_surface(r, int(row["critical_surfaces"].split()[0]))["line"]
             if row["tied"] else None} for row in rows},
         "comparison": [{k: _number(x) if isinstance(x, float) else x for k, x in row.items()}
                        for row in rows] if len(rows) > 1 else [],
@@ -354,7 +394,8 @@ def _print_summary(d: dict) -> None:
     print(f"  FS (graph method): {fs(d['fs'], d['fs_status'])}")
     if d["critical_surface"]:
         c = d["critical_surface"]
-        print(f"  critical surface: {c['kind']} {[round(x, 3) for x in c['params']]}")
+        print(f"  critical surface: {c['kind']} {[round(x, 3) for x in c['params']]}"
+              + (f" (not drawn: {c['note']})" if c.get("note") else ""))
     for name, value in d["variants"].items():
         crit = d["variant_critical"][name]
         tie = (f"; {len(crit['surfaces'])} surfaces tied at it: "

@@ -148,9 +148,9 @@ def _geometry_problems(surface: SlipSurface, n: int = 101) -> list[str]:
     if not np.allclose(back.params, surface.params, rtol=1e-12, atol=0.0):
         problems.append("from_params(params, facing).params differs from params")
     p = np.asarray(surface.sample(n), float)
-    if p.shape != (n, 2) or not np.isfinite(p).all():
+    if p.ndim != 2 or p.shape[1] != 2 or len(p) < 2 or not np.isfinite(p).all():
         return [*problems, f"sample({n}) returned shape {p.shape} or non-finite points, "
-                f"expected ({n}, 2) finite"]
+                "expected (n, 2) finite"]
     size = float(np.ptp(p, axis=0).max()) or 1.0
     if p[-1, 0] <= p[0, 0]:
         problems.append("sample(n) must run from the -x end to the +x end")

@@ -30,7 +30,7 @@ import numpy as np
 from geoslope.model.state import distance_to_segments
 
 __all__ = ["SlipSurface", "CircularSurface", "PolylineSurface", "SurfaceKindError",
-           "surface_kinds", "kind_label"]
+           "surface_kinds", "kind_label", "package_of"]
 
 _KINDS: dict[str, type[SlipSurface]] = {}
 
@@ -48,7 +48,8 @@ class SurfaceKindError(ValueError):
 
 
 @functools.cache
-def _package_of(module: str) -> str:
+def package_of(module: str) -> str:
+    """The installed distribution(s) providing top-level module of `module` (else its name)."""
     top = module.split(".")[0]
     return ", ".join(packages_distributions().get(top, [top]))
 
@@ -56,7 +57,7 @@ def _package_of(module: str) -> str:
 def kind_label(cls: type) -> str:
     """How errors name the plugin code behind a surface kind: kind, class, module, package."""
     return (f"surface kind {cls.kind!r} (class {cls.__qualname__}, module {cls.__module__}, "
-            f"package {_package_of(cls.__module__)})")
+            f"package {package_of(cls.__module__)})")
 
 
 def _finite_rows(p: np.ndarray) -> np.ndarray:

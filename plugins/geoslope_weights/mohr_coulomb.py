@@ -202,6 +202,13 @@ class MohrCoulombWeights(geoslope.WeightModel):
     """E2pre the Mohr–Coulomb strength while intact, E2post the friction once yielded
     (softened), e2_fixed the residual cohesion once yielded, E3 yielded from the start."""
 
+    def cohesion(self, scene: geoslope.Scene, points: np.ndarray) -> np.ndarray:
+        """(K,) cohesion c (Pa) at the crossings (K, 2, m): their layer's. A subclass that
+        changes c overrides this (docs/plugin-authoring.md, "Extending a built-in plugin");
+        every term that uses c, the limit-equilibrium normal force too, then takes it."""
+        return np.array([lay.material.cohesion for lay in scene.layers])[
+            scene.layer_index(points)]
+
     def terms(self, state: geoslope.ParticleState, sequence: geoslope.EdgeSequence,
               surface: geoslope.SlipSurface, scene: geoslope.Scene) -> Terms:
         """The `Terms` of each crossing of `sequence` (module docstring)."""
@@ -212,7 +219,7 @@ class MohrCoulombWeights(geoslope.WeightModel):
         position = surface.arc_position(points)
         ell = surface_lengths(position, ends)
         layer = scene.layer_index(points)
-        cohesion = np.array([lay.material.cohesion for lay in scene.layers])[layer]
+        cohesion = self.cohesion(scene, points)
         tan_phi = np.array([lay.material.tan_phi for lay in scene.layers])[layer]
         bonded = state.bonded[c]
         cohesive_force = np.where(bonded, cohesion * ell * state.thickness, 0.0)
