@@ -60,8 +60,8 @@ PUBLIC_API = [
     "polygon_area",
     "progress_bar", "slope_scene", "surface_distance", "thread_budget", "__version__",
 ]
-TESTING_API = ["PluginContractError", "check_plugin", "contract_problems", "private_imports",
-               "PUBLIC_MODULES"]
+TESTING_API = ["PluginContractError", "check_plugin", "contract_problems", "kind_problems",
+               "run_problems", "private_imports", "PUBLIC_MODULES"]
 
 
 @dataclass(frozen=True)
