@@ -454,6 +454,10 @@ class _Engine:
         self.hi = (e3.copy(), e1.copy(), np.zeros(n_e))
         self.trial = (e3.copy(), e1.copy(), np.zeros(n_e))
         self.scratch = (np.zeros(n_e), np.zeros(n_e, np.int64), np.zeros(n_e, np.int64))
+        # what the criterion gets: read-only views of the engine's arrays, made once
+        self.views: dict = {id(a): read_only(a) for a in (e1, ptr, *self.lo, *self.hi,
+                                                            *self.trial)}
+        self.views["fields"] = {name: read_only(v) for name, v in fields.items()}
         self.slid_rule = np.zeros(n_s, np.bool_)
         self.engine_broke = np.zeros(n_s, np.bool_)
         self.first_break = np.full(n_s, np.nan)
@@ -475,15 +479,17 @@ class _Engine:
     def _criterion(self, seqs: np.ndarray, state: tuple, f: float) -> np.ndarray:
         broken, load, cap = state
         if len(seqs) == len(self.ptr) - 1:  # all sequences, in order: no gather needed
-            arrays = (self.e1, broken, load, cap, self.ptr)
-            fields = self.fields
-        else:
+            v = self.views
+            arrays = (v[id(self.e1)], v[id(broken)], v[id(load)], v[id(cap)], v[id(self.ptr)])
+            fields = self.views["fields"]
+        else:  # fresh copies: made read-only in place
             idx, sub_ptr = _edge_index(seqs, self.ptr)
             arrays = (self.e1[idx], broken[idx], load[idx], cap[idx], sub_ptr)
             fields = {name: value[idx] for name, value in self.fields.items()}
+            for a in (*arrays, *fields.values()):
+                a.flags.writeable = False
         try:
-            out = np.asarray(self.criterion.slid(*map(read_only, arrays), f, **{
-                name: read_only(value) for name, value in fields.items()}))
+            out = np.asarray(self.criterion.slid(*arrays, f, **fields))
         except Exception as exc:
             hint = (f"; {READ_ONLY_HINT}" if isinstance(exc, ValueError)
                     and "read-only" in str(exc) else "")

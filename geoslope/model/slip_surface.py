@@ -90,7 +90,6 @@ def _checked_distance(method):
         _check_array(type(self), "signed_distance()", "distance", out, (len(q),), q)
         return out
 
-    signed_distance.checked = True
     return signed_distance
 
 
@@ -108,7 +107,6 @@ def _checked_frame(method):
             _check_array(type(self), "frame()", what, value, shape, q)
         return out
 
-    frame.checked = True
     return frame
 
 
@@ -117,9 +115,10 @@ class SlipSurface:
 
     A subclass that sets ``kind`` (a name not yet taken) is registered under it, and
     must define `from_params`, `params`, `signed_distance`, `frame`, `sample` and
-    `arc_position`; `pivot`, `param_names` and `describe` are optional. What its
-    `signed_distance` and `frame` return is checked on every call (shapes, finite values
-    at finite points): a `SurfaceKindError` names the kind's class and package.
+    `arc_position`; `pivot`, `param_names` and `describe` are optional. What the
+    `signed_distance` and `frame` of a subclass defined outside this module return is
+    checked on every call (shapes, finite values at finite points): a `SurfaceKindError`
+    names the kind's class and package.
     """
 
     kind: ClassVar[str] = ""
@@ -132,7 +131,8 @@ class SlipSurface:
         for name, checked in (("signed_distance", _checked_distance),
                               ("frame", _checked_frame)):
             method = cls.__dict__.get(name)
-            if callable(method) and not getattr(method, "checked", False):
+            # the kinds of this module are trusted (tests/core): no per-call cost for them
+            if callable(method) and cls.__module__ != __name__:
                 setattr(cls, name, checked(method))
         kind = cls.__dict__.get("kind")
         if not kind:
