@@ -69,7 +69,7 @@ def _source(study: Study, timings: dict, checkpoint: Path | None) -> ParticleSta
 
 def _graph(study: Study, state: ParticleState, timings: dict) -> VoidGraph:
     """The graph stage: the void graph of the packing."""
-    with stage(timings, "graph"):
+    with stage(timings, "graph"), frozen(state):
         graph = returned(study.graph, "graph", "build()",
                          call_plugin(study.graph, "graph", "build", state), VoidGraph)
     check_writes(study.graph, "graph", "build", graph)

@@ -80,6 +80,17 @@ class Scribbler(MohrCoulomb):
         return super().weights(state, sequence, surface, scene)
 
 
+class Scrawl(geoslope.plugin_class("graph", "void-cells")):
+    """Breaks the contract: moves a particle before building the graph."""
+
+    name = "scrawl"
+    description = "The void-cells graph of a packing it first changes (breaks the contract)"
+
+    def build(self, state):
+        state.xy[0] += 1e-3
+        return super().build(state)
+
+
 class PlainCircle(geoslope.CircularSurface):
     """A circle under another kind name: the same geometry, a kind no reference knows."""
 
@@ -128,6 +139,7 @@ class KindCircles(Circular):
 
 
 SOURCES: list = []
+GRAPHS = [Scrawl]
 WEIGHTS = [ScaledCohesion, Scribbler]
 CRITERIA = [BondedShare, InPlace]
 GENERATORS = [KindCircles]
@@ -136,6 +148,11 @@ GENERATORS = [KindCircles]
 @geoslope.hookimpl
 def register_particle_sources():
     return SOURCES
+
+
+@geoslope.hookimpl
+def register_graph_builders():
+    return GRAPHS
 
 
 @geoslope.hookimpl

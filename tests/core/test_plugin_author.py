@@ -18,6 +18,7 @@ from geoslope import cli
 from geoslope.io.output import summary_table, write_outputs
 from geoslope.model import slip_surface
 from geoslope.roles import registry
+from geoslope.study.calls import frozen
 from geoslope.study.checks import preflight
 from geoslope.study.config import StudyError, parse_study
 from geoslope.study.run import run_study
@@ -121,11 +122,21 @@ def test_a_criterion_that_changes_its_inputs_is_an_error(authors):
         run_study(study)
 
 
-def test_weights_that_write_into_the_packing_are_an_error(authors):
-    study = parse_study(small_study("weights: {plugin: scribbler}\nsearch: false\n"))
-    with pytest.raises(ValueError, match=r"weights plugin 'scribbler'.*modified an input in "
+@pytest.mark.parametrize("section,name", [("weights", "scribbler"), ("graph", "scrawl")])
+def test_plugins_that_write_into_the_packing_are_an_error(authors, section, name):
+    study = parse_study(small_study(f"{section}: {{plugin: {name}}}\nsearch: false\n"))
+    with pytest.raises(ValueError, match=rf"{section} plugin '{name}'.*modified an input in "
                                          r"place.*read-only"):
         run_study(study)
+
+
+def test_the_packing_is_writable_again_after_a_plugin_failed():
+    state = geoslope.ParticleState.load(SMALL)
+    with pytest.raises(ValueError, match="read-only"), frozen(state):
+        assert not (state.xy.flags.writeable or state.walls.force.flags.writeable)
+        state.fn[0] = 0.0
+    assert state.xy.flags.writeable and state.fn.flags.writeable
+    assert state.walls.force.flags.writeable
 
 
 # --- 3. a built-in extended through the public API -------------------------------------------
