@@ -345,8 +345,9 @@ class CircularSurface(SlipSurface):
     def __post_init__(self) -> None:
         self.center = (float(self.center[0]), float(self.center[1]))
         self.radius = float(self.radius)
-        if self.radius <= 0:
-            raise ValueError(f"circle radius must be > 0, got {self.radius}")
+        if not (self.radius > 0 and np.isfinite([*self.center, self.radius]).all()):
+            raise ValueError(f"circle: expected a finite centre and a finite radius > 0, got "
+                             f"centre {self.center}, radius {self.radius}")
 
     @classmethod
     def from_params(cls, params: np.ndarray, facing: int = -1) -> CircularSurface:
@@ -402,8 +403,10 @@ class PolylineSurface(SlipSurface):
 
     def __post_init__(self) -> None:
         self.vertices = np.asarray(self.vertices, np.float64).reshape(-1, 2)
-        if len(self.vertices) < 2 or np.any(np.diff(self.vertices[:, 0]) <= 0):
-            raise ValueError("polyline vertices: expected >= 2 points with x strictly increasing")
+        if (len(self.vertices) < 2 or not np.isfinite(self.vertices).all()
+                or np.any(np.diff(self.vertices[:, 0]) <= 0)):
+            raise ValueError("polyline vertices: expected >= 2 finite points with x strictly "
+                             "increasing")
 
     @classmethod
     def from_params(cls, params: np.ndarray, facing: int = -1) -> PolylineSurface:

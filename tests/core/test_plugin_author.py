@@ -70,6 +70,16 @@ def test_a_short_frame_is_blamed_on_its_kind_not_on_the_weights(authors):
     assert "met by weights plugin 'mohr-coulomb'" in text  # who met it comes after
 
 
+def test_the_built_in_kinds_refuse_non_finite_parameters():
+    """The built-in kinds are not checked per call: they refuse what would make NaN."""
+    with pytest.raises(ValueError, match="circle: expected a finite centre"):
+        geoslope.CircularSurface((np.nan, 4.0), 3.0)
+    with pytest.raises(ValueError, match="circle: expected a finite centre"):
+        geoslope.CircularSurface((1.0, 4.0), np.inf)
+    with pytest.raises(ValueError, match="polyline vertices: expected >= 2 finite points"):
+        geoslope.PolylineSurface(np.array([[0.0, 3.0], [1.0, np.nan], [3.0, 1.2]]))
+
+
 def test_the_checks_leave_a_kept_contract_bit_for_bit(authors):
     """A circle under another name scores exactly as the circle: the checks change nothing."""
     plain = run_study(parse_study(kind_study("plain-circle", "search: false\n")))
