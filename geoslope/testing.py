@@ -3,8 +3,10 @@
 ``check_plugin(MyPlugin)`` raises `PluginContractError` listing everything the class
 gets wrong against the contract of its role (docs/plugin-authoring.md): its name and
 description, its parameter schema, its ``reads`` / ``writes`` against `geoslope.FIELDS`,
-the method it must write and that method's signature. ``private_imports(path)`` lists
-the imports of a plugin module that reach past geoslope's public API.
+the method it must write and that method's signature. Given a surface kind (or one surface
+of it) it checks the kind (`kind_problems`); with ``run=`` a packing it also runs the plugin
+in a small study on it (`run_problems`). ``private_imports(path)`` lists the imports of a
+plugin module that reach past geoslope's public API.
 """
 
 from __future__ import annotations

@@ -182,7 +182,7 @@ def plugin_class(role: str, name: str) -> type[Plugin]:
     imported is skipped), not through the registry. PluginError lists the choices."""
     if role not in ROLES:
         raise PluginError(f"unknown role {role!r}; roles are {', '.join(ROLES)}")
-    modules = [] if _REGISTRY is None else [m for m in _REGISTRY.pm.get_plugins()]
+    modules = [] if _REGISTRY is None else list(_REGISTRY.pm.get_plugins())
     for ep in entry_points(group=ENTRY_POINT_GROUP):
         try:
             modules.append(ep.load())
