@@ -164,8 +164,8 @@ class SlipSurface:
 
     def cuts(self, scene) -> bool:
         """The surface enters and leaves the ground strictly inside the domain, above the
-        base, and, where the scene has a tension crack, reaches the crack's depth below the
-        ground (a shallower surface lies in the crack: no mass to slide).
+        base. A surface shallower than the scene's tension crack is kept: the crack cuts it
+        where it is deepest (`crack_depth`), so a deeper crack never drops a surface.
 
         `ground_crossings` also returns a "crossing" where the surface is still under
         ground at the domain's side edge; such an end lies within one sampling step
@@ -176,21 +176,13 @@ class SlipSurface:
             return False
         pts = self.sample(2000)
         tol = float(np.max(np.abs(np.diff(pts[:, 0])))) + 1e-9
-        inside = bool(np.all((ends[:, 0] > scene.xmin + tol) & (ends[:, 0] < scene.xmax - tol)))
-        if not inside or scene.tension_crack_depth <= 0:
-            return inside
-        x = pts[:, 0]
-        between = (x > ends[:, 0].min()) & (x < ends[:, 0].max())
-        depth = scene.ground_y(x[between]) - pts[between, 1]
-        return bool(depth.size and depth.max() >= scene.tension_crack_depth)
+        return bool(np.all((ends[:, 0] > scene.xmin + tol) & (ends[:, 0] < scene.xmax - tol)))
 
-    def crack_foot(self, scene) -> np.ndarray | None:
-        """(2,) the foot of the scene's tension crack on this surface (m): going down the
-        sliding mass from its crest-side ground crossing, the first point that lies
-        ``scene.tension_crack_depth`` below the ground, where the limit-equilibrium mass
-        ends (between two of 2000 samples, linearly). None without a crack, or where the
-        surface does not cut the slope or reach that deep."""
-        ends = None if scene.tension_crack_depth <= 0 else self.ground_crossings(scene)
+    def _under(self, scene) -> tuple[np.ndarray, np.ndarray] | None:
+        """Samples (n, 2) of the surface between its ground crossings, crest side first, the
+        crest-side crossing leading, and their depth below the ground (n,) m; None if it
+        does not cut the ground."""
+        ends = self.ground_crossings(scene)
         if ends is None:
             return None
         pts = self.sample(2000)
@@ -198,11 +190,31 @@ class SlipSurface:
         pts = pts[(pts[:, 0] > lo) & (pts[:, 0] < hi)]
         pts = pts[np.argsort(scene.facing * pts[:, 0], kind="stable")]  # crest side first
         pts = np.vstack([ends[:1], pts])
-        below = scene.ground_y(pts[:, 0]) - pts[:, 1] - scene.tension_crack_depth
-        deep = np.flatnonzero(below >= 0)
-        if not deep.size:
+        return pts, scene.ground_y(pts[:, 0]) - pts[:, 1]
+
+    def crack_depth(self, scene) -> float:
+        """The depth (m) of the scene's tension crack on this surface: its
+        ``tension_crack_depth``, or the surface's greatest depth below the ground where the
+        surface is nowhere that deep (the crack then cuts it where it is deepest: the mass
+        ends there, as in the slice methods; docs/validation.md, "Plausibility"). 0 without
+        a crack or where the surface does not cut the ground."""
+        under = None if scene.tension_crack_depth <= 0 else self._under(scene)
+        if under is None or len(under[1]) < 2:
+            return 0.0
+        return float(min(scene.tension_crack_depth, under[1].max()))
+
+    def crack_foot(self, scene) -> np.ndarray | None:
+        """(2,) the foot of the scene's tension crack on this surface (m): going down the
+        sliding mass from its crest-side ground crossing, the first point that lies
+        `crack_depth` below the ground, where the limit-equilibrium mass ends (between two
+        of 2000 samples, linearly). None without a crack, or where the surface does not cut
+        the slope."""
+        depth = self.crack_depth(scene)
+        if depth <= 0:
             return None
-        k = int(deep[0])   # >= 1: the crossing itself lies on the ground
+        pts, below = self._under(scene)
+        below = below - depth
+        k = int(np.flatnonzero(below >= 0)[0])   # >= 1: the crossing itself lies on the ground
         t = below[k - 1] / (below[k - 1] - below[k])
         return pts[k - 1] + t * (pts[k] - pts[k - 1])
 

@@ -123,8 +123,9 @@ def surface_ends(kind, par, npar, gx, gy, gn, base, crack):
     The mass is the crest-side run of the surface below the ground (a detached sliver
     toe-side of it, where a circle grazes the ground, is not part of it); with a tension
     crack of depth ``crack`` its crest-side end is where the surface is
-    ``crack`` below the ground. Invalid: no such mass, a mass reaching the domain's sides,
-    or a surface below the base.
+    ``crack`` below the ground, or, on a surface nowhere that deep, its deepest sample
+    below the ground (the crack cuts the surface there; `crack_depth_at`). Invalid: no
+    such mass, a mass reaching the domain's sides, or a surface below the base.
     """
     xmin, xmax = gx[0], gx[gn - 1]
     dx = (xmax - xmin) / (_NSAMPLE - 1)
@@ -159,14 +160,21 @@ def surface_ends(kind, par, npar, gx, gy, gn, base, crack):
             right = 0.5 * (gap + right)
         xa = _bisect_edge(kind, par, npar, gx, gy, gn, 0.0, gap, right)
     if crack > 0.0:
-        lastc = -1
+        lastc, deepest, most = -1, -1, 0.0
         for i in range(first, last + 1):
-            if _below(kind, par, npar, gx, gy, gn, crack, xmin + i * dx) < 0.0:
+            x = xmin + i * dx
+            if _below(kind, par, npar, gx, gy, gn, crack, x) < 0.0:
                 lastc = i
-        if lastc < 0:
-            return np.nan, np.nan
-        xb = _bisect_edge(kind, par, npar, gx, gy, gn, crack, xmin + lastc * dx,
-                          min(xmin + (lastc + 1) * dx, xb))
+            if xa < x < xb and -_below(kind, par, npar, gx, gy, gn, 0.0, x) >= most:
+                deepest, most = i, -_below(kind, par, npar, gx, gy, gn, 0.0, x)
+        if lastc < 0:  # never that deep: the crack meets the surface where it is deepest
+            if deepest < 0:
+                return np.nan, np.nan
+            xb = xmin + deepest * dx
+            crack = most
+        else:
+            xb = _bisect_edge(kind, par, npar, gx, gy, gn, crack, xmin + lastc * dx,
+                              min(xmin + (lastc + 1) * dx, xb))
     if kind == 1:  # a polyline ending on the ground: the bisection may stop 1e-10 m past it
         xa = max(xa, par[0])
         xb = min(xb, par[npar - 2])
@@ -178,6 +186,15 @@ def surface_ends(kind, par, npar, gx, gy, gn, base, crack):
     if xb - xa < 1e-6:
         return np.nan, np.nan
     return xa, xb
+
+
+@njit(cache=True)
+def crack_depth_at(kind, par, npar, gx, gy, gn, crack, xb):
+    """The tension crack's depth (m) on a surface whose mass ends at xb (`surface_ends`):
+    ``crack``, or the surface's depth below the ground at xb where it is shallower by more
+    than the ends' tolerance (1e-6 m)."""
+    depth = _interp(xb, gx, gy, gn) - _surface_y(kind, par, npar, xb)
+    return crack if depth > crack - 1e-6 else depth
 
 
 @njit(cache=True)
@@ -272,6 +289,9 @@ def build_slices(kind, par, npar, gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, tp
     xa, xb = surface_ends(kind, par, npar, gx, gy, gn, base, crack)
     if not xa == xa:
         return 0, xs, w, alpha, length, c, tp, u, xm, ym, 0.0, 0.0
+    if crack > 0.0:  # the crack's depth on this surface: shallower where it is shallower
+        zc = crack_depth_at(kind, par, npar, gx, gy, gn, crack, xb)
+        zw, crack = zw * zc / crack, zc
     pw = 0.5 * gw * zw * zw
     yq = _interp(xb, gx, gy, gn) - crack + zw / 3.0
     if kind == 0:  # equal base arcs: finer in x where the base is steep

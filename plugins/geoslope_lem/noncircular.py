@@ -34,7 +34,7 @@ import numpy as np
 import geoslope
 from geoslope_lem.flags import DEFAULT_REJECT, reject_mask
 from geoslope_lem.geometry import PackedScene, pack_scene
-from geoslope_lem.kernels import surface_ends
+from geoslope_lem.kernels import crack_depth_at, surface_ends
 
 
 @dataclass(frozen=True)
@@ -113,7 +113,9 @@ def seed_polyline(circle: geoslope.CircularSurface, packed: PackedScene, n: int
     t = np.linspace(ta, tb, n)
     v = np.column_stack([cx + r * np.sin(t), circle.center[1] - r * np.cos(t)])
     v[[0, -1], 0] = xa, xb
-    v[[0, -1], 1] = np.interp([xa, xb], packed.gx, packed.gy) - np.array([0.0, packed.crack])
+    crack = (crack_depth_at(0, par, 3, packed.gx, packed.gy, packed.gx.size, packed.crack, xb)
+             if packed.crack > 0 else 0.0)
+    v[[0, -1], 1] = np.interp([xa, xb], packed.gx, packed.gy) - np.array([0.0, crack])
     return v
 
 

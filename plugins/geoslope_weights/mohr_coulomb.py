@@ -140,8 +140,9 @@ def in_crack(points: np.ndarray, positions: np.ndarray, crest_end: float | None,
     to where the surface first lies ``scene.tension_crack_depth`` (m) below the ground, as
     the limit-equilibrium surface ends at the crack's foot: the crossings between that
     point and `crest_end` (arc position of the crest-side ground crossing, m; None: the
-    higher of the two extreme crossings). All False without a crack; all True where no
-    crossing lies that deep (`geoslope.SlipSurface.cuts` refuses such a surface).
+    higher of the two extreme crossings). All False without a crack; where no crossing
+    lies that deep, the crack reaches the deepest crossing (as
+    `geoslope.SlipSurface.crack_depth`: the crack cuts the surface where it is deepest).
     """
     if scene.tension_crack_depth <= 0.0 or len(points) == 0:
         return np.zeros(len(points), bool)
@@ -151,9 +152,7 @@ def in_crack(points: np.ndarray, positions: np.ndarray, crest_end: float | None,
         crest_end = positions[hi] if points[hi, 1] >= points[lo, 1] else positions[lo]
     toward_crest = np.sign(crest_end - positions[np.argmax(depth)])
     along = positions * toward_crest  # grows toward the crest-side end
-    deep = depth >= scene.tension_crack_depth
-    if not deep.any():
-        return np.ones(len(points), bool)
+    deep = depth >= min(scene.tension_crack_depth, depth.max())
     return along > along[deep].max()
 
 
@@ -161,19 +160,22 @@ def crack_thrust_load(surface: geoslope.SlipSurface, scene: geoslope.Scene,
                       thickness: float) -> tuple[float, np.ndarray | None]:
     """The driving term of the water in the scene's tension crack, and where it acts.
 
-    The thrust P_w = ``scene.crack_thrust`` × thickness (N) pushes horizontally toward the
-    facing side at q, z_w / 3 above the crack's foot (`geoslope.SlipSurface.crack_foot`).
+    The thrust P_w = γ_w z_w² / 2 × thickness (N), z_w the filled fraction of the crack's
+    depth on this surface (`geoslope.SlipSurface.crack_depth`), pushes horizontally toward
+    the facing side at q, z_w / 3 above the crack's foot (`geoslope.SlipSurface.crack_foot`).
     Returns its E1-equivalent — (P_w h · S′) · arm, h = (facing, 0) — with the frame taken
     at q for a surface that rotates (a pivot: P_w × its arm about the centre, N·m) and at
     the foot for one that translates (a polyline: its component along S′ there, N), and the
-    foot (2,) m. (0, None) without water or where the surface does not reach the foot.
+    foot (2,) m. (0, None) without water or where the surface does not cut the ground.
     """
     foot = surface.crack_foot(scene) if scene.crack_water_depth > 0 else None
     if foot is None:
         return 0.0, None
-    q = foot + np.array([0.0, scene.crack_water_depth / 3.0])
+    z_w = scene.tension_crack_water * surface.crack_depth(scene)
+    q = foot + np.array([0.0, z_w / 3.0])
     s, _, arm = surface.frame((q if surface.pivot is not None else foot)[None, :])
-    return float(scene.crack_thrust * thickness * scene.facing * s[0, 0] * arm[0]), foot
+    thrust = 0.5 * scene.gamma_water * z_w ** 2
+    return float(thrust * thickness * scene.facing * s[0, 0] * arm[0]), foot
 
 
 class Terms(NamedTuple):

@@ -136,16 +136,22 @@ def test_radii_of_no_known_form_get_one_clear_error():
     assert err.value.error_count() == 1
 
 
-def test_a_surface_shallower_than_the_tension_crack_does_not_cut_the_slope():
+def test_a_surface_shallower_than_the_tension_crack_is_cut_where_it_is_deepest():
+    """A deeper crack never drops a surface: on one nowhere that deep the crack reaches
+    its deepest point (docs/validation.md, "Plausibility")."""
     import dataclasses
 
     scene = geoslope.slope_scene()   # the paper's slope: toe (4, 3), 6 m high at 60°
     deep = geoslope.CircularSurface((4.0, 9.4), 6.4)
     below = scene.ground_y(deep.sample(2000)[:, 0]) - deep.sample(2000)[:, 1]
     reach = float(below[np.isfinite(below)].max())
-    assert deep.cuts(scene)
-    assert deep.cuts(dataclasses.replace(scene, tension_crack_depth=0.9 * reach))
-    assert not deep.cuts(dataclasses.replace(scene, tension_crack_depth=1.1 * reach))
+    shallow = dataclasses.replace(scene, tension_crack_depth=0.9 * reach)
+    past = dataclasses.replace(scene, tension_crack_depth=1.1 * reach)
+    assert deep.cuts(scene) and deep.cuts(shallow) and deep.cuts(past)
+    assert deep.crack_depth(shallow) == pytest.approx(0.9 * reach)
+    assert deep.crack_depth(past) == pytest.approx(reach, rel=1e-3)
+    foot = deep.crack_foot(past)
+    assert scene.ground_y(foot[0]) - foot[1] == pytest.approx(reach, rel=1e-3)
 
 
 def test_a_circle_leaves_a_vertical_face_where_it_meets_it():
