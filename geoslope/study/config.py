@@ -14,6 +14,7 @@ import difflib
 import itertools
 import json
 import re
+import sys
 import typing
 import warnings
 from dataclasses import dataclass, field
@@ -65,10 +66,27 @@ class StudyError(ValueError):
 Point = tuple[float, float]
 
 
+def _x_increasing(points: list[Point] | None) -> list[Point] | None:
+    """A polyline whose x strictly increases; a ValueError saying which way it runs."""
+    if points is None:
+        return points
+    dx = np.diff([p[0] for p in points])
+    if np.all(dx < 0):
+        raise ValueError("the points run right to left: x must increase; give them in the "
+                         "reverse order")
+    if not np.all(dx > 0):
+        k = int(np.flatnonzero(dx <= 0)[0])
+        raise ValueError(f"x must increase strictly: point {k + 1} (x = {points[k + 1][0]}) "
+                         f"does not lie right of point {k} (x = {points[k][0]})")
+    return points
+
+
 class LayerConfig(Settings):
     name: str = "layer"
     top: list[Point] = Field(min_length=2, description="upper boundary polyline (m), x increasing")
     material: Material = Material()
+
+    _top_order = field_validator("top")(_x_increasing)
 
 
 class WeakLayerConfig(Settings):
@@ -144,6 +162,8 @@ class SceneConfig(Settings):
     tension_crack_water: float = Field(0.0, ge=0, le=1, description="fraction of the "
                                        "tension crack's depth filled with water, 0-1")
     gamma_water: float = Field(9.81e3, gt=0)
+
+    _order = field_validator("ground", "water_table")(_x_increasing)
 
     @model_validator(mode="after")
     def _fits(self) -> SceneConfig:
@@ -271,7 +291,7 @@ class PlannerConfig(Settings):
 class _CoreSections(Settings):
     """The core sections of a study; `StudyConfig` adds one plugin section per role."""
 
-    seed: int = Field(1, ge=0)
+    seed: int = Field(1, ge=0, lt=2 ** 32, description="the DEM's random seed, in [0, 2**32)")
     title: str = ""
     resolution: Literal["full", "auto"] = Field(
         "full", description="full: the study as written; auto: planned to target_error "
@@ -311,6 +331,15 @@ class _CoreSections(Settings):
     seeds: int | None = Field(None, ge=1, description="ensemble: run N DEM seeds (seed .. "
                               "seed+N-1) and report the FS as mean ± sd (docs/sweeps.md)")
     sweep: SweepConfig | None = None
+
+    @field_validator("scene", mode="before")
+    @classmethod
+    def _scene_given(cls, v: Any) -> Any:
+        if v is None or v == {}:
+            raise ValueError("an empty scene: give the slope (height, angle, toe, width, or "
+                             "ground); leave the section out only to mean the paper's 6 m "
+                             "slope")
+        return v
 
     @model_validator(mode="after")
     def _seeds_once(self) -> _CoreSections:
@@ -469,8 +498,16 @@ class _Locator:
             if path[:n] in self.overrides:
                 return f"--set {self.overrides[path[:n]]}: {dotted}"
             if path[:n] in self.lines:
-                return f"line {self.lines[path[:n]]}: {dotted}"
+                return f"line {self.lines[path[:n]]}: {dotted}" + self._with(path)
         return dotted
+
+    def _with(self, path: tuple) -> str:
+        """`` (with --set ...)``: the overrides inside `path` or beside it in its section
+        (a plugin name set on a list item the file's keys then fail), which the error may
+        be about; empty if none."""
+        near = [item for p, item in self.overrides.items()
+                if p[:len(path)] == path or (len(p) > 1 and path[:len(p) - 1] == p[:-1])]
+        return f" (with --set {', --set '.join(near)})" if near else ""
 
 
 def _models_in(tp: Any) -> list[type[BaseModel]]:
@@ -597,6 +634,10 @@ def _load_yaml(text: str, source: str) -> dict:
     """The study text as a raw dict; StudyError for a YAML syntax error or a non-mapping."""
     try:
         data = yaml.safe_load(text)
+    except ValueError as exc:  # PyYAML's int() of a number past Python's digit limit
+        if "digits" in str(exc):
+            raise StudyError(source, [_long_number(text)]) from None
+        raise
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -608,6 +649,28 @@ def _load_yaml(text: str, source: str) -> dict:
         raise StudyError(source, [("", "expected a mapping of sections, "
                                        f"got {type(data).__name__}")])
     return data
+
+
+def _long_number(text: str) -> tuple[str, str]:
+    """(where, message) for the integer too long for Python to read in the study `text`."""
+    limit = sys.get_int_max_str_digits()
+    found: list[tuple[str, int]] = []
+
+    def walk(node, path):
+        if isinstance(node, yaml.MappingNode):
+            for k, v in node.value:
+                walk(v, path + (k.value,))
+        elif isinstance(node, yaml.SequenceNode):
+            for i, v in enumerate(node.value):
+                walk(v, path + (str(i),))
+        elif len(node.value.lstrip("+-")) > limit and node.value.lstrip("+-").isdigit():
+            found.append((f"line {node.start_mark.line + 1}: {'.'.join(path)}",
+                          len(node.value.lstrip("+-"))))
+
+    walk(yaml.compose(text), ())
+    where, digits = found[0] if found else ("", limit + 1)
+    return where, (f"a number of {digits:,} digits; expected a number of ordinary size "
+                   "(a seed is an integer in [0, 2**32))")
 
 
 @dataclass

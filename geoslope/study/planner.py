@@ -244,7 +244,7 @@ def _presearch(study: Study) -> _Presearch:
     if study.source is None:
         raise study.error([(("resolution",), "the planner plans a packing: the study has no "
                             "particle source (section 'source')")])
-    surfaces = preflight(study)
+    surfaces = preflight(study, planning=True)
     if surfaces is None:
         raise study.error([(("surfaces",), f"the planner needs trial surfaces made from the "
                             f"scene alone; {study.surfaces.name!r} needs the packing")])
@@ -666,7 +666,7 @@ def _planned_study(study: Study, changes: dict[str, Any], cut: bool, pre: _Prese
     try:
         planned = study.derive(changes)
         if cut:  # the surfaces that cut the planned scene
-            kept = preflight(planned, outdir, outdir_key)
+            kept = preflight(planned, outdir, outdir_key, planning=True)
         else:
             kept = pre.surfaces
             problem = outdir is not None and output_dir_problem(outdir)
