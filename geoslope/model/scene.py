@@ -146,6 +146,41 @@ class Scene:
         x, y = xy[:, 0], xy[:, 1]
         return (x >= self.xmin) & (x <= self.xmax) & (y >= self.base) & (y <= self.ground_y(x))
 
+    def packing_problems(self, xy: np.ndarray, radius: np.ndarray) -> list[str]:
+        """What keeps a packing of disks (centres (N, 2) m, radii (N,) m) from being this
+        scene's (empty: none): a centre not finite, centres outside the domain by more than
+        the 0.1 H margin, or an extent not within a factor 3 of the domain's (a length unit:
+        a packing in mm is 1000 times the scene)."""
+        xy, radius = np.asarray(xy, float).reshape(-1, 2), np.asarray(radius, float)
+        bad = np.flatnonzero(~np.all(np.isfinite(xy), axis=1))
+        if bad.size:
+            return [f"particle {bad[0]} (of {len(xy)}): centre {tuple(xy[bad[0]])} is not "
+                    f"finite ({bad.size} such)"]
+        if not len(xy):
+            return []
+        top, margin = float(self.ground[:, 1].max()), 0.1 * self.height
+        out = ((xy[:, 0] < self.xmin - margin) | (xy[:, 0] > self.xmax + margin)
+               | (xy[:, 1] < self.base - margin) | (xy[:, 1] > top + margin))
+        problems = []
+        if out.any():
+            k = int(np.flatnonzero(out)[0])
+            problems.append(f"{int(out.sum())} particle(s) lie outside the scene's domain "
+                            f"(x {self.xmin:g} to {self.xmax:g} m, y {self.base:g} to {top:g} "
+                            f"m, 0.1 H margin), the first, particle {k}, at ({xy[k, 0]:.4g}, "
+                            f"{xy[k, 1]:.4g}) m")
+        r = float(radius.max())
+        extent = np.array([np.ptp(xy[:, 0]), np.ptp(xy[:, 1])]) + 2 * r
+        domain = np.array([self.xmax - self.xmin, top - self.base])
+        ratio = extent / domain
+        if np.any(ratio > 3) or np.any(ratio < 1 / 3):
+            k = int(np.argmax(np.abs(np.log(ratio))))
+            unit = (" (in mm? mm dumps are 1000 times the scene)" if 300 < ratio[k] < 3000
+                    else "")
+            problems.append(f"the packing spans {extent[k]:.4g} m in {'xy'[k]}, the scene's "
+                            f"domain {domain[k]:.4g} m: {ratio[k]:.3g} times{unit}; give the "
+                            "scene of the packing, in m")
+        return problems
+
     def pore_pressure(self, xy: np.ndarray) -> np.ndarray:
         """(K,) pore pressure (Pa) at the points (K, 2): ``gamma_water`` times their depth
         below the water table (hydrostatic), 0 above it or without one."""

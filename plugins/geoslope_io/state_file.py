@@ -22,8 +22,9 @@ class StateFile(geoslope.ParticleSource):
               "fixed", "fn", "fs", "bonded", "nbs", "sbs", "walls.segments", "walls.force")
     """Whatever the saved state holds."""
 
-    def check(self, scene: geoslope.Scene) -> None:
-        """The file is HDF5 and holds a state under `group`."""
+    def _read(self) -> geoslope.ParticleState:
+        """The state under `group`; ValueError naming the file: not HDF5, no state, or
+        arrays that do not fit together (lengths, radii, contact indices)."""
         path, group = self.params.path, self.params.group
         try:
             with h5py.File(path, "r") as h5:
@@ -31,11 +32,23 @@ class StateFile(geoslope.ParticleSource):
                     raise ValueError(f"{path}: no 'state' group under {group!r}")
         except OSError as exc:
             raise ValueError(f"{path}: not a readable HDF5 file ({exc})") from None
+        try:
+            return geoslope.ParticleState.load(path, group)
+        except (ValueError, KeyError) as exc:
+            raise ValueError(f"{path}: not a valid state: {exc}") from None
+
+    def check(self, scene: geoslope.Scene) -> None:
+        """The file holds a valid state under `group`, a packing of `scene`
+        (`Scene.packing_problems`)."""
+        state = self._read()
+        problems = scene.packing_problems(state.xy, state.radius)
+        if problems:
+            raise ValueError(f"{self.params.path}: " + "; ".join(problems))
 
     def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
-        path, group = self.params.path, self.params.group
+        path = self.params.path
         self.check(scene)
-        state = geoslope.ParticleState.load(path, group)
+        state = self._read()
         state.provenance = {**state.provenance, "loaded_from": str(path)}
         return state
 

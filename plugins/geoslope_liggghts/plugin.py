@@ -21,6 +21,8 @@ import geoslope
 
 from .convert import (
     PLANES,
+    AtomTable,
+    ContactTable,
     atoms_from_frame,
     box_walls,
     contacts_from_frame,
@@ -142,13 +144,10 @@ class Liggghts(geoslope.ParticleSource):
                              f"frame at time step {atoms_frame.timestep}, but {exc}") from None
         return info, atoms_frame, pairs_frame
 
-    def check(self, scene: geoslope.Scene) -> None:
-        """Read the script and both frames (every number finite), and the pair columns."""
-        info, _, pairs_frame = self._frames()
-        self._keywords(pairs_frame.columns, info)
-
-    def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
-        """Read the dumps and build the packing (module docstring); ValueError on bad input."""
+    def _tables(self) -> tuple[ScriptInfo, DumpFrame, AtomTable, ContactTable, tuple, str]:
+        """The script's settings, the atom frame, its atoms and contacts in geoslope's
+        conventions, and the pair keywords and where they came from; ValueError naming the
+        file and line of what is wrong (ids, radii, self-contacts, the 2-D spread)."""
         p = self.params
         info, atoms_frame, pairs_frame = self._frames()
         keywords, keywords_from = self._keywords(pairs_frame.columns, info)
@@ -156,6 +155,22 @@ class Liggghts(geoslope.ParticleSource):
         tolerance = p.tolerance if p.tolerance is not None else (
             0.1 * float(radius.min()) if len(radius) else 0.0)
         atoms = atoms_from_frame(atoms_frame, p.plane, tolerance)
+        contacts = contacts_from_frame(pairs_frame, atoms, keywords, p.plane, p.history_width,
+                                       p.atoms)
+        return info, atoms_frame, atoms, contacts, keywords, keywords_from
+
+    def check(self, scene: geoslope.Scene) -> None:
+        """Everything `load` reads, but the bonds and walls: the script, both frames, the
+        atoms and contacts, and the packing against the scene (`Scene.packing_problems`)."""
+        _, _, atoms, _, _, _ = self._tables()
+        problems = scene.packing_problems(atoms.xy, atoms.radius)
+        if problems:
+            raise ValueError(f"{self.params.atoms}: " + "; ".join(problems))
+
+    def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
+        """Read the dumps and build the packing (module docstring); ValueError on bad input."""
+        p = self.params
+        info, atoms_frame, atoms, contacts, keywords, keywords_from = self._tables()
         if atoms.mass is not None:
             mass = atoms.mass
         elif p.density is not None:
@@ -163,8 +178,6 @@ class Liggghts(geoslope.ParticleSource):
         else:
             raise ValueError(f"{p.atoms}: no 'mass' column (line {atoms_frame.first_line - 1}); "
                              "add mass to the dump custom or set density")
-        contacts = contacts_from_frame(pairs_frame, atoms, keywords, p.plane, p.history_width,
-                                       p.atoms)
         gravity, gravity_from = self._gravity(info)
         m = len(contacts.i)
         state = geoslope.ParticleState(
