@@ -475,11 +475,37 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _set_misplaced(argv: list[str]) -> str | None:
+    """What is wrong with where or how a ``--set`` is written on the command line: before
+    the subcommand, or its value after a space instead of ``=``; None if nothing."""
+    parser = build_parser()
+    commands = next(a.choices for a in parser._actions
+                    if isinstance(a, argparse._SubParsersAction))
+    first = next((k for k, a in enumerate(argv) if a in commands), len(argv))
+    for k, a in enumerate(argv):
+        if a == "--set" or a.startswith("--set="):
+            item = a.removeprefix("--set=") if a != "--set" else " ".join(argv[k + 1:k + 2])
+            if k < first:
+                cmd = argv[first] if first < len(argv) else "run"
+                return (f"--set {item}: --set goes after the subcommand and the study: "
+                        f"geoslope {cmd} STUDY.yaml --set {item}")
+            rest = argv[k + 2:k + 3] if a == "--set" else []
+            if "=" not in item and rest and not rest[0].startswith("-") \
+                    and not rest[0].endswith((".yaml", ".yml")):
+                return (f"--set {item} {rest[0]}: expected key.path=value, one word: "
+                        f"--set {item}={rest[0]}")
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; return the exit code (0 ok, 1 failed, 2 bad study)."""
     from geoslope.runtime import progress
     from geoslope.study.config import StudyError
 
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if problem := _set_misplaced(argv):
+        print(f"geoslope: {problem}", file=sys.stderr)
+        return 2
     args = build_parser().parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format="%(levelname)s %(name)s: %(message)s", force=True)
