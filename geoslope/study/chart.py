@@ -215,6 +215,14 @@ def _aggregate(row: ChartRow, runs: list[dict], failed: list[str]) -> ChartRow:
     return row
 
 
+def _source_seconds(res) -> float:
+    """The source stage's wall time (s) of run result `res` less what its particle source
+    spent calibrating in it (provenance ``calibration_seconds_here``): the chart's times
+    leave calibrations out."""
+    spent = res.state.provenance.get("calibration_seconds_here", 0.0)
+    return float(res.timings["source"]) - float(spent)
+
+
 def _calibration_seconds(state) -> float:
     """The calibration time (s) a packing's provenance records, NaN without one."""
     cal = state.provenance.get("calibration")
@@ -343,14 +351,14 @@ def _graph_runs(plans: dict, base: Study, options: ChartOptions) -> tuple[dict, 
                     f"seed {seed}: {str(exc).splitlines()[0]}")
             continue
         if size in options.dem_sizes:
-            packings[size, seed] = _Packing(study, res.state, res.timings["source"],
+            packings[size, seed] = _Packing(study, res.state, _source_seconds(res),
                                             res.counts["particles"])
         calibration = _calibration_seconds(res.state)
         if size not in options.sizes:
             continue
         densities = options.densities if size == STUDY_SIZE else (1.0,)
         for density in densities:
-            times = {"source": res.timings["source"],
+            times = {"source": _source_seconds(res),
                      "surfaces": surface_seconds + res.timings.get("surfaces", 0.0),
                      "graph": res.timings["graph"], "sequences": res.timings["sequences"],
                      **({"search": res.timings["search"]} if "search" in res.timings else {})}

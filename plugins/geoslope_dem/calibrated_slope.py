@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import time
 from pathlib import Path
 
 import geoslope
@@ -61,7 +62,8 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
     (`params`: the source's `CalibrationParams`), started by `table_start` (`given`: the
     source keys of `calibration_table.GIVEN` the study sets, which keep its values).
     Provenance says ``bond_rule: calibrated`` and holds the calibration's summary and its
-    table row; ``extras["calibration"]`` its group.
+    table row, and ``calibration_seconds_here``: the wall time (s) this call spent
+    calibrating (about 0 when shipped or cached); ``extras["calibration"]`` its group.
 
     Layers: each distinct material (c, φ, E) with c > 0 is calibrated on its own, from its
     own table start on the same specimen seed (so each pays once, cached); its layer's bonds get its
@@ -78,6 +80,7 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
     per_layer: list[Calibration | None] = []
     starts: list[Start] = []
     uncalibrated: list[LayerMicro] = []  # each layer's micro parameters if c = 0
+    spent = 0.0
     for layer, own in zip(scene.layers, own_micro, strict=True):
         m = layer.material
         key = (m.cohesion, m.friction_angle, m.young)
@@ -96,7 +99,9 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
             targets = {"cohesion": m.cohesion, "friction_angle": m.friction_angle,
                        "young": m.young}
             start = table_start(run, targets, lab, given)
+            t0 = time.perf_counter()
             found[key] = calibrate(start.run, targets, lab, cache, start.bond), start
+            spent += time.perf_counter() - t0
         per_layer.append(found[key][0])
         starts.append(found[key][1])
     cal = next((c for c in per_layer if c is not None), None)
@@ -123,7 +128,8 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
     state.provenance.update(
         bond_rule="calibrated", calibration={k: v for k, v in group.attrs.items()
                                              if k not in ("history",)},
-        calibration_inputs=inputs_record(starts[0].run, lab, cache, starts[0].bond))
+        calibration_inputs=inputs_record(starts[0].run, lab, cache, starts[0].bond),
+        calibration_seconds_here=spent)
     state.extras["calibration"] = group
     return state
 
