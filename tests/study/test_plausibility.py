@@ -1,0 +1,135 @@
+"""Plausibility before work (docs/validation.md, "Plausibility"): units, the packing against
+the scene, what lies against the ground, and messages that point at the fix. The refusals
+themselves are cases of the bad-study corpus (tests/data/bad/); here: the warnings, the
+checks' thresholds on both sides, and the tension crack's mechanics."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from geoslope_lem.methods import Solver, evaluate_surfaces
+
+import geoslope
+from geoslope.cli import main
+from geoslope.study.chart import _source_seconds
+from geoslope.study.checks import critical_crack_depth, plausibility, preflight
+from geoslope.study.config import parse_study
+
+from ..small_study import small_study
+
+SCENE = "scene: {height: 2.0, angle: 60.0, toe: [1.5, 1.0], width: 9.0}"
+
+
+def study_with(scene_extra: str = "", rest: str = ""):
+    text = small_study(rest).replace(SCENE, SCENE[:-1] + scene_extra + "}")
+    return parse_study(text, Path("plausible.yaml"))
+
+
+def test_the_committed_small_study_is_plausible():
+    assert plausibility(study_with()) == ([], [])
+
+
+def test_a_friction_angle_below_1_6_is_warned_not_refused(caplog):
+    study = study_with(", material: {friction_angle: 0.26}")
+    refuse, warn = plausibility(study)
+    assert refuse == []
+    assert [p for p, _ in warn] == [("scene", "material", "friction_angle")]
+    with caplog.at_level(logging.WARNING, logger="geoslope"):
+        preflight(study)
+    assert "scene.material.friction_angle: 0.26°: degrees expected" in caplog.text
+
+
+@pytest.mark.parametrize("extra, refused", [
+    (", material: {cohesion: 20}", True),      # 20 Pa in a 2 m slope: c / (γH) 5e-4
+    (", material: {cohesion: 200}", False),    # 200 Pa: small, but Pa
+    (", material: {cohesion: 0}", False),      # cohesionless
+    (", material: {unit_weight: 18.5}", True),
+    (", material: {unit_weight: 180}", False),  # warned (outside 5,000-40,000), not refused
+])
+def test_unit_thresholds(extra, refused):
+    refuse, _ = plausibility(study_with(extra))
+    assert bool(refuse) == refused, refuse
+
+
+def test_a_tension_crack_is_refused_past_rankines_depth_or_the_slope():
+    mat = geoslope.Material()   # c 20 kPa, γ 18.5 kN/m³, φ 15°: 2c/γ·tan(52.5°) = 2.82 m
+    assert critical_crack_depth(mat) == pytest.approx(2 * 20e3 / 18.5e3 * np.tan(np.radians(52.5)))
+    assert not plausibility(study_with(", tension_crack_depth: 1.9"))[0]
+    assert plausibility(study_with(", tension_crack_depth: 2.0"))[0]    # the 2 m slope
+    weak = ", material: {cohesion: 2000, friction_angle: 30}"           # 2c/γ·√3 = 0.37 m
+    assert not plausibility(study_with(weak + ", tension_crack_depth: 0.35"))[0]
+    [(key, msg)] = plausibility(study_with(weak + ", tension_crack_depth: 0.4"))[0]
+    assert key == ("scene", "tension_crack_depth") and "Rankine" in msg
+
+
+def small_scene(z: float) -> geoslope.Scene:
+    mat = geoslope.Material(unit_weight=18e3, cohesion=5e3, friction_angle=20.0)
+    return geoslope.slope_scene(height=2.0, angle=45.0, toe=(2.0, 1.0), width=10.0,
+                                material=mat, tension_crack_depth=z)
+
+
+CIRCLES = [geoslope.CircularSurface((cx, cy), r) for cx in np.linspace(1, 6, 11)
+           for cy in np.linspace(3.2, 8, 11) for r in np.linspace(0.5, 8, 31)]
+
+
+def test_a_deeper_crack_drops_no_surface_and_past_every_surface_changes_nothing():
+    """Before, circles that never reached the crack's depth were dropped: a 2.5 m crack in
+    this 2 m slope left 96 of 1,067 circles and Bishop's minimum 7.21 (1.57 without)."""
+    counts, fs = [], []
+    for z in (0.0, 0.5, 1.5, 3.5, 5.0):
+        scene = small_scene(z)
+        cut = [s for s in CIRCLES if s.cuts(scene)]
+        counts.append(len(cut))
+        fs.append(evaluate_surfaces(scene, cut, Solver("bishop"))[0])
+    assert counts[0] > 1000 and len(set(counts)) == 1
+    deepest = max(c.crack_depth(small_scene(10.0)) for c in CIRCLES if c.cuts(small_scene(0)))
+    assert deepest < 3.5
+    np.testing.assert_array_equal(fs[3], fs[4])   # both deeper than every circle reaches
+
+
+def test_chart_source_time_leaves_the_calibration_out():
+    res = SimpleNamespace(timings={"source": 205.0},
+                          state=SimpleNamespace(provenance={"calibration_seconds_here": 201.0}))
+    assert _source_seconds(res) == pytest.approx(4.0)
+    res.state.provenance = {}
+    assert _source_seconds(res) == 205.0
+
+
+def test_packing_against_the_scene():
+    scene = geoslope.slope_scene(height=0.6, angle=60.0, toe=(0.5, 0.3), width=1.5)
+    rng = np.random.default_rng(1)
+    xy = np.column_stack([rng.uniform(0, 1.5, 200), rng.uniform(0, 0.9, 200)])
+    r = np.full(200, 0.02)
+    assert scene.packing_problems(xy, r) == []
+    outside, extent = scene.packing_problems(xy * 1000, r * 1000)
+    assert "outside the scene's domain" in outside and "in mm?" in extent
+    far = xy.copy()
+    far[:40, 0] += 100.0
+    assert scene.packing_problems(far, r)[0].startswith("40 particle(s) lie outside")
+    bad = xy.copy()
+    bad[17, 1] = np.nan
+    assert scene.packing_problems(bad, r) == [
+        f"particle 17 (of 200): centre {tuple(bad[17])} is not finite (1 such)"]
+
+
+@pytest.mark.parametrize("argv, expect", [
+    (["--set", "scene.height=3", "validate", "S"], "--set goes after the subcommand"),
+    (["validate", "S", "--set", "scene.height", "3"], "--set scene.height=3"),
+])
+def test_set_written_in_the_wrong_place_or_way(argv, expect, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert expect in err and "Traceback" not in err, err
+
+
+def test_a_set_on_a_list_item_names_the_override_not_only_the_line(tmp_path, capsys):
+    path = tmp_path / "refs.yaml"
+    path.write_text(small_study("references:\n  - plugin: bishop\n  - plugin: spencer\n"
+                                "    lambda_max: 3\n"))
+    assert main(["validate", str(path), "--set", "references.1.plugin=log-spiral"]) == 2
+    err = capsys.readouterr().err
+    assert "references.1.lambda_max (with --set references.1.plugin=log-spiral)" in err, err
