@@ -154,7 +154,8 @@ class Scene:
         xy, radius = np.asarray(xy, float).reshape(-1, 2), np.asarray(radius, float)
         bad = np.flatnonzero(~np.all(np.isfinite(xy), axis=1))
         if bad.size:
-            return [f"particle {bad[0]} (of {len(xy)}): centre {tuple(xy[bad[0]])} is not "
+            x, y = xy[bad[0]]
+            return [f"particle {bad[0]} (of {len(xy)}): centre ({x:.4g}, {y:.4g}) m is not "
                     f"finite ({bad.size} such)"]
         if not len(xy):
             return []

@@ -51,6 +51,14 @@ def _source(study: Study, timings: dict, checkpoint: Path | None) -> ParticleSta
                          call_plugin(study.source, "source", "load", study.scene,
                                      study.config.seed), ParticleState)
     check_writes(study.source, "source", "load", state)
+    bad = np.flatnonzero(~np.all(np.isfinite(state.xy), axis=1))
+    if bad.size:  # caught here, the source is named, not the graph stage that meets it
+        x, y = state.xy[bad[0]]
+        src = state.provenance.get("loaded_from")
+        raise ValueError(f"{plugin_label(study.source, 'source')}: load() returned "
+                         f"{bad.size} particle(s) whose centre is not finite, the first "
+                         f"particle {bad[0]} (of {state.n_particles}) at ({x:.4g}, {y:.4g}) m"
+                         + (f" ({src})" if src else ""))
     stage_done(timings, "source", f"{state.n_particles} particles, {state.n_contacts} "
                f"contacts, {int(state.bonded.sum())} bonded")
     if checkpoint is not None:

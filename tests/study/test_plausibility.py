@@ -113,7 +113,7 @@ def test_packing_against_the_scene():
     bad = xy.copy()
     bad[17, 1] = np.nan
     assert scene.packing_problems(bad, r) == [
-        f"particle 17 (of 200): centre {tuple(bad[17])} is not finite (1 such)"]
+        f"particle 17 (of 200): centre ({bad[17, 0]:.4g}, nan) m is not finite (1 such)"]
 
 
 @pytest.mark.parametrize("argv, expect", [
@@ -133,3 +133,17 @@ def test_a_set_on_a_list_item_names_the_override_not_only_the_line(tmp_path, cap
     assert main(["validate", str(path), "--set", "references.1.plugin=log-spiral"]) == 2
     err = capsys.readouterr().err
     assert "references.1.lambda_max (with --set references.1.plugin=log-spiral)" in err, err
+
+
+def test_a_non_finite_centre_from_a_source_names_the_source_and_the_particle(monkeypatch):
+    from geoslope_io.state_file import StateFile
+
+    from geoslope.study.run import run_study
+
+    data = Path(__file__).resolve().parents[1] / "data"
+    nan_file = data / "bad" / "files" / "state_nan_centre.h5"
+    monkeypatch.setattr(StateFile, "check", lambda self, scene: None)  # past validate's check
+    study = parse_study(small_study().replace(str(data / "slope_small.h5"), str(nan_file)))
+    with pytest.raises(ValueError, match=r"source plugin 'state-file'.*particle 17 \(of 1063\)"
+                                         r".*state_nan_centre\.h5"):
+        run_study(study)
