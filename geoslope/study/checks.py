@@ -77,18 +77,23 @@ def _unit_problems(cfg, height: float) -> tuple[list, list]:
     return refuse, warn
 
 
-def _ground_problems(cfg, scene) -> list[tuple[tuple, str]]:
-    """Water table, layer tops and the tension crack against the ground (refusals)."""
-    out = []
+def _ground_problems(cfg, scene) -> tuple[list, list]:
+    """(refusals, warnings): water table, layer tops and the tension crack against the
+    ground."""
+    out, warn = [], []
     x = np.unique(np.concatenate([np.linspace(scene.xmin, scene.xmax, 401), scene.ground[:, 0]]))
     ground, tol = scene.ground_y(x), 1e-3 * scene.height
     if scene.water_table is not None:
-        over = np.interp(x, *scene.water_table.T) - ground
-        if over.max() > tol:
-            k = int(np.argmax(over))
-            out.append((("scene", "water_table"), f"lies {over[k]:.3g} m above the ground at "
-                        f"x = {x[k]:.4g} m; the pore pressures hold no free water above the "
-                        "ground: keep the table at or below the ground"))
+        table = np.interp(x, *scene.water_table.T)
+        over, k = table - ground, int(np.argmax(table - ground))
+        where = f"lies {over[k]:.3g} m above the ground at x = {x[k]:.4g} m"
+        if table.max() > ground.max() + tol:
+            out.append((("scene", "water_table"), f"{where}, above the crest (y = "
+                        f"{ground.max():g} m): the slope would stand in a lake, and the pore "
+                        "pressures hold no free water above the ground; lower the table"))
+        elif over[k] > tol:
+            warn.append((("scene", "water_table"), f"{where}: the pore pressures below it "
+                         "count, but the free water's weight on the ground is not modelled"))
     for k, lay in enumerate(cfg.layers):
         top = np.interp(x, *np.array(lay.top, float).T)
         if np.all(top >= ground - tol):
@@ -103,14 +108,15 @@ def _ground_problems(cfg, scene) -> list[tuple[tuple, str]]:
                     f"hold a crack open: Rankine's tension zone 2c/γ·tan(45°+φ/2) is "
                     f"{zc:.3g} m and the slope {scene.height:g} m high; give at most "
                     f"{min(zc, scene.height):.3g} m"))
-    return out
+    return out, warn
 
 
 def plausibility(study: Study) -> tuple[list[tuple[tuple, str]], list[tuple[tuple, str]]]:
     """(refusals, warnings) of the study's scene: units, and what lies against the ground
     (docs/validation.md, "Plausibility"), each (key path, message)."""
     refuse, warn = _unit_problems(study.config.scene, study.scene.height)
-    return refuse + _ground_problems(study.config.scene, study.scene), warn
+    ground_refuse, ground_warn = _ground_problems(study.config.scene, study.scene)
+    return refuse + ground_refuse, warn + ground_warn
 
 
 def output_dir_problem(path: Path) -> str | None:

@@ -147,3 +147,11 @@ def test_a_non_finite_centre_from_a_source_names_the_source_and_the_particle(mon
     with pytest.raises(ValueError, match=r"source plugin 'state-file'.*particle 17 \(of 1063\)"
                                          r".*state_nan_centre\.h5"):
         run_study(study)
+
+
+def test_a_water_table_above_the_toe_is_warned_above_the_crest_refused():
+    toe_pond = ", water_table: [[0.0, 1.2], [9.0, 1.5]]"   # ground 1 m at the toe, 3 m crest
+    refuse, warn = plausibility(study_with(toe_pond))
+    assert refuse == [] and [p for p, _ in warn] == [("scene", "water_table")]
+    [(key, msg)] = plausibility(study_with(", water_table: [[0.0, 1.2], [9.0, 3.2]]"))[0]
+    assert key == ("scene", "water_table") and "above the crest" in msg
