@@ -28,8 +28,9 @@ log = logging.getLogger("geoslope")
 
 
 def lab_settings(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams) -> LabSettings:
-    """`LabSettings` of a scene from the source's `CalibrationParams`: σ3 = multiples of the
-    scene's γH/2 (Pa), specimen width in rmax and height over width."""
+    """`LabSettings` of a scene from the source's `CalibrationParams`: σ3 and the judged
+    normal stresses = multiples of the scene's γH/2 (Pa), specimen width in rmax and height
+    over width."""
     level = 0.5 * scene.material.unit_weight * scene.height
     width = params.width * run.rmax
     return LabSettings(pressures=tuple(m * level for m in params.pressures), width=width,
@@ -37,7 +38,8 @@ def lab_settings(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams
                        inertial_number=params.inertial_number, max_strain=params.max_strain,
                        tolerance=params.tolerance, phi_tolerance=params.phi_tolerance,
                        max_iterations=params.max_iterations, on_miss=params.on_miss,
-                       reconsolidate=params.reconsolidate)
+                       reconsolidate=params.reconsolidate,
+                       strength_at=tuple(m * level for m in params.strength_at))
 
 
 def material_calibration(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams,
@@ -62,6 +64,11 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
     source keys of `calibration_table.GIVEN` the study sets, which keep its values).
     Provenance says ``bond_rule: calibrated`` and holds the calibration's summary and its
     table row; ``extras["calibration"]`` its group.
+
+    As the calibration's specimen: packed and settled with the μp, μ_r the specimen was
+    consolidated with (provenance ``settle_friction``, ``settle_rolling_friction``), bonded,
+    then switched to the calibrated μp, μ_r (provenance ``friction``), so a calibrated μp
+    below the settle's (a low φ) needs no frictionless settle (docs/calibration.md, "Low φ").
 
     Layers: each distinct material (c, φ, E) with c > 0 is calibrated on its own, from its
     own table start on the same specimen seed (so each pays once, cached); its layer's bonds get its
@@ -109,13 +116,18 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
                         "uses the first calibrated layer's %.4g N/m for every particle; its "
                         "E is off by about that ratio (c, φ hardly depend on kn)", layer.name,
                         c.kn, cal.kn)
-    slope = with_micro(starts[0].run, cal.kn, cal.friction, cal.bond)
-    if len(scene.layers) > 1:
-        slope = dataclasses.replace(slope, layers=tuple(
-            u if c is None else
-            LayerMicro(bond=c.bond, friction=c.friction, rolling_friction=c.rolling_friction)
-            for c, u in zip(per_layer, uncalibrated, strict=True)))
+    # packed and settled as the specimen was consolidated (its μp, μ_r), bonded, then each
+    # layer's calibrated μp, μ_r: the contact network the calibration measured
+    slope = dataclasses.replace(
+        with_micro(starts[0].run, cal.kn, cal.consolidated_friction, cal.bond),
+        layers=tuple(u if c is None else
+                     LayerMicro(bond=c.bond, friction=c.friction,
+                                rolling_friction=c.rolling_friction)
+                     for c, u in zip(per_layer, uncalibrated, strict=True)))
     state = build_slope(scene, seed, slope)
+    # the references restart with the provenance's μp: the particles' own, not the settle's
+    state.provenance.update(friction=cal.friction, settle_friction=slope.physics.friction,
+                            settle_rolling_friction=slope.physics.rolling_friction)
     group = extra_group(cal, lab)
     group.attrs["start_row"] = starts[0].row
     if len(scene.layers) > 1:

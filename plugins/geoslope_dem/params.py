@@ -34,11 +34,16 @@ class CalibrationParams(geoslope.PluginParams):
     inertial_number: float = Field(1e-4, gt=0, le=1e-2,
                                    description="loading rate of each test as inertial number")
     max_strain: float = Field(0.05, gt=0, lt=0.5, description="axial strain of each test")
-    tolerance: float = Field(0.05, gt=0, lt=1,
-                             description="relative tolerance on c, φ (degrees) and E")
+    tolerance: float = Field(
+        0.05, gt=0, lt=1, description="relative tolerance on E and on the peak strength "
+        "τ = c + σ tan φ at strength_at (or τ's standard error of fit if larger)")
+    strength_at: list[float] = Field(
+        [0.1, 0.25, 0.5, 1.0, 1.5], min_length=1, description="normal stresses σ, as "
+        "multiples of the scene's γH/2, at which the peak strength is judged: the slope's "
+        "range, crest and face to toe (docs/calibration.md, 'Tolerance')")
     phi_tolerance: float = Field(
-        0.5, ge=0, description="φ also passes within this many degrees (small φ: 5 % of "
-        "5° is finer than a specimen's scatter)")
+        0.5, ge=0, description="the reported φ misfit's tolerance, max(tolerance φ, this) "
+        "degrees (reported, not judged: the strength is)")
     max_iterations: int = Field(12, gt=0, description="iteration cap")
     on_miss: Literal["fail", "closest"] = Field(
         "fail", description="targets not met after max_iterations: 'fail' stops the study; "
@@ -52,8 +57,10 @@ class CalibrationParams(geoslope.PluginParams):
 
     @model_validator(mode="after")
     def _check(self) -> CalibrationParams:
-        if not all(p > 0 for p in self.pressures):
-            raise ValueError(f"pressures: every multiple must be > 0, got {self.pressures}")
+        for name in ("pressures", "strength_at"):
+            if not all(p > 0 for p in getattr(self, name)):
+                raise ValueError(f"{name}: every multiple must be > 0, got "
+                                 f"{getattr(self, name)}")
         return self
 
 

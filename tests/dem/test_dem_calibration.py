@@ -26,13 +26,71 @@ def calibrated(reachable_calibration):
 
 
 def test_calibration_reaches_its_targets(calibrated):
+    """Met: E within 5 % and the peak strength τ(σ) within 5 % (or its standard error) of
+    the targets' at every judged σ, recomputed here from the accepted envelope."""
     _, targets, _, res = calibrated
-    assert res.cohesion == pytest.approx(targets["cohesion"], rel=0.05)
-    assert res.friction_angle == pytest.approx(targets["friction_angle"], rel=0.05)
+    assert res.met
     assert res.young == pytest.approx(targets["young"], rel=0.05)
-    assert res.ks / res.kn == pytest.approx(0.2)
+    sigma = LAB.judged_stresses()
+    tau = res.cohesion + sigma * np.tan(np.radians(res.friction_angle))
+    goal = targets["cohesion"] + sigma * np.tan(np.radians(targets["friction_angle"]))
     last = res.history[-1]
+    allowed = np.maximum(0.05 * goal, last["strength_se"])
+    assert np.all(np.abs(tau - goal) <= allowed * (1 + 1e-3))  # c, φ rounded to the grid
+    assert res.ks / res.kn == pytest.approx(0.2)
     assert (last["kn"], last["friction"], last["bond"]) == (res.kn, res.friction, res.bond)
+    # the specimen was consolidated with the start's μp, which the slope settles with
+    assert res.consolidated_friction == last["consolidated_friction"]
+
+
+def _failure_states(cohesion: float, phi: float, sigma3: np.ndarray) -> np.ndarray:
+    """σ1 (Pa) of the Mohr–Coulomb envelope c (Pa), φ (deg) at each σ3 (Pa)."""
+    s = np.sin(np.radians(phi))
+    return sigma3 * (1 + s) / (1 - s) + 2 * cohesion * np.cos(np.radians(phi)) / (1 - s)
+
+
+def test_peak_strength_is_the_envelope_and_its_error_the_scatter():
+    """τ(σ) of failure states on an exact envelope is c + σ tan φ with zero error; with
+    noise, the standard error matches the spread of τ over many noisy fits."""
+    from geoslope_dem.lab.envelope import peak_strength
+
+    s3, sigma = np.array([10e3, 20e3, 40e3, 60e3]), np.array([0.0, 5e3, 30e3, 90e3])
+    s1 = _failure_states(3e3, 35.0, s3)
+    tau, se = peak_strength(s3, s1, sigma)
+    np.testing.assert_allclose(tau, 3e3 + sigma * np.tan(np.radians(35.0)), rtol=1e-9)
+    assert np.all(se < 1e-6 * tau.max())
+    rng = np.random.default_rng(3)
+    fits = [peak_strength(s3, s1 + rng.normal(0.0, 1500.0, 4), sigma) for _ in range(3000)]
+    spread = np.std([t for t, _ in fits], axis=0)
+    rms = np.sqrt(np.mean([e**2 for _, e in fits], axis=0))
+    np.testing.assert_allclose(rms, spread, rtol=0.1)
+    assert spread[2] < spread[0]  # τ is known best inside the tested stresses
+    assert np.all(peak_strength(s3[:2], s1[:2] + 1e3, sigma)[1] == 0.0)  # no estimate
+
+
+def test_strength_tolerance_judges_tau_not_c_alone():
+    """A small-c envelope 20 % off in c that turns about the judged stresses passes by τ and
+    fails by c alone; the same c error at the target φ fails by τ at the lowest σ; the fit's
+    standard error, where larger than 5 % of τ, is the tolerance."""
+    targets = {"cohesion": 3e3, "friction_angle": 35.0, "young": 2e7}
+    lab = dataclasses.replace(LAB, strength_at=(7.6e3, 19e3, 38e3, 76e3, 114e3))
+    sigma = lab.judged_stresses()
+    goal = targets["cohesion"] + sigma * np.tan(np.radians(35.0))
+    zero = [0.0] * len(sigma)
+    # c + 20 %, tan φ lowered so that τ meets the target's at the second judged σ
+    c = 1.2 * targets["cohesion"]
+    phi = float(np.degrees(np.arctan((goal[1] - c) / sigma[1])))
+    turned = cal.misfits(2e7, c, phi, zero, targets, lab)
+    assert turned["c"] > 1.0 and turned["strength"] <= 1.0 and turned["E"] == 0.0
+    shifted = cal.misfits(2e7, c, 35.0, zero, targets, lab)
+    assert shifted["strength"] > 1.0 and shifted["phi"] == 0.0
+    # the miss of `shifted` at the lowest σ, in Pa: an error that large passes it
+    miss = (c - targets["cohesion"]) * np.ones(len(sigma))
+    assert cal.misfits(2e7, c, 35.0, list(miss), targets, lab)["strength"] == \
+        pytest.approx(1.0)
+    assert cal.misfits(1.06 * 2e7, c, phi, zero, targets, lab)["E"] > 1.0
+    # with no strength_at the lab's pressures are judged
+    assert list(LAB.judged_stresses()) == list(LAB.pressures)
 
 
 def test_second_call_reads_the_cache(calibrated, monkeypatch):
@@ -89,11 +147,10 @@ def test_a_missed_calibration_gives_its_closest_iterate_only_when_asked(tmp_path
     run = DemParams().run()
     res = cal.calibrate(run, targets, lab, tmp_path)
     assert not res.met and len(res.history) == 2
-    scores = [max(abs(h["young"] / 1e12 - 1), abs(h["cohesion"] / 1e9 - 1)) / 0.05
-              for h in res.history]
-    # the closest iterate is the one returned
-    k = int(np.argmin([max(sc, abs(h["friction_angle"] - 80.0) / 4.0)
-                       for sc, h in zip(scores, res.history, strict=True)]))
+    # the closest iterate is the one returned, judged on E and the strength
+    k = int(np.argmin([max(cal.misfits(h["young"], h["cohesion"], h["friction_angle"],
+                                       h["strength_se"], targets, lab)[q]
+                           for q in ("E", "strength")) for h in res.history]))
     assert (res.kn, res.bond) == pytest.approx((res.history[k]["kn"], res.history[k]["bond"]))
     assert "missed its targets" in caplog.text
     caplog.clear()  # read back from the cache, the miss is warned about again

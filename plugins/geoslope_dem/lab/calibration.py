@@ -17,11 +17,13 @@ the middle of the tested stresses: unlike c, it does not trade off against φ).
 The Jacobian is fitted to all iterations so far by ridge regression towards `PRIOR`
 (E ∝ kn^0.9, t_ref ∝ S^0.6 μp^0.3, tan φ ∝ μp^1.2, measured on the paper's micro
 parameters). The first step is capped at a factor 4 per unknown, later ones at 1.5. It
-stops once the peak c, φ and E are all within `tolerance` (relative) of the targets, φ
-within max(tolerance × φ, `phi_tolerance`) degrees, and fails with a clear error after
-`max_iterations` (``on_miss = "fail"``) or returns the iterate closest to the targets,
-marked ``met = False`` and logged as a warning (``"closest"``). The rolling friction μ_r,
-if any, follows μp at the run's ratio μ_r / μp (`with_micro`): disks need it above
+stops once E is within `tolerance` (relative) of its target and the peak strength
+τ(σ) = c + σ tan φ is within max(`tolerance` × τ*(σ), the standard error of the fitted τ(σ))
+of the target's τ*(σ) at each of the normal stresses `strength_at` (the slope's range; c
+and φ alone are reported, not judged: docs/calibration.md, "Tolerance"), and fails with a
+clear error after `max_iterations` (``on_miss = "fail"``) or returns the iterate closest to
+the targets, marked ``met = False`` and logged as a warning (``"closest"``). The rolling
+friction μ_r, if any, follows μp at the run's ratio μ_r / μp (`with_micro`): disks need it above
 φ ≈ 22° (docs/calibration.md).
 
 Machine independence: before each biaxial test the iterate kn, S, μp is rounded to
@@ -55,11 +57,12 @@ import numpy as np
 
 import geoslope
 from geoslope_dem.lab.biaxial import Biaxial, biaxial, specimens
+from geoslope_dem.lab.envelope import peak_strength
 from geoslope_dem.slope import SlopeRun
 
 log = logging.getLogger("geoslope")
 
-CACHE_VERSION = 4
+CACHE_VERSION = 5
 """Bump when the lab tests or the iteration change, so old cache files are not reused."""
 
 PRIOR = np.array([[0.9, 0.0, 0.0], [0.0, 0.6, 0.3], [0.0, 0.0, 1.2]])
@@ -78,12 +81,14 @@ class LabSettings:
 
     pressures : confining pressures σ3 (Pa). width, height : specimen (m). seed : packing.
     inertial_number, max_strain : biaxial loading (see `geoslope_dem.lab.biaxial`).
-    tolerance : relative tolerance on c, φ (degrees) and E. phi_tolerance : φ passes
-        within max(tolerance φ, phi_tolerance) (degrees). max_iterations : cap.
+    tolerance : relative tolerance on E and on the peak strength τ(σ) at `strength_at`.
+    phi_tolerance : the reported φ misfit's, max(tolerance φ, phi_tolerance) (degrees).
+    max_iterations : cap.
     reconsolidate : once the targets are met, consolidate the specimen again with the
         found kn, μp if they differ by > 10 % from the consolidation's, and go on.
     on_miss : after max_iterations without meeting the targets, "fail" (ValueError) or
-        "closest" (the iterate of smallest `_misfit`, ``met = False``).
+        "closest" (the iterate of smallest `misfits` score, ``met = False``).
+    strength_at : normal stresses σ (Pa) at which τ(σ) is judged; () = `pressures`.
     """
 
     pressures: tuple[float, ...]
@@ -97,6 +102,11 @@ class LabSettings:
     max_iterations: int = 12
     reconsolidate: bool = False
     on_miss: str = "fail"
+    strength_at: tuple[float, ...] = ()
+
+    def judged_stresses(self) -> np.ndarray:
+        """`strength_at`, or the pressures if it is empty (Pa)."""
+        return np.asarray(self.strength_at or self.pressures, float)
 
 
 @dataclass(frozen=True)
@@ -112,6 +122,9 @@ class Calibration:
     seconds: wall time of the DEM work. key: cache key. met: the targets were met within
     the tolerances (False: the closest iterate, ``on_miss = "closest"``). bond_friction:
     the run's (kept through the calibration; 0 = plain contact bonds).
+    consolidated_friction, consolidated_rolling_friction: the μp, μ_r the specimen was
+    consolidated with before it was bonded and sheared with `friction` (a slope is settled
+    with them too, `geoslope_dem.calibrated_slope`).
     """
 
     kn: float
@@ -132,6 +145,8 @@ class Calibration:
     curves: dict
     seconds: float
     key: str
+    consolidated_friction: float
+    consolidated_rolling_friction: float
     met: bool = True
     bond_friction: float = 0.0
 
@@ -287,22 +302,28 @@ def _iterate(run: SlopeRun, targets: dict, lab: LabSettings, bond0: float, key: 
                       inertial_number=lab.inertial_number, max_strain=lab.max_strain)
         young, cohesion, phi = (on_grid(v) for v in (res.young, res.peak.cohesion,
                                                      res.peak.friction_angle))
+        _, se = peak_strength(*np.array([t.peak for t in res.tests]).T,
+                              lab.judged_stresses())
+        miss = misfits(young, cohesion, phi, [on_grid(v) for v in se], targets, lab)
         history.append({"kn": kn, "bond": bond, "friction": mu,
                         "rolling_friction": trial.physics.rolling_friction, "young": young,
                         "cohesion": cohesion, "friction_angle": phi, "poisson": res.poisson,
                         "consolidated_kn": float(np.exp(packed_with[0])),
-                        "consolidated_friction": float(np.exp(packed_with[2]))})
-        score = _misfit(young, cohesion, phi, targets, lab)
-        bar.set_postfix({"misfit": f"{score:.2f} tolerances", "c": f"{cohesion / 1e3:.4g} kPa",
-                         "φ": f"{phi:.3g}°", "E": f"{young / 1e6:.4g} MPa"})
+                        "consolidated_friction": float(np.exp(packed_with[2])),
+                        "strength_se": [on_grid(v) for v in se],
+                        **{f"misfit_{k}": v for k, v in miss.items()}})
+        score = max(miss["E"], miss["strength"])
+        bar.set_postfix({"misfit": f"{score:.2f} tolerances", "τ": f"{miss['strength']:.2f}",
+                         "c": f"{cohesion / 1e3:.4g} kPa ({miss['c']:.1f})",
+                         "φ": f"{phi:.3g}° ({miss['phi']:.1f})", "E": f"{young / 1e6:.4g} MPa"})
         bar.update(1)
         if best is None or score < best[0]:
-            best = (score, kn, mu, bond, res)
+            best = (score, kn, mu, bond, res, packed_with)
         if score <= 1.0:
             moved = np.abs((x - packed_with)[[0, 2]]) > np.log(1.1)
             if not (lab.reconsolidate and moved.any()):
                 result = _result(run, kn, mu, bond, res, targets, history,
-                                 time.perf_counter() - t0, key)
+                                 time.perf_counter() - t0, key, float(np.exp(packed_with[2])))
                 write_atomic(path, result.to_json())
                 return result
             # the contact network depends on kn and μp at consolidation: redo it with these
@@ -340,14 +361,15 @@ def _cached(path: Path, targets: dict, lab: LabSettings) -> Calibration:
 def _missed(run: SlopeRun, targets: dict, lab: LabSettings, history: list[dict],
             best: tuple, t0: float, key: str, path: Path) -> Calibration:
     """After `lab.max_iterations` without meeting the targets: the `best` iterate
-    (misfit, kn, μp, S, biaxial result), ``met = False``, cached at `path` and logged
-    (``lab.on_miss = "closest"``), else ValueError naming the last iterate of `history`."""
+    (misfit, kn, μp, S, biaxial result, the consolidation's ln (kn, ·, μp)), ``met = False``,
+    cached at `path` and logged (``lab.on_miss = "closest"``), else ValueError naming the
+    last iterate of `history`."""
     last = history[-1]
     if lab.on_miss == "closest":
-        score, kn, mu, bond, res = best
+        score, kn, mu, bond, res, packed_with = best
         result = dataclasses.replace(
-            _result(run, kn, mu, bond, res, targets, history, time.perf_counter() - t0, key),
-            met=False)
+            _result(run, kn, mu, bond, res, targets, history, time.perf_counter() - t0, key,
+                    float(np.exp(packed_with[2]))), met=False)
         write_atomic(path, result.to_json())
         log.warning("calibration missed its targets after %d iterations; the closest iterate "
                     "(misfit %.2f tolerances): c %.4g Pa, φ %.3g°, E %.4g Pa for targets c %g "
@@ -356,8 +378,8 @@ def _missed(run: SlopeRun, targets: dict, lab: LabSettings, history: list[dict],
                     targets["friction_angle"], targets["young"])
         return result
     raise ValueError(
-        f"calibration: c, φ, E not all within tolerance = {lab.tolerance:g} (φ: "
-        f"phi_tolerance = {lab.phi_tolerance:g}°) of the targets "
+        f"calibration: E and the peak strength τ(σ) not both within tolerance = "
+        f"{lab.tolerance:g} (or τ's standard error) of the targets "
         f"(c {targets['cohesion']:g} Pa, φ {targets['friction_angle']:g}°, E "
         f"{targets['young']:g} Pa) after max_iterations = {lab.max_iterations}; last: c "
         f"{last['cohesion']:.4g} Pa, φ {last['friction_angle']:.3g}°, E {last['young']:.4g} "
@@ -365,19 +387,29 @@ def _missed(run: SlopeRun, targets: dict, lab: LabSettings, history: list[dict],
         f"{last['bond']:.4g} N")
 
 
-def _misfit(young: float, cohesion: float, phi: float, targets: dict,
-            lab: LabSettings) -> float:
-    """Largest miss of a peak c (Pa), φ (deg) and E (Pa), in units of its tolerance (see
-    `LabSettings`): <= 1 when all three meet the targets."""
-    rel = np.abs(np.array([young / targets["young"],
-                           cohesion / targets["cohesion"]]) - 1.0) / lab.tolerance
-    dphi = abs(phi - targets["friction_angle"]) / max(
-        lab.tolerance * targets["friction_angle"], lab.phi_tolerance)
-    return float(max(rel.max(), dphi))
+def misfits(young: float, cohesion: float, phi: float, strength_se: list[float],
+            targets: dict, lab: LabSettings) -> dict[str, float]:
+    """Misses of a peak envelope c (Pa), φ (deg) and E (Pa) in units of their tolerances:
+    "E" relative; "strength" the largest over ``lab.judged_stresses()`` σ of |τ(σ) − τ*(σ)| /
+    max(tolerance τ*(σ), se(σ)), τ = c + σ tan φ, `strength_se` the standard error of the
+    fitted τ at each σ (Pa); "c" relative and "phi" within max(tolerance φ, phi_tolerance),
+    reported only. The calibration has met its targets when "E" and "strength" are <= 1."""
+    sigma = lab.judged_stresses()
+    tau = cohesion + sigma * np.tan(np.radians(phi))
+    goal = targets["cohesion"] + sigma * np.tan(np.radians(targets["friction_angle"]))
+    allowed = np.maximum(lab.tolerance * goal, np.asarray(strength_se, float))
+    return {"E": abs(young / targets["young"] - 1.0) / lab.tolerance,
+            "strength": float(np.max(np.abs(tau - goal) / allowed)),
+            "c": abs(cohesion / targets["cohesion"] - 1.0) / lab.tolerance,
+            "phi": abs(phi - targets["friction_angle"]) / max(
+                lab.tolerance * targets["friction_angle"], lab.phi_tolerance)}
 
 
 def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targets: dict,
-            history: list[dict], seconds: float, key: str) -> Calibration:
+            history: list[dict], seconds: float, key: str,
+            consolidated_friction: float) -> Calibration:
+    """The `Calibration` of the accepted iterate kn, μp, S (`res` its tests) of a specimen
+    consolidated with `run`'s micro parameters at μp = `consolidated_friction`."""
     curves = {}
     for k, t in enumerate(res.tests):
         every = max(1, -(-len(t.strain) // CURVE_POINTS))
@@ -385,6 +417,7 @@ def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targ
                        f"sigma3_{k}": t.sigma3[::every],
                        f"volumetric_{k}": t.volumetric[::every]})
     tested = with_micro(run, kn, mu, bond).physics
+    packed = with_micro(run, kn, consolidated_friction, bond).physics
     return Calibration(
         kn=float(kn), ks=float(tested.ks), friction=float(mu),
         rolling_friction=float(tested.rolling_friction),
@@ -394,7 +427,9 @@ def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targ
         residual_friction_angle=float(res.residual.friction_angle),
         confining=[t.confining for t in res.tests], n_particles=res.n_particles,
         targets=dict(targets), history=history, curves=curves, seconds=seconds, key=key,
-        bond_friction=float(run.physics.bond_friction))
+        bond_friction=float(run.physics.bond_friction),
+        consolidated_friction=float(packed.friction),
+        consolidated_rolling_friction=float(packed.rolling_friction))
 
 
 def extra_group(cal: Calibration, lab: LabSettings) -> geoslope.ExtraGroup:
@@ -404,6 +439,9 @@ def extra_group(cal: Calibration, lab: LabSettings) -> geoslope.ExtraGroup:
              "target_c": cal.targets["cohesion"], "target_phi": cal.targets["friction_angle"],
              "target_E": cal.targets["young"], "tolerance": lab.tolerance,
              "phi_tolerance": lab.phi_tolerance, "rolling_friction": cal.rolling_friction,
+             "strength_at": list(lab.judged_stresses()),
+             "consolidated_friction": cal.consolidated_friction,
+             "consolidated_rolling_friction": cal.consolidated_rolling_friction,
              "bond_friction": cal.bond_friction,
              "met": cal.met,
              "kn": cal.kn, "ks": cal.ks, "friction": cal.friction, "nbs": cal.bond,

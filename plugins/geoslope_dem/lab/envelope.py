@@ -49,6 +49,31 @@ def fit_principal(sigma3: np.ndarray, sigma1: np.ndarray) -> MohrCoulomb:
                        friction_se=float(np.degrees(sb / cos)))
 
 
+def peak_strength(sigma3: np.ndarray, sigma1: np.ndarray,
+                  sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Shear strength τ = c + σ tan φ (Pa) of the `fit_principal` envelope of failure states
+    (σ3, σ1) (Pa, compression positive) at normal stresses `sigma` (Pa, shape (k,)), and its
+    standard error (Pa, (k,)): first-order propagation of the line fit's covariance of (a, b)
+    in t = a + b s, with c = a / cos φ, tan φ = b / cos φ, b = sin φ (0 with two states:
+    the line through them gives no estimate). Unlike those of c and φ separately, the error
+    of τ is smallest inside the tested stresses (c and tan φ trade off against each other)."""
+    s3, s1 = np.asarray(sigma3, float), np.asarray(sigma1, float)
+    s, t = 0.5 * (s1 + s3), 0.5 * (s1 - s3)
+    env = fit_principal(s3, s1)
+    b = np.sin(np.radians(env.friction_angle))
+    cos = np.sqrt(1.0 - b * b)
+    a = env.cohesion * cos
+    sig = np.asarray(sigma, float)
+    if len(s) == 2:
+        return env.cohesion + sig * b / cos, np.zeros_like(sig)
+    s2 = float(np.sum((t - a - b * s) ** 2)) / (len(s) - 2)
+    sxx = float(np.sum((s - s.mean()) ** 2))
+    var_a, var_b, cov = s2 * (1 / len(s) + s.mean() ** 2 / sxx), s2 / sxx, -s.mean() * s2 / sxx
+    da, db = 1.0 / cos, (a * b + sig) / cos**3  # dτ/da, dτ/db
+    se = np.sqrt(np.maximum(da * da * var_a + db * db * var_b + 2 * da * db * cov, 0.0))
+    return env.cohesion + sig * b / cos, se
+
+
 def fit_shear(sigma: np.ndarray, tau: np.ndarray) -> MohrCoulomb:
     """Mohr–Coulomb envelope of (σ, τ) failure points (Pa) on a known plane (direct shear)."""
     a, b, sa, sb = _line_fit(sigma, tau)
