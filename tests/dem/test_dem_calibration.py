@@ -272,3 +272,53 @@ def test_a_shipped_calibration_is_read_first_and_recomputes_to_itself(tmp_path, 
     assert again.history == read.history and again.key == read.key == key
     for name in ("cohesion", "friction_angle", "young", "poisson"):
         assert getattr(again, name) == pytest.approx(getattr(read, name), rel=1e-9), name
+
+
+# --- low φ: consolidated with one μp, bonded, sheared with a lower one ----------------------
+
+def test_a_bonded_specimen_sheared_below_its_consolidation_friction_has_a_lower_phi(
+        reachable_calibration):
+    """The calibration's specimen, consolidated with the start's μp and bonded, sheared with
+    a quarter of that μp: a lower peak φ than sheared with it, so φ below the consolidation
+    μp's interlocking is reachable by the iteration's μp alone."""
+    from geoslope_dem.lab.biaxial import biaxial
+
+    start, spec, _, _, _ = reachable_calibration
+    mu0, bond = start.physics.friction, TRUTH["bond"]
+
+    def phi(mu):
+        trial = cal.with_micro(start, start.physics.kn, mu, bond)
+        return biaxial(trial, bond, bond, list(LAB.pressures), LAB.width, LAB.height,
+                       LAB.seed, consolidated=spec, inertial_number=LAB.inertial_number,
+                       max_strain=LAB.max_strain).peak.friction_angle
+
+    assert phi(0.25 * mu0) < phi(mu0)
+
+
+def test_a_calibrated_slope_settles_with_the_consolidation_friction_then_takes_its_own(
+        small_scene, calibrated, monkeypatch):
+    """calibrated_slope packs and settles with the μp the specimen was consolidated with,
+    bonds, then gives every particle the calibrated μp; the provenance records both."""
+    from geoslope_dem import calibrated_slope as cs
+    from geoslope_dem import slope
+
+    _, _, _, found = calibrated
+    own = dataclasses.replace(found, consolidated_friction=2.0 * found.friction)
+    monkeypatch.setattr(cs, "calibrate", lambda *a, **kw: own)
+    seen = {}
+    assign = slope.assign_layers
+
+    def spy(model, *args, **kw):
+        seen["settled"] = model.mu.copy()
+        out = assign(model, *args, **kw)
+        seen["sheared"] = model.mu.copy()
+        return out
+
+    monkeypatch.setattr(slope, "assign_layers", spy)
+    state = cs.calibrated_slope(small_scene, 10007, DemParams().run(), CalibrationParams())
+    assert np.all(seen["settled"] == own.consolidated_friction)
+    assert np.all(seen["sheared"] == own.friction)
+    prov = state.provenance
+    assert prov["friction"] == own.friction
+    assert prov["settle_friction"] == own.consolidated_friction
+    assert state.bonded.any()
