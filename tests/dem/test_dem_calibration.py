@@ -276,23 +276,31 @@ def test_a_shipped_calibration_is_read_first_and_recomputes_to_itself(tmp_path, 
 
 # --- low φ: consolidated with one μp, bonded, sheared with a lower one ----------------------
 
-def test_a_bonded_specimen_sheared_below_its_consolidation_friction_has_a_lower_phi(
-        reachable_calibration):
-    """The calibration's specimen, consolidated with the start's μp and bonded, sheared with
-    a quarter of that μp: a lower peak φ than sheared with it, so φ below the consolidation
-    μp's interlocking is reachable by the iteration's μp alone."""
-    from geoslope_dem.lab.biaxial import biaxial
+def test_the_calibration_shears_below_its_consolidation_friction(tmp_path):
+    """Low φ: a 64-disk specimen consolidated with μp0, bonded and sheared with μp0 / 2, has a
+    lower peak φ than sheared with μp0; calibrated to those targets from a start 10 % off
+    (the specimen kept), the result records μp0 as the consolidation's μp (the slope
+    settles with it) and its own μp below it."""
+    from geoslope_dem.lab.biaxial import biaxial, specimens
 
-    start, spec, _, _, _ = reachable_calibration
-    mu0, bond = start.physics.friction, TRUTH["bond"]
+    run = DemParams(kn=4.1e7, friction=0.3).run()
+    lab = dataclasses.replace(TINY, max_iterations=6, on_miss="fail")
+    kn, bond, mu0 = run.physics.kn, 6000.0, run.physics.friction
+    spec = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
 
-    def phi(mu):
-        trial = cal.with_micro(start, start.physics.kn, mu, bond)
-        return biaxial(trial, bond, bond, list(LAB.pressures), LAB.width, LAB.height,
-                       LAB.seed, consolidated=spec, inertial_number=LAB.inertial_number,
-                       max_strain=LAB.max_strain).peak.friction_angle
+    def sheared(mu):
+        return biaxial(cal.with_micro(run, kn, mu, bond), bond, bond, list(lab.pressures),
+                       lab.width, lab.height, lab.seed, consolidated=spec,
+                       inertial_number=lab.inertial_number, max_strain=lab.max_strain)
 
-    assert phi(0.25 * mu0) < phi(mu0)
+    low, high = sheared(cal.on_grid(mu0 / 2)), sheared(mu0)
+    assert low.peak.friction_angle < high.peak.friction_angle
+    targets = {"cohesion": low.peak.cohesion, "friction_angle": low.peak.friction_angle,
+               "young": low.young}
+    found = cal.calibrate(run, targets, lab, tmp_path, start=(kn, 1.1 * bond, 0.55 * mu0),
+                          consolidated=spec)
+    assert found.met and found.consolidated_friction == mu0 > found.friction
+    assert {h["consolidated_friction"] for h in found.history} == {mu0}
 
 
 def test_a_calibrated_slope_settles_with_the_consolidation_friction_then_takes_its_own(

@@ -289,7 +289,9 @@ def _iterate(run: SlopeRun, targets: dict, lab: LabSettings, bond0: float, key: 
     xs: list[np.ndarray] = []
     ys: list[np.ndarray] = []
     history: list[dict] = []
-    packed_with = x.copy()  # (ln kn, ·, ln μp) the specimens were consolidated with
+    # (ln kn, ·, ln μp) the specimens were consolidated with: the run's, not `start`'s
+    with np.errstate(divide="ignore"):  # μp = 0: -inf
+        packed_with = np.log([run.physics.kn, bond0, run.physics.friction])
     if consolidated is None:
         consolidated = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
     best = None  # (misfit, kn, μp, S, biaxial result) of the closest iterate so far
