@@ -197,7 +197,9 @@ def stand_in_calibration(monkeypatch) -> list[dict]:
             friction_angle=targets["friction_angle"], young=targets["young"], poisson=0.2,
             residual_cohesion=0.0, residual_friction_angle=targets["friction_angle"],
             confining=list(lab.pressures), n_particles=1, targets=dict(targets), history=[],
-            curves={}, seconds=0.0, key=f"k{c:g}")
+            curves={}, seconds=0.0, key=f"k{c:g}",
+            consolidated_friction=run.physics.friction,
+            consolidated_rolling_friction=run.physics.rolling_friction)
 
     monkeypatch.setattr(calibrated_slope, "calibrate", fake)
     return calls
