@@ -116,14 +116,7 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
                         "uses the first calibrated layer's %.4g N/m for every particle; its "
                         "E is off by about that ratio (c, φ hardly depend on kn)", layer.name,
                         c.kn, cal.kn)
-    # packed and settled as the specimen was consolidated (its μp, μ_r), bonded, then each
-    # layer's calibrated μp, μ_r: the contact network the calibration measured
-    slope = dataclasses.replace(
-        with_micro(starts[0].run, cal.kn, cal.consolidated_friction, cal.bond),
-        layers=tuple(u if c is None else
-                     LayerMicro(bond=c.bond, friction=c.friction,
-                                rolling_friction=c.rolling_friction)
-                     for c, u in zip(per_layer, uncalibrated, strict=True)))
+    slope = slope_run(starts[0].run, cal, per_layer, uncalibrated)
     state = build_slope(scene, seed, slope)
     # the references restart with the provenance's μp: the particles' own, not the settle's
     state.provenance.update(friction=cal.friction, settle_friction=slope.physics.friction,
@@ -138,6 +131,21 @@ def calibrated_slope(scene: geoslope.Scene, seed: int, run: SlopeRun,
         calibration_inputs=inputs_record(starts[0].run, lab, cache, starts[0].bond))
     state.extras["calibration"] = group
     return state
+
+
+def slope_run(start: SlopeRun, cal: Calibration, per_layer: list[Calibration | None],
+              uncalibrated: list[LayerMicro]) -> SlopeRun:
+    """The run `build_slope` packs with: `start`'s with the calibrated kn, ks and bonds of
+    `cal` (the first calibrated layer's), packed and settled with the μp, μ_r its specimen
+    was consolidated with, then each layer's calibrated μp, μ_r after bonding (`per_layer`;
+    a None layer, c = 0, its `uncalibrated` entry): the contact network the calibration
+    measured (docs/calibration.md, "Low φ")."""
+    return dataclasses.replace(
+        with_micro(start, cal.kn, cal.consolidated_friction, cal.bond),
+        layers=tuple(u if c is None else
+                     LayerMicro(bond=c.bond, friction=c.friction,
+                                rolling_friction=c.rolling_friction)
+                     for c, u in zip(per_layer, uncalibrated, strict=True)))
 
 
 def layer_attrs(scene: geoslope.Scene, per_layer: list[Calibration | None],

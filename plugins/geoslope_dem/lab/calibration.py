@@ -294,7 +294,7 @@ def _iterate(run: SlopeRun, targets: dict, lab: LabSettings, bond0: float, key: 
         packed_with = np.log([run.physics.kn, bond0, run.physics.friction])
     if consolidated is None:
         consolidated = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
-    best = None  # (misfit, kn, μp, S, biaxial result) of the closest iterate so far
+    best = None  # (misfit, kn, μp, S, biaxial result, packed_with) of the closest iterate
     for _ in range(lab.max_iterations):
         kn, bond, mu = (on_grid(v) for v in np.exp(x))
         x = np.log([kn, bond, mu])  # the point tested, on the grid
