@@ -9,6 +9,7 @@ import pytest
 from geoslope_dem.lab import calibration as cal
 from geoslope_dem.lab import strength_map as sm
 from geoslope_dem.lab.biaxial import biaxial
+from geoslope_dem.lab.envelope import peak_strength
 from geoslope_dem.params import ReductionParams
 from geoslope_dem.plugin import DemGravityIncrease, DemStrengthReduction
 from geoslope_dem.reference.criteria import energy_jump, energy_slid, verdicts
@@ -37,11 +38,11 @@ def test_the_map_reproduces_its_own_points(mapped):
                     point.bond, list(LAB.pressures), LAB.width, LAB.height, LAB.seed,
                     consolidated=spec, inertial_number=LAB.inertial_number,
                     max_strain=LAB.max_strain)
-    assert again.peak.cohesion == pytest.approx(goal["cohesion"], rel=LAB.tolerance)
-    assert again.peak.friction_angle == pytest.approx(
-        goal["friction_angle"], abs=max(LAB.tolerance * goal["friction_angle"],
-                                        LAB.phi_tolerance))
-    assert again.young == pytest.approx(goal["young"], rel=LAB.tolerance)
+    # met as the calibration judges: E and the peak strength τ(σ) (docs/calibration.md)
+    _, se = peak_strength(*np.array([t.peak for t in again.tests]).T, LAB.judged_stresses())
+    miss = cal.misfits(again.young, again.peak.cohesion, again.peak.friction_angle, list(se),
+                       goal, LAB)
+    assert miss["E"] <= 1.0 and miss["strength"] <= 1.0 + 1e-3  # c, φ, se rounded to the grid
     assert (again.peak.cohesion, again.young) == pytest.approx((point.cohesion, point.young))
 
 
