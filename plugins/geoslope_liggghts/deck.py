@@ -1,0 +1,195 @@
+"""The LIGGGHTS input deck of a scene: 2-D disks settled in the domain box, cut to the
+ground line, settled again to rest (docs/liggghts.md, "What the deck does").
+
+Grid, then settle: disks of radius `rmin`–`rmax` (uniform, `seed`) on a jittered square
+lattice (spacing 2.1 rmax) fill the box between the base (``yplane``) and the two side
+walls (``xplane``) high enough that, settled, they reach above the highest ground point;
+they settle under gravity until KE < 100 × `ke_tolerance` × (W r̄) (W the total weight,
+r̄ the mean radius). Every disk whose centre lies above the ground polyline is then deleted
+(an excavation: LIGGGHTS' primitive walls are axis-aligned planes, so the inclined face is
+made by the cut, as numba-dem trims its packing, and the face is free from then on: the
+face "walls" are gone), and the slope settles again until KE < `ke_tolerance` × W r̄,
+checked every `chunk` steps, at most `max_chunks` times per stage. The last step writes
+the atom dump (``atoms.dump``) and the pair dump (``pairs.dump``) the `liggghts` importer
+reads, and ``cut.dump`` holds the centres right after the cut (how far each disk moved).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+import geoslope
+
+__all__ = ["DeckInputs", "FILES", "PAIR_COMPUTE", "prime_at_least", "lattice_spacing",
+           "fill_top", "write_deck"]
+
+FILES = {"atoms": "atoms.dump", "pairs": "pairs.dump", "cut": "cut.dump"}
+"""Files the deck writes in its working folder."""
+PAIR_COMPUTE = "id force contactArea delta contactPoint"
+"""Keywords of the deck's ``compute pgl all pair/gran/local`` (11 columns)."""
+
+
+@dataclass(frozen=True)
+class DeckInputs:
+    """What the deck needs besides the scene (SI units: m, kg/m³, N/m, Pa, J/m³, s).
+
+    model "hooke" | "hertz": ``hooke/stiffness`` with `kn`, `kt` (N/m) or ``hertz`` with
+    `young` (Pa), `poisson`; `restitution` sets the normal damping; `friction`,
+    `rolling_friction` (``epsd2``), `cohesion_energy_density` (``sjkr``, 0: none); the
+    walls are of the particles' material.
+    """
+
+    rmin: float
+    rmax: float
+    density: float
+    model: str
+    kn: float
+    kt: float
+    young: float
+    poisson: float
+    restitution: float
+    friction: float
+    rolling_friction: float
+    cohesion_energy_density: float
+    dt: float
+    ke_tolerance: float
+    chunk: int
+    max_chunks: int
+    gravity: float = 9.81
+
+
+def prime_at_least(n: int) -> int:
+    """The smallest prime >= n (LIGGGHTS wants its random seeds prime and > 10000)."""
+    n = max(int(n), 10007)
+    while any(n % p == 0 for p in range(2, math.isqrt(n) + 1)):
+        n += 1
+    return n
+
+
+def lattice_spacing(rmax: float) -> float:
+    """Spacing (m) of the fill lattice: 2.1 rmax, no two disks overlap."""
+    return 2.1 * rmax
+
+
+def fill_top(scene: geoslope.Scene, rmin: float, rmax: float) -> float:
+    """Highest fill row (m): the lattice holds, as settled disks at packing fraction 1,
+    the soil up to the highest ground point + 3 rmax (≈ 15 % margin at the real one)."""
+    a = lattice_spacing(rmax)
+    r2 = (rmin * rmin + rmin * rmax + rmax * rmax) / 3.0
+    column = float(scene.ground[:, 1].max()) - scene.base + 3.0 * rmax
+    return scene.base + column * a * a / (math.pi * r2)
+
+
+def _materials(d: DeckInputs) -> tuple[list[str], str]:
+    """The contact model's lines (one material: particles and walls alike) and the
+    ``wall/gran`` model of the walls."""
+    mean_r = 0.5 * (d.rmin + d.rmax)
+    mass = d.density * math.pi * mean_r ** 2
+    lines = []
+    if d.model == "hooke":
+        # damping per unit effective mass (1/s) of the mean pair: 2 zeta sqrt(k / m_eff),
+        # zeta the damping ratio of restitution e
+        ln_e = math.log(d.restitution)
+        zeta = -ln_e / math.sqrt(math.pi ** 2 + ln_e ** 2)
+        gn, gt = (2 * zeta * math.sqrt(k / (0.5 * mass)) for k in (d.kn, d.kt))
+        lines += [f"fix m1 all property/global kn peratomtypepair 1 {d.kn:.8g}",
+                  f"fix m2 all property/global kt peratomtypepair 1 {d.kt:.8g}",
+                  f"fix m3 all property/global gamman peratomtypepair 1 {gn:.8g}",
+                  f"fix m4 all property/global gammat peratomtypepair 1 {gt:.8g}"]
+        normal = "hooke/stiffness"
+    else:
+        lines += [f"fix m1 all property/global youngsModulus peratomtype {d.young:.8g}",
+                  f"fix m2 all property/global poissonsRatio peratomtype {d.poisson:.8g}",
+                  "fix m3 all property/global coefficientRestitution peratomtypepair 1 "
+                  f"{d.restitution:.8g}"]
+        normal = "hertz"
+    lines += [f"fix m5 all property/global coefficientFriction peratomtypepair 1 {d.friction:.8g}",
+              "fix m6 all property/global cohesionEnergyDensity peratomtypepair 1 "
+              f"{d.cohesion_energy_density:.8g}",
+              "fix m7 all property/global coefficientRollingFriction peratomtypepair 1 "
+              f"{d.rolling_friction:.8g}"]
+    cohesion = " cohesion sjkr" if d.cohesion_energy_density > 0 else ""
+    rolling = " rolling_friction epsd2" if d.rolling_friction > 0 else ""
+    lines += [f"pair_style gran model {normal} tangential history{cohesion}{rolling}",
+              "pair_coeff * *"]
+    return lines, f"wall/gran model {normal} tangential history"
+
+
+def _cut_regions(ground: np.ndarray) -> list[str]:
+    """Regions whose union ``above`` is the half-plane strip above each ground segment."""
+    lines, names = [], []
+    for k, ((x0, y0), (x1, y1)) in enumerate(zip(ground[:-1], ground[1:], strict=True)):
+        if x1 <= x0:
+            continue
+        nx, ny = -(y1 - y0), x1 - x0  # upward normal of the segment
+        lines += [f"region s{k} block {x0:.10g} {x1:.10g} INF INF INF INF units box",
+                  f"region h{k} plane {x0:.10g} {y0:.10g} 0 {nx:.10g} {ny:.10g} 0 side in "
+                  "units box",
+                  f"region a{k} intersect 2 s{k} h{k}"]
+        names.append(f"a{k}")
+    if len(names) == 1:
+        lines.append(f"region above union 2 {names[0]} {names[0]}")
+    else:
+        lines.append(f"region above union {len(names)} {' '.join(names)}")
+    return lines
+
+
+def _settle(label: str, ratio: float, d: DeckInputs) -> list[str]:
+    return [f'print "geoslope-stage {label}"',
+            f"variable k loop {d.max_chunks}", f"label {label}", f"run {d.chunk}",
+            f'if "${{ratio}} < {ratio:.6g}" then "jump SELF {label}_done"', "next k",
+            f"jump SELF {label}",
+            f'print "geoslope-unsettled {label} ${{ratio}}"',
+            f"label {label}_done", "variable k delete"]
+
+
+def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str:
+    """The input deck (text) for `scene`; `seed` (>= 0) draws the radii and the jitter.
+
+    Columns of the thermo lines: step, atoms, kinetic energy (J), KE / (W r̄), CPU (s).
+    """
+    x0, x1, base = scene.xmin, scene.xmax, scene.base
+    a = lattice_spacing(d.rmax)
+    fill = fill_top(scene, d.rmin, d.rmax)
+    top = fill + 2.0 * a
+    mean_r = 0.5 * (d.rmin + d.rmax)
+    seeds = [prime_at_least(15485863 + 1000 * seed), prime_at_least(32452843 + 1000 * seed)]
+    materials, wall = _materials(d)
+    jitter = 0.2 * (a - 2 * d.rmax)
+    lines = [
+        f"# geoslope liggghts-run deck: domain x {x0:g}..{x1:g} m, base {base:g} m, "
+        f"radii {d.rmin:g}-{d.rmax:g} m, seed {seed}",
+        "atom_style granular", "atom_modify map array", "dimension 2", "boundary f f p",
+        "newton off", "communicate single vel yes", "processors * 1 1", "units si",
+        f"region domain block {x0:.10g} {x1:.10g} {base:.10g} {top:.10g} -0.5 0.5 units box",
+        "create_box 1 domain", f"neighbor {0.2 * d.rmax:.6g} bin", "neigh_modify delay 0",
+        *materials, f"timestep {d.dt:.6g}",
+        f"fix wb all {wall} primitive type 1 yplane {base:.10g}",
+        f"fix wl all {wall} primitive type 1 xplane {x0:.10g}",
+        f"fix wr all {wall} primitive type 1 xplane {x1:.10g}",
+        f"lattice sq {a:.10g} origin 0.5 0.5 0.0",
+        f"region fill block {x0 + a:.10g} {x1 - a:.10g} {base + a:.10g} {fill:.10g} "
+        "-0.01 0.01 units box",
+        "create_atoms 1 region fill",
+        f"variable d atom 2.0*({d.rmin:.10g}+{d.rmax - d.rmin:.10g}*random(0,1,{seeds[0]}))",
+        "set group all diameter v_d", f"set group all density {d.density:.10g}",
+        f"displace_atoms all random {jitter:.6g} {jitter:.6g} 0 {seeds[1]} units box",
+        f"fix gravi all gravity {d.gravity:.8g} vector 0.0 -1.0 0.0",
+        "fix integr all nve/sphere", "fix e2d all enforce2d",
+        f"compute pgl all pair/gran/local {PAIR_COMPUTE}", "compute kin all ke",
+        f"variable ratio equal c_kin/(mass(all)*{d.gravity:.8g}*{mean_r:.10g})",
+        "thermo_style custom step atoms c_kin v_ratio cpu", f"thermo {d.chunk}",
+        "thermo_modify lost ignore norm no",
+        *_settle("settle", 100 * d.ke_tolerance, d),
+        *_cut_regions(scene.ground), "delete_atoms region above",
+        f"dump dc all custom 1 {FILES['cut']} id x y z radius", "run 0", "undump dc",
+        *_settle("equilibrium", d.ke_tolerance, d),
+        f"dump da all custom 1 {FILES['atoms']} id type x y z vx vy vz fx fy fz omegaz "
+        "radius mass",
+        f"dump dp all local 1 {FILES['pairs']} " + " ".join(f"c_pgl[{k}]" for k in range(1, 12)),
+        "run 0",
+    ]
+    return "\n".join(lines) + "\n"

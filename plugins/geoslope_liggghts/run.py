@@ -1,0 +1,271 @@
+"""`liggghts-run` particle source: the study runs LIGGGHTS itself, on MPI ranks.
+
+From the scene it writes the input deck (`geoslope_liggghts.deck`), runs ``mpirun -np N
+liggghts`` (`geoslope_liggghts.mpi`: its own process group, stopped in ``finally``),
+follows LIGGGHTS' thermo lines as progress (step, KE, simulated time), and imports the
+final dumps with the `liggghts` source. Bonds: LIGGGHTS-PUBLIC has cohesion models, no
+breakable bonds, so the bond rule is applied at import: every contact of the settled
+packing is bonded with NBS = SBS = c · thickness · ℓ (`geoslope.cohesion_bond_strength`,
+the graph method's cohesion rule). The masses and forces are scaled by one factor so
+that the packing weighs the scene's unit weight (statics is linear in the load).
+Provenance: the deck, LIGGGHTS' version, the ranks, the command, the stage summaries.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+import geoslope
+
+from .convert import atoms_from_frame
+from .deck import FILES, DeckInputs, fill_top, lattice_spacing, write_deck
+from .dump import read_dump_frame
+from .importer import Liggghts, LiggghtsParams
+from .mpi import LiggghtsError, available_cores, mpi_env, mpirun_command, run_logged, version_of
+
+__all__ = ["LiggghtsRunParams", "LiggghtsRun", "MPIRUN_ARGS"]
+
+MPIRUN_ARGS = ("--oversubscribe", "--mca", "mpi_yield_when_idle", "1")
+"""Default extra ``mpirun`` arguments: run -np N on N cores whatever Open MPI counts as
+slots, and yield the core while waiting (the machine may be shared)."""
+MIN_LAYERS = 3
+"""The thinnest soil column must hold this many largest diameters."""
+
+
+class LiggghtsRunParams(geoslope.PluginParams):
+    ranks: int | None = Field(None, ge=1, description="MPI ranks (mpirun -np); default the "
+                              "thread budget (geoslope.thread_budget)")
+    liggghts: str = Field("liggghts", description="LIGGGHTS executable (name on PATH or path)")
+    mpirun: str = Field("mpirun", description="mpirun executable (name on PATH or path)")
+    mpirun_args: list[str] = Field(list(MPIRUN_ARGS), description="extra mpirun arguments, "
+                                   "before -np (e.g. --map-by node)")
+    hostfile: geoslope.InputFile | None = Field(None, description="MPI host file (several "
+                                                "nodes); ranks may then exceed local cores")
+    rmin: float = Field(0.05, gt=0, description="smallest radius (m)")
+    rmax: float = Field(0.1, gt=0, description="largest radius (m); radii uniform")
+    density: float = Field(2170.0, gt=0, description="particle density (kg/m³)")
+    model: Literal["hooke", "hertz"] = Field("hooke", description="normal contact model: "
+                                             "hooke/stiffness (kn, kt) or hertz (young, poisson)")
+    kn: float = Field(1e7, gt=0, description="contact normal stiffness (N/m), hooke")
+    kt: float = Field(2e6, gt=0, description="contact tangential stiffness (N/m), hooke")
+    young: float = Field(5e7, gt=0, description="particle Young's modulus (Pa), hertz")
+    poisson: float = Field(0.25, gt=0, lt=0.5, description="particle Poisson ratio, hertz")
+    restitution: float = Field(0.3, gt=0, le=1, description="coefficient of restitution")
+    friction: float = Field(0.5, ge=0, description="particle (and wall) friction coefficient")
+    rolling_friction: float = Field(0.5, ge=0, description="rolling friction (epsd2); 0: none")
+    cohesion_energy_density: float = Field(3e7, ge=0, description="sjkr cohesion (J/m³); "
+                                           "0: none")
+    dt: float | None = Field(None, gt=0, description="time step (s); default 0.2 √(m_min/kn) "
+                             "(hooke; 1/11 of a light pair's period) or 0.1 × the Rayleigh time "
+                             "(hertz)")
+    ke_tolerance: float = Field(1e-6, gt=0, description="rest: KE < this × (weight × mean "
+                                "radius); the settling before the cut stops at 100 ×")
+    chunk: int = Field(2000, ge=1, description="steps between rest checks")
+    max_chunks: int = Field(60, ge=1, description="rest checks per stage before giving up")
+    bonds: Literal["cohesion", "none"] = Field("cohesion", description="bond rule at import: "
+                                               "every contact, NBS = SBS = c·thickness·ℓ")
+    match_unit_weight: bool = Field(True, description="scale masses and forces so that the "
+                                    "packing weighs the scene's unit weight")
+    workdir: geoslope.StudyPath | None = Field(None, description="folder for the deck, log "
+                                               "and dumps (kept); default a temporary one")
+
+    @model_validator(mode="after")
+    def _radii(self) -> LiggghtsRunParams:
+        if self.rmin > self.rmax:
+            raise ValueError(f"rmin = {self.rmin} m is above rmax = {self.rmax} m")
+        return self
+
+
+class LiggghtsRun(geoslope.ParticleSource):
+    name = "liggghts-run"
+    description = "Run LIGGGHTS (mpirun -np N) on the scene and import its settled packing"
+    Params = LiggghtsRunParams
+    writes = Liggghts.writes
+    """As `liggghts`; bonds by the cohesion rule at import; masses, forces scaled to γ."""
+
+    def ranks(self) -> int:
+        """The MPI rank count: `ranks`, else the thread budget (at most the local cores)."""
+        p = self.params
+        return p.ranks if p.ranks is not None else min(geoslope.thread_budget(),
+                                                       available_cores())
+
+    def deck_inputs(self) -> DeckInputs:
+        """The deck's settings from the params (the time step filled in)."""
+        p = self.params
+        fields = {k: getattr(p, k) for k in DeckInputs.__dataclass_fields__ if hasattr(p, k)}
+        return DeckInputs(**{**fields, "dt": p.dt if p.dt is not None else self._dt()})
+
+    def _dt(self) -> float:
+        p = self.params
+        if p.model == "hooke":
+            m = p.density * math.pi * p.rmin ** 2
+            return 0.2 * math.sqrt(m / max(p.kn, p.kt))  # 1/11 of a light pair's period
+        shear = p.young / (2 * (1 + p.poisson))
+        rayleigh = math.pi * p.rmin * math.sqrt(p.density / shear) / (
+            0.1631 * p.poisson + 0.8766)
+        return 0.1 * rayleigh
+
+    def check(self, scene: geoslope.Scene) -> None:
+        """Executables found, rank count within the cores, a scene the deck can fill."""
+        p = self.params
+        for key in ("liggghts", "mpirun"):
+            if shutil.which(getattr(p, key)) is None:
+                raise ValueError(f"source.{key}: {getattr(p, key)!r} is not an executable "
+                                 "on PATH (install Debian's liggghts and openmpi-bin, or give "
+                                 "its path)")
+        ranks, cores = self.ranks(), available_cores()
+        if p.hostfile is None and ranks > cores:
+            raise ValueError(f"source.ranks: {ranks} MPI ranks, but this machine has {cores} "
+                             "cores for this process; use at most that, or a hostfile")
+        self._check_scene(scene)
+
+    def _check_scene(self, scene: geoslope.Scene) -> None:
+        p = self.params
+        x = scene.ground[:, 0]
+        if np.any(np.diff(x) <= 0):
+            raise ValueError("scene: the deck cuts the packing to the ground line, which "
+                             "must run with x increasing")
+        column = float(scene.ground[:, 1].min()) - scene.base
+        need = MIN_LAYERS * 2 * p.rmax
+        if column < need:
+            raise ValueError(f"source.rmax: {p.rmax} m disks are too big for the slope: its "
+                             f"thinnest soil column is {column:.3g} m, at least {MIN_LAYERS} "
+                             f"largest diameters ({need:.3g} m) are needed")
+        a = lattice_spacing(p.rmax)
+        if scene.xmax - scene.xmin < 2 * a + MIN_LAYERS * 2 * p.rmax:
+            raise ValueError(f"scene.width: the domain ({scene.xmax - scene.xmin:.3g} m) is "
+                             f"too narrow for the fill lattice of {a:.3g} m spacing "
+                             f"(source.rmax = {p.rmax} m)")
+        if fill_top(scene, p.rmin, p.rmax) <= scene.base + a:
+            raise ValueError(f"scene: no fill row fits above the base (source.rmax = {p.rmax})")
+
+    def load(self, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
+        """Write the deck, run LIGGGHTS, import its final dumps (module docstring)."""
+        self.check(scene)
+        p = self.params
+        if p.workdir is not None:
+            p.workdir.mkdir(parents=True, exist_ok=True)
+            return self._run_in(Path(p.workdir), scene, seed)
+        with tempfile.TemporaryDirectory(prefix="liggghts-run-") as tmp:
+            return self._run_in(Path(tmp), scene, seed)
+
+    def _run_in(self, folder: Path, scene: geoslope.Scene, seed: int) -> geoslope.ParticleState:
+        p, ranks = self.params, self.ranks()
+        deck = write_deck(scene, self.deck_inputs(), seed)
+        (folder / "in.deck").write_text(deck)
+        cmd = mpirun_command(ranks, p.liggghts, Path("in.deck"), p.mpirun, p.mpirun_args,
+                             p.hostfile)
+        follow = _Follow(self.deck_inputs().dt)
+        t0, c0 = time.perf_counter(), os.times()
+        try:
+            with geoslope.progress_bar(desc=f"LIGGGHTS on {ranks} ranks", unit="step") as bar:
+                follow.bar = bar
+                lines = run_logged(cmd, folder, follow, mpi_env())
+        except LiggghtsError as exc:
+            where = f" (deck and output in {folder})" if p.workdir is not None else ""
+            what = (f"LIGGGHTS on {ranks} MPI ranks failed" if version_of(exc.output)
+                    else "mpirun failed before LIGGGHTS started (source.mpirun, "
+                    "source.mpirun_args, source.hostfile)")
+            raise ValueError(f"source (liggghts-run): {what}, {exc}{where}; command: "
+                             f"{' '.join(cmd)}") from None
+        c1 = os.times()
+        (folder / "log.liggghts").write_text("\n".join(lines) + "\n")
+        run_info = {"wall_s": time.perf_counter() - t0,
+                    "cpu_s": (c1.children_user + c1.children_system
+                              - c0.children_user - c0.children_system)}
+        return self._import(folder, scene, seed, deck, cmd, lines, follow, run_info)
+
+    def _import(self, folder: Path, scene: geoslope.Scene, seed: int, deck: str,
+                cmd: list[str], lines: list[str], follow: _Follow,
+                run_info: dict) -> geoslope.ParticleState:
+        p = self.params
+        importer = Liggghts(LiggghtsParams(atoms=folder / FILES["atoms"],
+                                           pairs=folder / FILES["pairs"],
+                                           script=folder / "in.deck", bonds=p.bonds))
+        state = importer.load(scene, seed)  # bonds from the geometry only: scaling keeps them
+        factor = _match_weight(state, scene) if p.match_unit_weight else 1.0
+        moved = _moved(folder, state.xy.shape[0])
+        limit = max(scene.height / 20.0, 5.0 * p.rmax)
+        p95 = float(np.percentile(moved, 95)) if len(moved) else 0.0
+        reasons = [f"{stage} did not come to rest (KE ratio {r} > tolerance)"
+                   for stage, r in follow.unsettled]
+        if p95 > limit:
+            reasons.append(f"5 % of its particles moved more than {p95:.2f} m after the cut "
+                           f"(limit max(H/20, 5 r_max) = {limit:.2f} m): the slope slumped")
+        state.provenance.update({
+            "source": self.name, "engine": "LIGGGHTS", "liggghts_version": version_of(lines),
+            "ranks": self.ranks(), "command": " ".join(cmd), "input_deck": deck,
+            "deck_doc": "docs/liggghts.md", "steps": follow.step, "ke_ratio": follow.ratio,
+            **run_info, "unit_weight_mass_factor": factor,
+            "bond_rule": p.bonds if p.bonds == "none" else "cohesion, applied at import",
+            "bonds_note": "LIGGGHTS-PUBLIC has no breakable bonds: the packing settled with "
+                          "sjkr cohesion and rolling friction; its contacts are bonded at "
+                          "import (NBS = SBS = c·thickness·ℓ)",
+            "max_displacement_after_cut_m": float(moved.max(initial=0.0)),
+            "p95_displacement_after_cut_m": p95,
+            **({"collapsed": "; ".join(reasons)} if reasons else {}),
+        })
+        return state
+
+
+class _Follow:
+    """Turns LIGGGHTS' output lines into progress: thermo rows (step atoms KE ratio cpu)
+    and the deck's ``geoslope-stage`` / ``geoslope-unsettled`` markers."""
+
+    def __init__(self, dt: float) -> None:
+        self.dt, self.bar, self.stage = dt, None, "setup"
+        self.step, self.ratio = 0, float("nan")
+        self.unsettled: list[tuple[str, str]] = []
+
+    def __call__(self, line: str) -> None:
+        words = line.split()
+        if line.startswith("geoslope-stage"):
+            self.stage = words[1]
+            return
+        if line.startswith("geoslope-unsettled"):
+            self.unsettled.append((words[1], words[2]))
+            return
+        if len(words) != 5 or not words[0].isdigit() or not words[1].isdigit():
+            return
+        try:
+            step, ke, ratio = int(words[0]), float(words[2]), float(words[3])
+        except ValueError:
+            return
+        if self.bar is not None:
+            self.bar.update(max(step - self.step, 0))
+            self.bar.set_postfix(stage=self.stage, step=step, KE=f"{ke:.3g} J",
+                                 t=f"{step * self.dt:.3g} s")
+        self.step, self.ratio = step, ratio
+
+
+def _match_weight(state: geoslope.ParticleState, scene: geoslope.Scene) -> float:
+    """Scale masses, contact and wall forces by γ A t / (g Σm); returns the factor."""
+    g = float(np.hypot(*state.gravity))
+    area = geoslope.polygon_area(scene.polygon())
+    factor = scene.material.unit_weight * area * state.thickness / (g * state.mass.sum())
+    state.mass *= factor
+    state.fn *= factor
+    state.fs *= factor
+    state.walls.force *= factor
+    return float(factor)
+
+
+def _moved(folder: Path, n: int) -> np.ndarray:
+    """(n,) distance (m) each final disk moved since the cut (cut.dump vs atoms.dump, by id)."""
+    frames = [read_dump_frame(folder / FILES[k], "atoms") for k in ("cut", "atoms")]
+    cut, final = (atoms_from_frame(f, "xy", np.inf) for f in frames)
+    k = np.searchsorted(cut.ids, final.ids)
+    k = np.minimum(k, len(cut.ids) - 1)
+    found = cut.ids[k] == final.ids
+    out = np.zeros(n)
+    out[found] = np.linalg.norm(final.xy[found] - cut.xy[k[found]], axis=1)
+    return out

@@ -1,0 +1,107 @@
+"""`liggghts-run` end to end on 2 MPI ranks: the settled packing's physics, its record,
+and no LIGGGHTS / mpirun process left after a signal or a LIGGGHTS error."""
+
+from __future__ import annotations
+
+import shutil
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import geoslope
+
+from .run_helpers import processes_in, small_scene, source
+
+pytestmark = [
+    pytest.mark.skipif(shutil.which("liggghts") is None or shutil.which("mpirun") is None,
+                       reason="LIGGGHTS or mpirun is not installed"),
+    pytest.mark.slow,
+]
+
+
+@pytest.fixture(scope="module")
+def state(tmp_path_factory):
+    return source(workdir=tmp_path_factory.mktemp("run")).load(small_scene(), 1)
+
+
+def test_particles_lie_in_the_slope(state):
+    scene = small_scene()
+    assert 150 < state.n_particles < 400
+    inside = geoslope.inside_polygon(state.xy, scene.polygon())
+    assert inside.mean() > 0.97  # a disk or two may roll off the face to the toe
+    assert 0.04 <= state.radius.min() and state.radius.max() <= 0.08
+
+
+def test_packing_is_at_rest(state):
+    ke = 0.5 * np.sum(state.mass * np.sum(state.velocity ** 2, axis=1))
+    weight = -state.weight[:, 1].sum()
+    assert ke / (weight * 0.06) < 1e-5
+    assert state.provenance["ke_ratio"] < 1e-6
+
+
+def test_wall_reactions_balance_the_weight(state):
+    total = state.walls.force.sum(axis=0)
+    weight = state.weight.sum(axis=0)
+    assert total[1] == pytest.approx(weight[1], rel=0.02)
+    assert abs(total[0]) < 0.02 * abs(weight[1])
+    # the weight matches the scene's unit weight (masses and forces scaled together)
+    area = geoslope.polygon_area(small_scene().polygon())
+    assert -weight[1] == pytest.approx(small_scene().material.unit_weight * area, rel=1e-9)
+
+
+def test_provenance_records_the_run(state):
+    p = state.provenance
+    assert p["source"] == "liggghts-run" and p["ranks"] == 2
+    assert p["liggghts_version"].startswith("Version LIGGGHTS")
+    assert "pair_style gran model hooke/stiffness" in p["input_deck"]
+    assert "-np 2" in p["command"]
+    assert p["bond_rule"].startswith("cohesion") and np.all(state.bonded)
+    assert p["nbs"] == pytest.approx(2000.0 * p["ell"])
+    assert "collapsed" not in p
+
+
+RUNNER = """
+import sys
+sys.path[:0] = {path!r}
+from tests.liggghts.run_helpers import small_scene, source
+source(workdir={folder!r}, ke_tolerance=1e-12, max_chunks=1000).load(small_scene(), 1)
+"""
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_leaves_no_process(tmp_path, sig):
+    code = textwrap.dedent(RUNNER.format(path=sys.path, folder=str(tmp_path)))
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while "liggghts" not in processes_in(tmp_path):
+            assert proc.poll() is None, proc.stdout.read()
+            assert time.monotonic() < deadline, "LIGGGHTS did not start"
+            time.sleep(0.2)
+        time.sleep(1.0)
+        proc.send_signal(sig)
+        proc.wait(30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode != 0
+    time.sleep(0.5)
+    assert processes_in(tmp_path) == []
+
+
+def test_a_liggghts_error_names_the_source_and_leaves_no_process(tmp_path, monkeypatch):
+    import geoslope_liggghts.run as run
+
+    def bad_deck(*args):
+        return "fix nonsense all no/such/style\n"
+
+    monkeypatch.setattr(run, "write_deck", bad_deck)
+    with pytest.raises(ValueError, match=r"source \(liggghts-run\): LIGGGHTS .* ERROR"):
+        source(workdir=tmp_path).load(small_scene(), 1)
+    assert processes_in(tmp_path) == []
