@@ -51,6 +51,8 @@ from geoslope_dem.engine.integrate import _advance
 from geoslope_dem.engine.model import DemModel, Physics, dem_threads
 from geoslope_dem.engine.packing import expand, polygon_walls, random_disks
 from geoslope_dem.slope import SlopeRun, build_slope
+from geoslope_liggghts.mpi import mpi_env, mpirun_command
+from geoslope_liggghts.run import MPIRUN_ARGS
 
 import geoslope
 
@@ -198,13 +200,8 @@ def liggghts_run(state: geoslope.ParticleState, width: float, height: float, ste
     inp = tmp / "in.pile"
     inp.write_text(LMP_INPUT.format(data=data, skin=0.2 * rad.min(), dt=dt, width=width,
                                     steps=steps))
-    cmd = ["stdbuf", "-o0", LIGGGHTS, "-in", str(inp), "-log", "none"]
-    if ranks > 1:
-        flags = ["--oversubscribe", "--mca", "mpi_yield_when_idle", "1"]
-        if hasattr(os, "geteuid") and os.geteuid() == 0:
-            flags.append("--allow-run-as-root")
-        cmd = ["mpirun", *flags, "-np", str(ranks), *cmd]
-    out = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp)
+    cmd = mpirun_command(ranks, LIGGGHTS, inp, mpirun_args=MPIRUN_ARGS)
+    out = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp, env=mpi_env())
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+)",
                        out.stdout)
     mem = re.findall(r"Memory usage per processor = ([0-9.eE+-]+) Mbytes", out.stdout)

@@ -11,7 +11,9 @@ scene:
   angle: 45.0
   toe: [2.0, 1.5]
   width: 8.0
-  material: {cohesion: 5000.0}   # c / (gamma H) = 0.09: a slope near failure
+  # the packing's own bulk unit weight (sum of m g over the soil area: 16.37 kN/m3, not the
+  # default 18.5): Bishop must carry the load the contact forces carry (docs/liggghts.md §3)
+  material: {cohesion: 5000.0, unit_weight: 16.37e3}   # c / (gamma H) = 0.10
 source:
   plugin: liggghts
   atoms: liggghts/atoms.dump.gz
@@ -23,9 +25,6 @@ surfaces:
   plugin: circular
   centers: {x: [0.5, 5.0, 0.5], y: [4.0, 8.0, 0.5]}
   radii: {through_toe: true, extra: 4, step: 0.5}
-search: false                   # the paper's weights: their minimum falls with every circle
-                                # tried (docs/validation.md), a search would find F_0
-weights: {plugin: paper}
-criterion: {plugin: broken-fraction}
+method: mohr-coulomb            # the default method (docs/method.md §5), as everywhere
 references: [{plugin: bishop}]  # limit equilibrium on the same scene, for comparison
 outputs: {dir: results/liggghts-import}

@@ -4,8 +4,9 @@ ground line, settled again to rest (docs/liggghts.md, "What the deck does").
 Grid, then settle: disks of radius `rmin`–`rmax` (uniform, `seed`) on a jittered square
 lattice (spacing 2.1 rmax) fill the box between the base (``yplane``) and the two side
 walls (``xplane``) high enough that, settled, they reach above the highest ground point;
-they settle under gravity until KE < 100 × `ke_tolerance` × (W r̄) (W the total weight,
-r̄ the mean radius). Every disk whose centre lies above the ground polyline is then deleted
+they fall under gravity against a viscous drag (at most `terminal_velocity`), without
+cohesion (cohesive disks falling stick where they land, a loose open fill), and settle under gravity until KE < 100 × `ke_tolerance` × (W r̄) (W the total weight,
+r̄ the mean radius). The ``sjkr`` cohesion is switched on, every disk whose centre lies above the ground polyline is then deleted
 (an excavation: LIGGGHTS' primitive walls are axis-aligned planes, so the inclined face is
 made by the cut, as numba-dem trims its packing, and the face is free from then on: the
 face "walls" are gone), and the slope settles again until KE < `ke_tolerance` × W r̄,
@@ -39,7 +40,8 @@ class DeckInputs:
     model "hooke" | "hertz": ``hooke/stiffness`` with `kn`, `kt` (N/m) or ``hertz`` with
     `young` (Pa), `poisson`; `restitution` sets the normal damping; `friction`,
     `rolling_friction` (``epsd2``), `cohesion_energy_density` (``sjkr``, 0: none); the
-    walls are of the particles' material.
+    walls are of the particles' material. `terminal_velocity` (m/s) sets a viscous drag
+    (``fix viscous``, zero at rest: it leaves the static forces alone).
     """
 
     rmin: float
@@ -56,6 +58,7 @@ class DeckInputs:
     cohesion_energy_density: float
     dt: float
     ke_tolerance: float
+    terminal_velocity: float
     chunk: int
     max_chunks: int
     gravity: float = 9.81
@@ -84,8 +87,7 @@ def fill_top(scene: geoslope.Scene, rmin: float, rmax: float) -> float:
 
 
 def _materials(d: DeckInputs) -> tuple[list[str], str]:
-    """The contact model's lines (one material: particles and walls alike) and the
-    ``wall/gran`` model of the walls."""
+    """The material lines (one material: particles and walls alike) and the normal model."""
     mean_r = 0.5 * (d.rmin + d.rmax)
     mass = d.density * math.pi * mean_r ** 2
     lines = []
@@ -111,11 +113,22 @@ def _materials(d: DeckInputs) -> tuple[list[str], str]:
               f"{d.cohesion_energy_density:.8g}",
               "fix m7 all property/global coefficientRollingFriction peratomtypepair 1 "
               f"{d.rolling_friction:.8g}"]
-    cohesion = " cohesion sjkr" if d.cohesion_energy_density > 0 else ""
+    return lines, normal
+
+
+def _pair_style(d: DeckInputs, normal: str, cohesion: bool) -> list[str]:
+    """``pair_style gran`` (with ``sjkr`` cohesion if `cohesion` and its density > 0)."""
+    sjkr = " cohesion sjkr" if cohesion and d.cohesion_energy_density > 0 else ""
     rolling = " rolling_friction epsd2" if d.rolling_friction > 0 else ""
-    lines += [f"pair_style gran model {normal} tangential history{cohesion}{rolling}",
-              "pair_coeff * *"]
-    return lines, f"wall/gran model {normal} tangential history"
+    return [f"pair_style gran model {normal} tangential history{sjkr}{rolling}",
+            "pair_coeff * *"]
+
+
+def _drag(d: DeckInputs) -> float:
+    """``fix viscous`` γ (kg/s): a disk of mean mass falls at most at `terminal_velocity`,
+    so the fill lands without the overlaps of a free fall of several metres."""
+    mean_r = 0.5 * (d.rmin + d.rmax)
+    return d.density * math.pi * mean_r ** 2 * d.gravity / d.terminal_velocity
 
 
 def _cut_regions(ground: np.ndarray) -> list[str]:
@@ -157,7 +170,8 @@ def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str:
     top = fill + 2.0 * a
     mean_r = 0.5 * (d.rmin + d.rmax)
     seeds = [prime_at_least(15485863 + 1000 * seed), prime_at_least(32452843 + 1000 * seed)]
-    materials, wall = _materials(d)
+    materials, normal = _materials(d)
+    wall = f"wall/gran model {normal} tangential history"
     jitter = 0.2 * (a - 2 * d.rmax)
     lines = [
         f"# geoslope liggghts-run deck: domain x {x0:g}..{x1:g} m, base {base:g} m, "
@@ -166,7 +180,7 @@ def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str:
         "newton off", "communicate single vel yes", "processors * 1 1", "units si",
         f"region domain block {x0:.10g} {x1:.10g} {base:.10g} {top:.10g} -0.5 0.5 units box",
         "create_box 1 domain", f"neighbor {0.2 * d.rmax:.6g} bin", "neigh_modify delay 0",
-        *materials, f"timestep {d.dt:.6g}",
+        *materials, *_pair_style(d, normal, cohesion=False), f"timestep {d.dt:.6g}",
         f"fix wb all {wall} primitive type 1 yplane {base:.10g}",
         f"fix wl all {wall} primitive type 1 xplane {x0:.10g}",
         f"fix wr all {wall} primitive type 1 xplane {x1:.10g}",
@@ -179,11 +193,13 @@ def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str:
         f"displace_atoms all random {jitter:.6g} {jitter:.6g} 0 {seeds[1]} units box",
         f"fix gravi all gravity {d.gravity:.8g} vector 0.0 -1.0 0.0",
         "fix integr all nve/sphere", "fix e2d all enforce2d",
+        f"fix drag all viscous {_drag(d):.8g}",
         f"compute pgl all pair/gran/local {PAIR_COMPUTE}", "compute kin all ke",
         f"variable ratio equal c_kin/(mass(all)*{d.gravity:.8g}*{mean_r:.10g})",
         "thermo_style custom step atoms c_kin v_ratio cpu", f"thermo {d.chunk}",
         "thermo_modify lost ignore norm no",
         *_settle("settle", 100 * d.ke_tolerance, d),
+        'print "geoslope-stage cut"', *_pair_style(d, normal, cohesion=True),
         *_cut_regions(scene.ground), "delete_atoms region above",
         f"dump dc all custom 1 {FILES['cut']} id x y z radius", "run 0", "undump dc",
         *_settle("equilibrium", d.ke_tolerance, d),

@@ -53,11 +53,11 @@ class LiggghtsRunParams(geoslope.PluginParams):
     rmin: float = Field(0.05, gt=0, description="smallest radius (m)")
     rmax: float = Field(0.1, gt=0, description="largest radius (m); radii uniform")
     density: float = Field(2170.0, gt=0, description="particle density (kg/m³)")
-    model: Literal["hooke", "hertz"] = Field("hooke", description="normal contact model: "
+    model: Literal["hooke", "hertz"] = Field("hertz", description="normal contact model: "
                                              "hooke/stiffness (kn, kt) or hertz (young, poisson)")
     kn: float = Field(1e7, gt=0, description="contact normal stiffness (N/m), hooke")
     kt: float = Field(2e6, gt=0, description="contact tangential stiffness (N/m), hooke")
-    young: float = Field(5e7, gt=0, description="particle Young's modulus (Pa), hertz")
+    young: float = Field(5e8, gt=0, description="particle Young's modulus (Pa), hertz")
     poisson: float = Field(0.25, gt=0, lt=0.5, description="particle Poisson ratio, hertz")
     restitution: float = Field(0.3, gt=0, le=1, description="coefficient of restitution")
     friction: float = Field(0.5, ge=0, description="particle (and wall) friction coefficient")
@@ -65,10 +65,12 @@ class LiggghtsRunParams(geoslope.PluginParams):
     cohesion_energy_density: float = Field(3e7, ge=0, description="sjkr cohesion (J/m³); "
                                            "0: none")
     dt: float | None = Field(None, gt=0, description="time step (s); default 0.2 √(m_min/kn) "
-                             "(hooke; 1/11 of a light pair's period) or 0.1 × the Rayleigh time "
+                             "(hooke; 1/11 of a light pair's period) or 0.4 × the Rayleigh time "
                              "(hertz)")
     ke_tolerance: float = Field(1e-6, gt=0, description="rest: KE < this × (weight × mean "
                                 "radius); the settling before the cut stops at 100 ×")
+    terminal_velocity: float = Field(4.0, gt=0, description="viscous drag: the largest "
+                                     "fall speed of a mean disk (m/s); none at rest")
     chunk: int = Field(2000, ge=1, description="steps between rest checks")
     max_chunks: int = Field(60, ge=1, description="rest checks per stage before giving up")
     bonds: Literal["cohesion", "none"] = Field("cohesion", description="bond rule at import: "
@@ -112,7 +114,7 @@ class LiggghtsRun(geoslope.ParticleSource):
         shear = p.young / (2 * (1 + p.poisson))
         rayleigh = math.pi * p.rmin * math.sqrt(p.density / shear) / (
             0.1631 * p.poisson + 0.8766)
-        return 0.1 * rayleigh
+        return 0.4 * rayleigh
 
     def check(self, scene: geoslope.Scene) -> None:
         """Executables found, rank count within the cores, a scene the deck can fill."""
@@ -205,6 +207,7 @@ class LiggghtsRun(geoslope.ParticleSource):
             "source": self.name, "engine": "LIGGGHTS", "liggghts_version": version_of(lines),
             "ranks": self.ranks(), "command": " ".join(cmd), "input_deck": deck,
             "deck_doc": "docs/liggghts.md", "steps": follow.step, "ke_ratio": follow.ratio,
+            "atoms_per_stage": follow.atoms,  # [first, last] count; a drop: atoms lost
             **run_info, "unit_weight_mass_factor": factor,
             "bond_rule": p.bonds if p.bonds == "none" else "cohesion, applied at import",
             "bonds_note": "LIGGGHTS-PUBLIC has no breakable bonds: the packing settled with "
@@ -225,6 +228,7 @@ class _Follow:
         self.dt, self.bar, self.stage = dt, None, "setup"
         self.step, self.ratio = 0, float("nan")
         self.unsettled: list[tuple[str, str]] = []
+        self.atoms: dict[str, list[int]] = {}  # stage -> [first, last] atom count
 
     def __call__(self, line: str) -> None:
         words = line.split()
@@ -240,10 +244,11 @@ class _Follow:
             step, ke, ratio = int(words[0]), float(words[2]), float(words[3])
         except ValueError:
             return
+        self.atoms.setdefault(self.stage, [int(words[1])] * 2)[1] = int(words[1])
         if self.bar is not None:
-            self.bar.update(max(step - self.step, 0))
-            self.bar.set_postfix(stage=self.stage, step=step, KE=f"{ke:.3g} J",
+            self.bar.set_postfix(stage=self.stage, KE=f"{ke:.3g} J",
                                  t=f"{step * self.dt:.3g} s")
+            self.bar.update(max(step - self.step, 0))
         self.step, self.ratio = step, ratio
 
 
