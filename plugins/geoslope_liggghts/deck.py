@@ -5,14 +5,15 @@ Grid, then settle: disks of radius `rmin`–`rmax` (uniform, `seed`) on a jitter
 lattice (spacing 2.1 rmax) fill the box between the base (``yplane``) and the two side
 walls (``xplane``) high enough that, settled, they reach above the highest ground point;
 they fall under gravity against a viscous drag (at most `terminal_velocity`), without
-cohesion (cohesive disks falling stick where they land, a loose open fill), and settle under gravity until KE < 100 × `ke_tolerance` × (W r̄) (W the total weight,
-r̄ the mean radius). The ``sjkr`` cohesion is switched on, every disk whose centre lies above the ground polyline is then deleted
-(an excavation: LIGGGHTS' primitive walls are axis-aligned planes, so the inclined face is
-made by the cut, as numba-dem trims its packing, and the face is free from then on: the
-face "walls" are gone), and the slope settles again until KE < `ke_tolerance` × W r̄,
-checked every `chunk` steps, at most `max_chunks` times per stage. The last step writes
-the atom dump (``atoms.dump``) and the pair dump (``pairs.dump``) the `liggghts` importer
-reads, and ``cut.dump`` holds the centres right after the cut (how far each disk moved).
+cohesion (cohesive disks that fall stick where they land: a loose, open fill), and settle
+until KE < 100 × `ke_tolerance` × (W r̄) (W the total weight, r̄ the mean radius). Then
+the ``sjkr`` cohesion is switched on and every disk whose centre lies above the ground
+polyline is deleted (an excavation: LIGGGHTS' primitive walls are axis-aligned planes, so
+the inclined face is made by the cut, as numba-dem trims its packing, and the face is free
+from then on: the face "walls" are gone), and the slope settles again until KE <
+`ke_tolerance` × W r̄, checked every `chunk` steps, at most `max_chunks` times per stage.
+The last step writes the atom dump (``atoms.dump``) and the pair dump (``pairs.dump``) the
+`liggghts` importer reads; ``cut.dump`` holds the centres right after the cut.
 """
 
 from __future__ import annotations
