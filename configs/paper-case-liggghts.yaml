@@ -1,8 +1,8 @@
 # The paper case (configs/paper-case.yaml) with the packing made by LIGGGHTS on MPI ranks:
 # the same scene, graph, surfaces and method, compared with limit equilibrium (docs/liggghts.md,
 # "Parity with numba-dem").  Run:  geoslope run configs/paper-case-liggghts.yaml
-# (the same as: geoslope run configs/paper-case.yaml --set source.plugin=liggghts-run
-#  --set source.calibrate=... is refused: liggghts-run has no calibration; see the docs)
+# (`--set source.plugin=liggghts-run` on configs/paper-case.yaml alone is refused:
+#  "source.calibrate: unknown key": liggghts-run has no virtual-lab calibration)
 title: "Paper case: H = 6 m, 60°, c = 20 kPa, φ = 15°"
 seed: 1
 

@@ -7,8 +7,9 @@ walls (``xplane``) high enough that, settled, they reach above the highest groun
 they fall under gravity against a viscous drag (at most `terminal_velocity`), without
 cohesion (cohesive disks that fall stick where they land: a loose, open fill), and settle
 until KE < 100 × `ke_tolerance` × (W r̄) (W the total weight, r̄ the mean radius). Then
-the ``sjkr`` cohesion is switched on and every disk whose centre lies above the ground
-polyline is deleted (an excavation: LIGGGHTS' primitive walls are axis-aligned planes, so
+the ``sjkr`` cohesion is switched on and the box settles again to that test (the cohesion
+pulls the contacts in: the fill compacts by a few per cent before the cut, not after it),
+and every disk whose centre lies above the ground polyline is deleted (an excavation: LIGGGHTS' primitive walls are axis-aligned planes, so
 the inclined face is made by the cut, as numba-dem trims its packing, and the face is free
 from then on: the face "walls" are gone), and the slope settles again until KE <
 `ke_tolerance` × W r̄, checked every `chunk` steps, at most `max_chunks` times per stage.
@@ -200,8 +201,8 @@ def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str:
         "thermo_style custom step atoms c_kin v_ratio cpu", f"thermo {d.chunk}",
         "thermo_modify lost ignore norm no",
         *_settle("settle", 100 * d.ke_tolerance, d),
-        'print "geoslope-stage cut"', *_pair_style(d, normal, cohesion=True),
-        *_cut_regions(scene.ground), "delete_atoms region above",
+        *_pair_style(d, normal, cohesion=True), *_settle("cohesion", 100 * d.ke_tolerance, d),
+        'print "geoslope-stage cut"', *_cut_regions(scene.ground), "delete_atoms region above",
         f"dump dc all custom 1 {FILES['cut']} id x y z radius", "run 0", "undump dc",
         *_settle("equilibrium", d.ke_tolerance, d),
         f"dump da all custom 1 {FILES['atoms']} id type x y z vx vy vz fx fy fz omegaz "

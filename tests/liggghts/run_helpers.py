@@ -9,7 +9,7 @@ import geoslope
 from geoslope.roles.registry import get_registry
 
 SMALL_SCENE = dict(height=0.9, angle=45.0, toe=(1.0, 0.6), width=3.0)
-SMALL_PARAMS = {"ranks": 2, "rmin": 0.04, "rmax": 0.08, "kn": 2e6, "kt": 4e5}
+SMALL_PARAMS = {"ranks": 2, "rmin": 0.04, "rmax": 0.08}
 
 
 def small_scene() -> geoslope.Scene:

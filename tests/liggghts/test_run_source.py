@@ -58,7 +58,7 @@ def test_provenance_records_the_run(state):
     p = state.provenance
     assert p["source"] == "liggghts-run" and p["ranks"] == 2
     assert p["liggghts_version"].startswith("Version LIGGGHTS")
-    assert "pair_style gran model hooke/stiffness" in p["input_deck"]
+    assert "pair_style gran model hertz tangential history cohesion sjkr" in p["input_deck"]
     assert "-np 2" in p["command"]
     assert p["bond_rule"].startswith("cohesion") and np.all(state.bonded)
     assert p["nbs"] == pytest.approx(2000.0 * p["ell"])
@@ -102,6 +102,7 @@ def test_a_liggghts_error_names_the_source_and_leaves_no_process(tmp_path, monke
         return "fix nonsense all no/such/style\n"
 
     monkeypatch.setattr(run, "write_deck", bad_deck)
-    with pytest.raises(ValueError, match=r"source \(liggghts-run\): LIGGGHTS .* ERROR"):
+    with pytest.raises(ValueError, match=r"(?s)source \(liggghts-run\): LIGGGHTS on 2 MPI "
+                                         r"ranks failed.*ERROR: Fix command"):
         source(workdir=tmp_path).load(small_scene(), 1)
     assert processes_in(tmp_path) == []
