@@ -9,9 +9,10 @@ cohesion (cohesive disks that fall stick where they land: a loose, open fill), a
 until KE < 100 × `ke_tolerance` × (W r̄) (W the total weight, r̄ the mean radius). Then
 the ``sjkr`` cohesion is switched on and the box settles again to that test (the cohesion
 pulls the contacts in: the fill compacts by a few per cent before the cut, not after it),
-and every disk whose centre lies above the ground polyline is deleted (an excavation: LIGGGHTS' primitive walls are axis-aligned planes, so
-the inclined face is made by the cut, as numba-dem trims its packing, and the face is free
-from then on: the face "walls" are gone), and the slope settles again until KE <
+and every disk whose centre lies above the ground polyline is deleted (an excavation:
+LIGGGHTS' primitive walls are axis-aligned planes, so the inclined face is made by the cut,
+as numba-dem trims its packing, and the face is free from then on: the face "walls" are
+gone), and the slope settles again until KE <
 `ke_tolerance` × W r̄, checked every `chunk` steps, at most `max_chunks` times per stage.
 The last step writes the atom dump (``atoms.dump``) and the pair dump (``pairs.dump``) the
 `liggghts` importer reads; ``cut.dump`` holds the centres right after the cut.
