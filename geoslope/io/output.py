@@ -1,4 +1,5 @@
-"""Writing a study's results: the HDF5 file (atomically) and its figures."""
+"""Writing a study's results: the HDF5 file (atomically) and its figures, into an
+`OutputFolder`."""
 
 from __future__ import annotations
 
@@ -10,16 +11,14 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from geoslope.io.results import atomic_h5, write_graph
+from geoslope.io.folder import OutputFolder
+from geoslope.io.results import atomic_h5, write_error, write_graph
 from geoslope.model.hdf5 import write_dataset
 from geoslope.model.outcome import StudyResult
 from geoslope.model.state import write_state
 from geoslope.model.status import STATUS_LABELS
 
-__all__ = ["write_results", "write_outputs", "summary_table", "prepare_output_dir", "MANIFEST"]
-
-MANIFEST = "outputs.txt"
-"""In an output folder: the files the last run wrote there, one name a line."""
+__all__ = ["write_results", "write_outputs", "write_staged", "summary_table"]
 
 
 def _versions() -> dict[str, str]:
@@ -161,50 +160,38 @@ def summary_table(res: StudyResult) -> str:
     return "\n".join(rows)
 
 
-def prepare_output_dir(outdir: str | Path, keep: set[Path] = frozenset()) -> list[Path]:
-    """Make `outdir` ready for a new run; return the files removed.
+def write_staged(res: StudyResult, staging: str | Path) -> list[Path]:
+    """Results file and figures into the folder `staging`; return their paths. An
+    `OSError` (a full disk) names the file, or the folder when the writer did not."""
+    staging = Path(staging)
+    written: list[Path] = []
+    try:
+        written.append(write_results(res, staging / "results.h5"))
+        if len(res.variants) > 1:
+            from geoslope.analysis.comparison import compare, write_csv
 
-    Creates the folder, then removes what an earlier run left: the files its
-    `MANIFEST` lists, ``results.h5`` and ``state.h5``, and any ``*.partial*`` file of
-    an interrupted run. Files in `keep` (the study's inputs) stay.
-    """
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    manifest = outdir / MANIFEST
-    names = {"results.h5", "state.h5", MANIFEST}
-    if manifest.is_file():
-        names |= {n.strip() for n in manifest.read_text().splitlines()
-                  if n.strip() and "/" not in n and not n.startswith("#")}
-    stale = [outdir / n for n in sorted(names)] + sorted(outdir.glob("*.partial*"))
-    keep = {Path(k).resolve() for k in keep}
-    removed = []
-    for path in stale:
-        if path.is_file() and path.resolve() not in keep:
-            path.unlink()
-            removed.append(path)
-    return removed
+            written.append(write_csv(compare(res.variants), staging / "variants.csv"))
+        config = res.study.config.outputs
+        if config.figures:
+            from geoslope.io.figures import study_figures
+
+            written += study_figures(res, staging, dpi=config.dpi)
+            if res.study.source is not None and res.state is not None:
+                written += res.study.source.figures(res.state, staging, config.dpi)
+        if config.vtk:
+            from geoslope.io.vtk_export import write_vtk
+
+            written += write_vtk(res, staging)
+    except OSError as exc:
+        if exc.filename or str(staging) in str(exc):
+            raise
+        raise write_error(staging / "(figures)", exc) from None
+    return written
 
 
 def write_outputs(res: StudyResult, outdir: str | Path) -> list[Path]:
-    """Results file and figures into `outdir`, listed in its `MANIFEST`; return their paths."""
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    written = [write_results(res, outdir / "results.h5")]
-    if len(res.variants) > 1:
-        from geoslope.analysis.comparison import compare, write_csv
-
-        written.append(write_csv(compare(res.variants), outdir / "variants.csv"))
-    if res.study.config.outputs.figures:
-        from geoslope.io.figures import study_figures
-
-        written += study_figures(res, outdir, dpi=res.study.config.outputs.dpi)
-        if res.study.source is not None and res.state is not None:
-            written += res.study.source.figures(res.state, outdir, res.study.config.outputs.dpi)
-    if res.study.config.outputs.vtk:
-        from geoslope.io.vtk_export import write_vtk
-
-        written += write_vtk(res, outdir)
-    names = [p.name for p in written] + (["state.h5"] if (outdir / "state.h5").is_file() else [])
-    (outdir / MANIFEST).write_text("# files the last geoslope run wrote here; the next run in "
-                                   "this folder removes them first\n" + "\n".join(names) + "\n")
-    return written
+    """Results file and figures into `outdir` (`OutputFolder`: locked, written aside, then
+    moved into place and listed in its `MANIFEST`); return their paths."""
+    keep = res.study.input_files() | ({res.study.path} if res.study.path else set())
+    with OutputFolder(outdir, res.study.path, keep) as folder:
+        return folder.commit(write_staged(res, folder.staging))
