@@ -6,8 +6,12 @@ import argparse
 import json
 import logging
 import math
+import signal
 import sys
+import threading
 import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 __all__ = ["main", "build_parser"]
@@ -63,7 +67,8 @@ def cmd_validate(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from geoslope.io.output import prepare_output_dir, summary_table, write_outputs
+    from geoslope.io.folder import OutputFolder
+    from geoslope.io.output import summary_table, write_staged
     from geoslope.runtime.progress import note
     from geoslope.study.checks import preflight
     from geoslope.study.run import run_study
@@ -89,14 +94,14 @@ def cmd_run(args) -> int:
         cfg = study.config
         study.config = cfg.model_copy(update={"outputs": cfg.outputs.model_copy(
             update={"dir": Path(args.output)})})
-    removed = prepare_output_dir(outdir, keep=study.input_files() | {Path(args.study)})
-    note(f"outputs go to {outdir}" + ("; removed what an earlier run left there: "
-                                      + ", ".join(p.name for p in removed) if removed else ""))
-    res = run_study(study, checkpoint=outdir / "state.h5" if study.source else None,
-                    surfaces=surfaces, search=plan.search if plan else None)
-    if plan is not None:
-        res.plan = plan.record()
-    written = write_outputs(res, outdir)
+    keep = study.input_files() | {Path(args.study)}
+    with OutputFolder(outdir, args.study, keep) as folder:  # locked; earlier outputs kept
+        note(f"outputs go to {outdir}")
+        res = run_study(study, checkpoint=folder.staging / "state.h5" if study.source else None,
+                        surfaces=surfaces, search=plan.search if plan else None)
+        if plan is not None:
+            res.plan = plan.record()
+        written = folder.commit(write_staged(res, folder.staging))
     print(summary_table(res))
     if len(res.variants) > 1:
         from geoslope.analysis.comparison import compare, format_table
@@ -419,7 +424,8 @@ def build_parser() -> argparse.ArgumentParser:
                             "references.0.plugin=bishop")
         s.add_argument("-o", "--output", type=Path,
                        help="output folder (default: outputs.dir, relative to the study); "
-                            "the outputs of an earlier run there are replaced")
+                            "the outputs an earlier run of this study wrote there are "
+                            "replaced once the new ones are complete (docs/results-format.md)")
     s = command("sweep", "run a study's sweep (seeds, value lists, variants) on Dask")
     s.add_argument("study", type=Path, help="study YAML file with a sweep section or seeds: N")
     s.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
@@ -475,8 +481,42 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+class Interrupted(KeyboardInterrupt):
+    """SIGINT (Ctrl-C) or SIGTERM (``timeout``, a batch scheduler) received."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _interrupted(signum: int, frame) -> None:
+    # a second signal must not break the clean-up the first one starts
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
+    raise Interrupted(signum)
+
+
+@contextmanager
+def _signals() -> Iterator[None]:
+    """SIGINT and SIGTERM raise `Interrupted` (so every ``finally`` runs: worker processes
+    end, earlier outputs stay); SIGXFSZ is ignored so that a write past ``ulimit -f`` fails
+    with EFBIG, reported, instead of killing the process. Main thread only."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    sigs = {signal.SIGINT: _interrupted, signal.SIGTERM: _interrupted,
+            signal.SIGXFSZ: signal.SIG_IGN}
+    before = {sig: signal.signal(sig, handler) for sig, handler in sigs.items()}
+    try:
+        yield
+    finally:
+        for sig, handler in before.items():
+            signal.signal(sig, handler)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; return the exit code (0 ok, 1 failed, 2 bad study)."""
+    """Run the command line; return the exit code (0 ok, 1 failed, 2 bad study, 128 + the
+    signal when interrupted: 130 Ctrl-C, 143 SIGTERM)."""
     from geoslope.runtime import progress
     from geoslope.study.config import StudyError
 
@@ -488,7 +528,14 @@ def main(argv: list[str] | None = None) -> int:
                "show": cmd_show, "sweep": cmd_sweep, "chart": cmd_chart,
                "plan": cmd_plan}[args.command]
     try:
-        return handler(args)
+        with _signals():
+            return handler(args)
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        what = " ".join(["geoslope", args.command, *map(str, [getattr(args, "study", "")])])
+        print(f"{what.strip()}: interrupted by {signal.Signals(signum).name}; its worker "
+              "processes are stopped and the earlier outputs are untouched", file=sys.stderr)
+        return 128 + signum
     except StudyError as exc:
         print(exc, file=sys.stderr)
         return 2

@@ -4,6 +4,7 @@ most of a study's time) side by side in worker processes, the others in this one
 from __future__ import annotations
 
 import multiprocessing
+import signal
 import threading
 import time
 import traceback
@@ -104,7 +105,13 @@ class SideBySide:
                 daemon=True, name=f"geoslope {self.labels[k]}")
             with self.count.get_lock():
                 self.count.value += 1
-            worker.start()
+            # the worker ignores Ctrl-C (inherited): this process stops it (`close`), so
+            # a Ctrl-C at the terminal gives no traceback from the worker
+            before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            try:
+                worker.start()
+            finally:
+                signal.signal(signal.SIGINT, before)
             send.close()  # the worker's end: its exit then reads as EOF here
             self.running[k] = (worker, receive)
 
