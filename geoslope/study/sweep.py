@@ -47,6 +47,7 @@ if TYPE_CHECKING:
     from distributed import Client
 
 __all__ = ["Case", "SweepPlan", "SweepResult", "plan_sweep", "run_sweep", "dask_client",
+           "check_scheduler", "SCHEDULER_TIMEOUT",
            "load_sweep", "resolved_config", "ensemble_table", "ensemble_maps",
            "held_out_scores", "held_out_means"]
 
@@ -255,7 +256,7 @@ def run_case(text: str, path: Path, case: Case, case_dir: Path,
 
     An error is caught and recorded (status ``failed``), never raised.
     """
-    from geoslope.io.output import prepare_output_dir, write_outputs
+    from geoslope.io.output import write_outputs
     from geoslope.study.checks import preflight
     from geoslope.study.run import run_study
 
@@ -265,7 +266,6 @@ def run_case(text: str, path: Path, case: Case, case_dir: Path,
     try:
         study = case.study(text, path, own)
         surfaces = preflight(study, case_dir)
-        prepare_output_dir(case_dir)
         res = run_study(study, surfaces=surfaces)
         write_outputs(res, case_dir)
     except Exception as exc:  # a failed case is recorded; the others go on
@@ -286,6 +286,44 @@ def _finished(case_dir: Path) -> dict | None:
     return record if ok else None
 
 
+SCHEDULER_TIMEOUT = 10.0
+"""Seconds `check_scheduler` and the Dask client wait for a scheduler to answer."""
+
+
+def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT) -> None:
+    """ValueError naming `address` unless a Dask scheduler answers there (a TCP address:
+    it opens with the 8-byte length of its handshake message, a small one), within
+    `timeout` s. A Dask scheduler speaks first; an HTTP server or another service stays
+    silent or sends something else. Other protocols (tls://, ucx://) are left to Dask."""
+    import socket
+    import struct
+
+    scheme, _, rest = address.rpartition("://")
+    if scheme not in ("", "tcp"):
+        return
+    host, _, port = rest.rpartition(":")
+    try:
+        with socket.create_connection((host.strip("[]") or "localhost", int(port)),
+                                      timeout=timeout) as sock:
+            head = b""
+            while len(head) < 8:
+                more = sock.recv(8 - len(head))
+                if not more:
+                    break
+                head += more
+    except ValueError:
+        raise ValueError(f"--scheduler {address}: expected tcp://HOST:PORT") from None
+    except TimeoutError:
+        raise ValueError(f"--scheduler {address}: not a Dask scheduler (no handshake within "
+                         f"{timeout:g} s)") from None
+    except OSError as exc:
+        raise ValueError(f"--scheduler {address}: cannot connect ({exc})") from None
+    size = struct.unpack("<Q", head)[0] if len(head) == 8 else 0
+    if not 0 < size < 1 << 20:
+        raise ValueError(f"--scheduler {address}: not a Dask scheduler (its first bytes "
+                         f"{head[:8]!r} are not a Dask handshake)")
+
+
 @contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None,
                 processes: bool = True) -> Iterator[Client]:
@@ -299,7 +337,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None,
         quiet.setLevel(logging.ERROR)
     try:
         if scheduler:
-            with Client(scheduler) as client:
+            check_scheduler(scheduler)
+            with Client(scheduler, timeout=SCHEDULER_TIMEOUT) as client:
                 yield client
             return
         n = workers or os.cpu_count() or 1
