@@ -1,11 +1,13 @@
 """The HDF5 results file (layout in docs/results-format.md).
 
-Files are written to ``NAME.partial`` next to the final name and renamed only
-once complete, so a crash never leaves a truncated file under the final name.
+Files are written to ``NAME.<pid>.partial`` next to the final name and renamed only
+once complete, so a crash never leaves a truncated file under the final name. Reading
+checks the layout and names the file and what is missing or damaged.
 """
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 from contextlib import contextmanager
@@ -26,19 +28,31 @@ from geoslope.roles.registry import surface_from_params
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["write_graph", "read_graph", "atomic_h5", "Results", "load_results"]
+__all__ = ["write_graph", "read_graph", "atomic_h5", "write_error", "Results", "load_results"]
+
+
+def write_error(path: Path, exc: OSError) -> OSError:
+    """One line for a failed write of `path`: a full disk or the file-size limit said so."""
+    full = exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT) or any(
+        s in str(exc) for s in ("No space left", "File too large", "Disk quota"))
+    why = ("the disk is full or the file-size limit (ulimit -f) is reached" if full
+           else str(exc) or type(exc).__name__)
+    return OSError(f"{path}: could not be written: {why}; the earlier outputs are untouched")
 
 
 @contextmanager
 def atomic_h5(path: str | Path):
-    """Open ``path.partial`` for writing; rename to `path` on success, delete on failure."""
+    """Open ``path.<pid>.partial`` for writing; rename to `path` on success, delete on
+    failure (an `OSError`, e.g. a full disk, as `write_error`)."""
     path = Path(path)
-    tmp = path.with_name(path.name + ".partial")
-    tmp.unlink(missing_ok=True)
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.partial")
     try:
         with h5py.File(tmp, "w") as h5:
             yield h5
         os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise write_error(path, exc) from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -147,19 +161,41 @@ def _group_dict(g: h5py.Group) -> dict:
     return out
 
 
+def _check_layout(h5: h5py.File, path: Path) -> None:
+    """ValueError naming `path` and the first thing a geoslope results file lacks."""
+    what = ("a geoslope results file has root attributes fs_min, config and the datasets "
+            "surfaces/kind, params, n_params: see docs/results-format.md")
+    for name in ("fs_min", "config"):
+        if name not in h5.attrs:
+            raise ValueError(f"{path}: no root attribute {name!r} ({what})")
+    for name in ("kind", "params", "n_params"):
+        if not isinstance(h5.get(f"surfaces/{name}"), h5py.Dataset):
+            raise ValueError(f"{path}: no dataset 'surfaces/{name}' ({what})")
+
+
 def load_results(path: str | Path) -> Results:
-    """Read a results file written by ``geoslope run``."""
+    """Read a results file written by ``geoslope run``; ValueError naming the file when it
+    is not one (its layout) or is damaged."""
     path = Path(path)
-    with h5py.File(path, "r") as h5:
-        attrs = dict(h5.attrs.items())
-        state = read_state(h5) if "state" in h5 else None
-        graph = read_graph(h5) if "graph" in h5 else None
-        return Results(
-            path=path, attrs=attrs, state=state, graph=graph,
-            surfaces=_group_dict(h5["surfaces"]) if "surfaces" in h5 else {},
-            map=_group_dict(h5["map"]) if "map" in h5 else {},
-            references=_group_dict(h5["references"]) if "references" in h5 else {},
-            timings={k: float(v) for k, v in h5["timings"].attrs.items()}
-            if "timings" in h5 else {},
-            variants=_group_dict(h5["variants"]) if "variants" in h5 else {},
-        )
+    try:
+        with h5py.File(path, "r") as h5:
+            _check_layout(h5, path)
+            return _results(h5, path)
+    except OSError as exc:
+        raise ValueError(f"{path}: damaged or not an HDF5 file, HDF5 cannot read it ({exc})"
+                         ) from None
+
+
+def _results(h5: h5py.File, path: Path) -> Results:
+    attrs = dict(h5.attrs.items())
+    state = read_state(h5) if "state" in h5 else None
+    graph = read_graph(h5) if "graph" in h5 else None
+    return Results(
+        path=path, attrs=attrs, state=state, graph=graph,
+        surfaces=_group_dict(h5["surfaces"]),
+        map=_group_dict(h5["map"]) if "map" in h5 else {},
+        references=_group_dict(h5["references"]) if "references" in h5 else {},
+        timings={k: float(v) for k, v in h5["timings"].attrs.items()}
+        if "timings" in h5 else {},
+        variants=_group_dict(h5["variants"]) if "variants" in h5 else {},
+    )

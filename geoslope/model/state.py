@@ -29,7 +29,8 @@ import numpy as np
 from geoslope.model.hdf5 import write_dataset
 
 __all__ = ["ExtraGroup", "ParticleState", "Walls", "contact_force_vectors",
-           "distance_to_segments", "particles_touching_walls", "write_state", "read_state"]
+           "distance_to_segments", "particles_touching_walls", "write_state", "read_state",
+           "STATE_LAYOUT"]
 
 
 def distance_to_segments(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
@@ -260,9 +261,16 @@ class ParticleState:
 
     @classmethod
     def load(cls, path: str | Path, group: str = "/") -> ParticleState:
-        """Read a state written by :meth:`save` or found in a results file."""
-        with h5py.File(path, "r") as h5:
-            return read_state(h5[group])
+        """Read a state written by :meth:`save` or found in a results file; ValueError
+        naming the file when it is not one or is damaged."""
+        try:
+            with h5py.File(path, "r") as h5:
+                if group not in h5:
+                    raise ValueError(f"{path}: no group {group!r}")
+                return read_state(h5[group])
+        except OSError as exc:
+            raise ValueError(f"{path}: damaged or not an HDF5 file, HDF5 cannot read it "
+                             f"({exc})") from None
 
 
 def contact_force_vectors(state: ParticleState) -> np.ndarray:
@@ -308,15 +316,43 @@ def _read_extra(g: h5py.Group) -> ExtraGroup:
                              if isinstance(v, h5py.Dataset) and "units" in v.attrs})
 
 
+STATE_LAYOUT = {"state": ("xy", "radius", "mass"), "contacts": ParticleState.CONTACT_FIELDS,
+                "walls": ("segments", "force")}
+"""The datasets every state (and results) file has, by group (velocity, fixed optional)."""
+
+
+def _check_layout(g: h5py.Group) -> None:
+    """ValueError naming the file and the first dataset or attribute of `STATE_LAYOUT` that
+    `g` lacks."""
+    what = ("a geoslope state file has " + "; ".join(f"{grp}/{', '.join(names)}"
+                                                      for grp, names in STATE_LAYOUT.items())
+            + ": see docs/results-format.md")
+    where = g.file.filename
+    for grp, names in STATE_LAYOUT.items():
+        for name in names:
+            if not isinstance(g.get(f"{grp}/{name}"), h5py.Dataset):
+                raise ValueError(f"{where}: no dataset '{grp}/{name}' ({what})")
+    for grp, key in (("state", "gravity"), ("state", "thickness"), ("walls", "names")):
+        if key not in g[grp].attrs:
+            raise ValueError(f"{where}: no attribute {key!r} of '{grp}' ({what})")
+
+
 def read_state(g: h5py.Group) -> ParticleState:
+    """The packing under `g`; ValueError naming the file if its layout is not a state's or
+    its arrays do not fit together."""
+    _check_layout(g)
     st, c, w = g["state"], g["contacts"], g["walls"]
-    return ParticleState(
-        xy=st["xy"][()], radius=st["radius"][()], mass=st["mass"][()],
-        velocity=st["velocity"][()] if "velocity" in st else None,
-        fixed=st["fixed"][()] if "fixed" in st else None,
-        **{name: c[name][()] for name in ParticleState.CONTACT_FIELDS},
-        gravity=st.attrs["gravity"], thickness=float(st.attrs["thickness"]),
-        walls=Walls(w["segments"][()], w["force"][()], json.loads(w.attrs["names"])),
-        provenance=json.loads(st.attrs.get("provenance", "{}")),
-        extras={name: _read_extra(g[name]) for name in json.loads(st.attrs.get("extras", "[]"))},
-    )
+    try:
+        return ParticleState(
+            xy=st["xy"][()], radius=st["radius"][()], mass=st["mass"][()],
+            velocity=st["velocity"][()] if "velocity" in st else None,
+            fixed=st["fixed"][()] if "fixed" in st else None,
+            **{name: c[name][()] for name in ParticleState.CONTACT_FIELDS},
+            gravity=st.attrs["gravity"], thickness=float(st.attrs["thickness"]),
+            walls=Walls(w["segments"][()], w["force"][()], json.loads(w.attrs["names"])),
+            provenance=json.loads(st.attrs.get("provenance", "{}")),
+            extras={name: _read_extra(g[name])
+                    for name in json.loads(st.attrs.get("extras", "[]"))},
+        )
+    except (ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"{g.file.filename}: not a valid state: {exc}") from None

@@ -16,6 +16,15 @@ def _state(n=20):
                                   mass=np.ones(n))
 
 
+def _minimal(h5, fs_min: float) -> None:
+    """The layout `load_results` checks: root fs_min, config; surfaces kind, params, n_params."""
+    h5.attrs["fs_min"] = fs_min
+    h5.attrs["config"] = "seed: 1"
+    h5["surfaces/kind"] = np.array([b"circle"])
+    h5["surfaces/params"] = np.array([[1.0, 2.0, 3.0]])
+    h5["surfaces/n_params"] = np.array([3])
+
+
 def test_failure_mid_write_leaves_no_file(tmp_path, monkeypatch):
     target = tmp_path / "results.h5"
     calls = {"n": 0}
@@ -39,8 +48,8 @@ def test_complete_write_renames(tmp_path):
     target = tmp_path / "results.h5"
     with results.atomic_h5(target) as h5:
         particle_state.write_state(h5, _state())
-        h5.attrs["fs_min"] = 1.5
-    assert target.exists() and not (tmp_path / "results.h5.partial").exists()
+        _minimal(h5, 1.5)
+    assert target.exists() and [p.name for p in tmp_path.iterdir()] == ["results.h5"]
     r = results.load_results(target)
     assert r.fs_min == 1.5 and r.state.n_particles == 20
 
@@ -48,7 +57,7 @@ def test_complete_write_renames(tmp_path):
 def test_existing_results_survive_a_failed_rewrite(tmp_path):
     target = tmp_path / "results.h5"
     with results.atomic_h5(target) as h5:
-        h5.attrs["fs_min"] = 1.25
+        _minimal(h5, 1.25)
     with pytest.raises(RuntimeError):
         with results.atomic_h5(target) as h5:
             h5.attrs["fs_min"] = 9.0
