@@ -38,6 +38,7 @@ from geoslope.model.settings import Settings
 from geoslope.roles.base import ROLES, Plugin
 from geoslope.roles.presets import DEFAULT_METHOD, METHODS, with_method
 from geoslope.roles.registry import PluginError, PluginRegistry, get_registry
+from geoslope.study import yaml_limits
 from geoslope.study.circle_search import SearchConfig
 
 __all__ = ["StudyError", "Study", "StudyConfig", "load_study", "parse_study", "apply_overrides",
@@ -422,7 +423,7 @@ def _compose(text: str) -> tuple[dict[tuple, int], list[tuple[tuple, int, int]]]
     lines: dict[tuple, int] = {}
     duplicates: list[tuple[tuple, int, int]] = []
     try:
-        root = yaml.compose(text)
+        root = yaml_limits.compose(text)
     except yaml.YAMLError:
         return lines, duplicates
 
@@ -531,7 +532,7 @@ def _parsed(item: str, source: str) -> tuple[str, str, Any]:
         raise fail("expected key.path=value")
     key, raw = (x.strip() for x in item.split("=", 1))
     try:
-        return item, key, yaml.safe_load(raw)
+        return item, key, yaml_limits.safe_load(raw)
     except yaml.YAMLError as exc:
         raise fail(f"the value {raw!r} is not valid YAML: "
                    f"{getattr(exc, 'problem', None) or exc}") from None
@@ -596,12 +597,13 @@ def apply_overrides(data: dict, overrides: list[str], source: str = "<study>") -
 def _load_yaml(text: str, source: str) -> dict:
     """The study text as a raw dict; StudyError for a YAML syntax error or a non-mapping."""
     try:
-        data = yaml.safe_load(text)
+        data = yaml_limits.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc)
-        raise StudyError(source, [(where, f"YAML syntax error: {problem}")]) from None
+        kind = "" if isinstance(exc, yaml_limits.YAMLLimitError) else "YAML syntax error: "
+        raise StudyError(source, [(where, kind + problem)]) from None
     if data is None:
         return {}
     if not isinstance(data, dict):
