@@ -22,6 +22,8 @@ from geoslope.study.config import Study
 
 __all__ = ["side_by_side", "SideBySide", "evaluate_references"]
 
+_STOP = {signal.SIGINT, signal.SIGTERM}
+
 
 def _reference_done(timings: dict, name: str, result: ReferenceResult) -> None:
     fs = result.fs_min
@@ -29,13 +31,17 @@ def _reference_done(timings: dict, name: str, result: ReferenceResult) -> None:
                f"no FS ({result.notes or 'the method gave none'})")
 
 
-def _evaluate_alone(answer, running, total: int, threads: int, progress: str, *args
-                    ) -> None:
-    """`evaluate` in a worker process on `threads` Numba threads, its kernels' budget a
-    share of `total` among the `running` workers (`geoslope.runtime.threads`); sends ("ok",
-    result, seconds) or ("error", exception, traceback) through the connection `answer`."""
+def _evaluate_alone(answer, jobs, running, total: int) -> None:
+    """`evaluate` in a worker process of the job (threads, progress mode, `evaluate`'s
+    arguments) received from the connection `jobs`, on `threads` Numba threads, its
+    kernels' budget a share of `total` among the `running` workers
+    (`geoslope.runtime.threads`); sends ("ok", result, seconds) or ("error", exception,
+    traceback) through the connection `answer`. Ctrl-C stays blocked: the parent ends it."""
     import numba
 
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM})
+    threads, progress, *args = jobs.recv()
+    jobs.close()
     numba.set_num_threads(threads)
     budget.share(running, total)
     configure("lines" if progress == "bars" else progress)  # bars of two processes collide
@@ -93,27 +99,37 @@ class SideBySide:
         self.waiting = list(self.indices)
         self.running: dict[int, tuple] = {}
         self.count = self.context.Value("i", 0)  # workers running: their thread budget
-        self._start()
+        try:
+            self._start()
+        except BaseException:  # a signal while they start: none is left running
+            self.close()
+            raise
         numba.set_num_threads(max(1, self.threads - self.workers * each))
 
     def _start(self) -> None:
         while self.waiting and len(self.running) < self.workers:
             k = self.waiting.pop(0)
             receive, send = self.context.Pipe(duplex=False)
+            job, give = self.context.Pipe(duplex=False)
             worker = self.context.Process(
-                target=_evaluate_alone, args=(send, self.count, self.threads, *self.jobs[k]),
+                target=_evaluate_alone, args=(send, job, self.count, self.threads),
                 daemon=True, name=f"geoslope {self.labels[k]}")
             with self.count.get_lock():
                 self.count.value += 1
-            # the worker ignores Ctrl-C (inherited): this process stops it (`close`), so
-            # a Ctrl-C at the terminal gives no traceback from the worker
-            before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            # the worker inherits SIGINT and SIGTERM blocked, so a Ctrl-C at the terminal or
+            # a batch system's SIGTERM to the process group gives no traceback from it: this
+            # process ends it (`close`). Its job (the packing) goes through a pipe once it is
+            # recorded as running, so that `close` ends it whenever a signal comes.
+            signal.pthread_sigmask(signal.SIG_BLOCK, _STOP)
             try:
                 worker.start()
+                self.running[k] = (worker, receive)
             finally:
-                signal.signal(signal.SIGINT, before)
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP)
             send.close()  # the worker's end: its exit then reads as EOF here
-            self.running[k] = (worker, receive)
+            job.close()
+            give.send(self.jobs[k])
+            give.close()
 
     def results(self, names: list[str], timings: dict) -> dict[int, ReferenceResult]:
         """Wait for every worker; each result as it comes (its line printed, its time in
@@ -146,7 +162,7 @@ class SideBySide:
         import numba
 
         for worker, conn in self.running.values():
-            worker.terminate()
+            worker.kill()  # SIGKILL: it may still have SIGTERM blocked
             worker.join()
             conn.close()
         self.running.clear()
