@@ -1,13 +1,14 @@
 """The HDF5 results file (layout in docs/results-format.md).
 
-Files are written to ``NAME.<pid>.partial`` next to the final name and renamed only
-once complete, so a crash never leaves a truncated file under the final name. Reading
+Files are built in memory, written to ``NAME.<pid>.partial`` next to the final name and
+renamed only once complete, so a crash never leaves a truncated file under the final name. Reading
 checks the layout and names the file and what is missing or damaged.
 """
 
 from __future__ import annotations
 
 import errno
+import io
 import json
 import os
 from contextlib import contextmanager
@@ -42,13 +43,20 @@ def write_error(path: Path, exc: OSError) -> OSError:
 
 @contextmanager
 def atomic_h5(path: str | Path):
-    """Open ``path.<pid>.partial`` for writing; rename to `path` on success, delete on
-    failure (an `OSError`, e.g. a full disk, as `write_error`)."""
+    """Build the file in memory, then write it to ``path.<pid>.partial`` and rename that to
+    `path`: a failure leaves nothing under either name. A failed write (a full disk, the
+    file-size limit) is `write_error`; HDF5 never sees it, so it cannot leave HDF5 unable to
+    close the file (which crashed the process at exit)."""
     path = Path(path)
     tmp = path.with_name(f"{path.name}.{os.getpid()}.partial")
+    image = io.BytesIO()
+    with h5py.File(image, "w") as h5:
+        yield h5
     try:
-        with h5py.File(tmp, "w") as h5:
-            yield h5
+        with open(tmp, "wb") as f:
+            f.write(image.getbuffer())
+            f.flush()
+            os.fsync(f.fileno())  # whole on disk before it takes the name
         os.replace(tmp, path)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
