@@ -3,6 +3,8 @@ meshio (what ParaView reads) opens with every field named in the docs."""
 
 from __future__ import annotations
 
+import json
+
 import meshio
 import numpy as np
 import pytest
@@ -29,7 +31,8 @@ def test_vtk_files_hold_the_named_fields(run):
     s, g, v = res.state, res.graph, res.variants[0]
     names = {p.name for p in written}
     assert {"packing.vtu", "contacts.vtu", "voids.vtu"} <= names
-    assert names <= set((out / "outputs.txt").read_text().split())  # removed by the next run
+    manifest = json.loads((out / "outputs.json").read_text())["files"]
+    assert names <= set(manifest)  # replaced by the next run
     assert not list(out.glob("*.partial*"))
 
     pack = meshio.read(out / "packing.vtu")

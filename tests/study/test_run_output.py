@@ -1,5 +1,5 @@
 """Honest output: a readable stage log when stderr is not a terminal, -q, -v/-q after the
-subcommand, --version, NaN with its reason, a reused output folder cleaned first, and
+subcommand, --version, NaN with its reason, a reused output folder whose own files stay, and
 `show` on every file a run writes."""
 
 from __future__ import annotations
@@ -65,17 +65,21 @@ def test_version(capsys):
     assert capsys.readouterr().out.strip() == f"geoslope {geoslope.__version__}"
 
 
-def test_reused_folder_holds_only_this_run(study, tmp_path, capsys):
+def test_reused_folder_holds_this_run_beside_the_users_files(study, tmp_path, capsys):
     out = tmp_path / "reused"
     out.mkdir()
-    for stale in ("fs_map.png", "packing.png", "results.h5.partial", "fs_map.partial.png"):
-        (out / stale).write_bytes(b"old")
+    mine = ("fs_map.png", "packing.png", "results.h5.partial", "fs_map.partial.png")
+    for name in mine:
+        (out / name).write_bytes(b"old")
     (out / "outputs.txt").write_text("# an earlier run\nfs_map.png\npacking.png\n")
     (out / "notes.txt").write_text("the user's own file")
     assert main(["-q", "run", str(study), "-o", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "outputs.txt", "results.h5",
-                                                     "state.h5"]
-    assert (out / "outputs.txt").read_text().splitlines()[1:] == ["results.h5", "state.h5"]
+    # none of these is in a geoslope manifest: all are left alone (docs/results-format.md)
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        [*mine, "notes.txt", "outputs.txt", ".geoslope.lock", "outputs.json", "results.h5",
+         "state.h5"])
+    assert sorted(json.loads((out / "outputs.json").read_text())["files"]) == ["results.h5",
+                                                                               "state.h5"]
 
 
 def test_rerun_from_the_checkpoint_keeps_it(study, tmp_path):
