@@ -186,7 +186,7 @@ def cmd_chart(args) -> int:
     options.check()
     study = _load(args)
     outdir = args.output or study.config.outputs.dir
-    if problem := output_dir_problem(outdir):
+    if problem := output_dir_problem(outdir, study.path):
         raise ValueError(f"-o {outdir}: cannot write the chart: {problem}")
     chart = sa.speed_accuracy(args.study, args.set or [], options)
     print(sa.format_table(chart))

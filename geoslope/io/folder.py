@@ -77,13 +77,7 @@ class OutputFolder:
         self.path.mkdir(parents=True, exist_ok=True)
         self._take_lock()
         try:
-            self.files = self._read_manifest()
-            for name in _PROTECTED:
-                if (self.path / name).is_file() and not self.ours(name):
-                    raise FolderError(
-                        f"{self.path / name}: not written by geoslope here (not in "
-                        f"{self.path / MANIFEST}, or changed since): it is left alone; move "
-                        "it away or choose another output folder (-o)")
+            self._check()
             if (self.path / "outputs.txt").is_file():
                 note(f"{self.path / 'outputs.txt'} is left alone: geoslope lists what it "
                      f"writes in {MANIFEST}")
@@ -93,6 +87,38 @@ class OutputFolder:
             self._release()
             raise
         return self
+
+    def _check(self) -> None:
+        """Read the manifest; FolderError if it is foreign or another study's, or if a
+        `_PROTECTED` file is not provably geoslope's."""
+        self.files = self._read_manifest()
+        for name in _PROTECTED:
+            if (self.path / name).is_file() and not self.ours(name):
+                raise FolderError(
+                    f"{self.path / name}: not written by geoslope here (not in "
+                    f"{self.path / MANIFEST}, or changed since): it is left alone; move it "
+                    "away or choose another output folder (-o)")
+
+    def problem(self) -> str | None:
+        """Why a run could not use the folder now (None: it can), without side effects:
+        what `__enter__` would refuse, and a lock another run holds."""
+        if not self.path.is_dir():
+            return None
+        try:
+            self._check()
+        except FolderError as exc:
+            return str(exc)
+        lock = self.path / LOCK
+        if not lock.is_file():
+            return None
+        fd = os.open(lock, os.O_RDONLY)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except OSError:
+            return f"{self.path}: in use by another geoslope run ({_holder(os.pread(fd, 4096, 0))})"
+        finally:
+            os.close(fd)  # releases the shared lock taken
+        return None
 
     def _take_lock(self) -> None:
         fd = os.open(self.path / LOCK, os.O_RDWR | os.O_CREAT, 0o644)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from geoslope.io.folder import OutputFolder
 from geoslope.model.fields import FIELDS, provided
 from geoslope.model.polygon import polygon_area
 from geoslope.model.slip_surface import SlipSurface
@@ -34,8 +35,10 @@ def estimate_particles(scene, rmin: float, rmax: float, porosity: float = 0.18) 
     return int(round(area * (1.0 - porosity) / (np.pi * mean_r2)))
 
 
-def output_dir_problem(path: Path) -> str | None:
-    """Why results could not be written to folder `path` (None: they can); no side effects."""
+def output_dir_problem(path: Path, study_path: Path | None = None) -> str | None:
+    """Why results of the study file `study_path` could not be written to folder `path`
+    (None: they can): not a folder, no permission, or what `OutputFolder` refuses (files
+    geoslope did not write, another study's folder, another run's lock); no side effects."""
     path = Path(path)
     if path.exists() and not path.is_dir():
         return f"{path} exists and is not a folder"
@@ -46,7 +49,7 @@ def output_dir_problem(path: Path) -> str | None:
         return f"{path}: {probe} is a file, not a folder"
     if not os.access(probe, os.W_OK | os.X_OK):
         return f"{path}: no permission to write in {probe}"
-    return None
+    return OutputFolder(path, study_path).problem()
 
 
 def _section_path(section: str) -> tuple:
@@ -160,7 +163,7 @@ def preflight(study: Study, outdir: Path | None = None,
             softening_law(v.softening, section, scene.material.tan_phi)
         except ValueError as exc:
             errors.append((_section_path(section), str(exc)))
-    if outdir is not None and (problem := output_dir_problem(outdir)):
+    if outdir is not None and (problem := output_dir_problem(outdir, study.path)):
         errors.append((outdir_key, f"cannot write the results: {problem}"))
     errors += contract_errors(study)
     surfaces = None

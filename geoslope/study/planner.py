@@ -669,7 +669,7 @@ def _planned_study(study: Study, changes: dict[str, Any], cut: bool, pre: _Prese
             kept = preflight(planned, outdir, outdir_key)
         else:
             kept = pre.surfaces
-            problem = outdir is not None and output_dir_problem(outdir)
+            problem = outdir is not None and output_dir_problem(outdir, planned.path)
             if problem:
                 raise planned.error([(outdir_key, f"cannot write the results: {problem}")])
     except StudyError as exc:

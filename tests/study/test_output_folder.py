@@ -193,3 +193,16 @@ def test_the_lock_is_released_and_a_folder_error_is_a_value_error(tmp_path):
         assert again.staging.is_dir()
     assert not again.staging.exists() and (tmp_path / LOCK).read_text() == ""
     assert issubclass(FolderError, ValueError)
+
+
+def test_validate_refuses_what_run_would(earlier, tmp_path, capsys):
+    study, out, _ = earlier
+    assert main(["validate", str(study), "-o", str(out)]) == 0  # its own folder
+    other = tmp_path / "other.yaml"
+    other.write_text(QUICK)
+    assert main(["validate", str(other), "-o", str(out)]) == 2
+    assert "holds the outputs of another study" in capsys.readouterr().err
+    with OutputFolder(out, study):  # a run holds the folder
+        assert main(["validate", str(study), "-o", str(out)]) == 2
+        assert f"in use by another geoslope run (pid {os.getpid()} on" in \
+            capsys.readouterr().err
