@@ -191,11 +191,15 @@ class OutputFolder:
         os.replace(tmp, self.path / MANIFEST)
 
     def _free_name(self, name: str) -> str:
-        """`name`, or ``STEM.new.SUFFIX`` when `name` is a file geoslope did not write."""
+        """`name`, or ``STEM.new.SUFFIX`` (``.new2``, ...: a free name) when `name` is a file
+        geoslope did not write."""
         if not (self.path / name).exists() or self.ours(name):
             return name
-        p = Path(name)
+        p, k = Path(name), 1
         new = f"{p.stem}.new{p.suffix}"
+        while (self.path / new).exists() and not self.ours(new):
+            k += 1
+            new = f"{p.stem}.new{k}{p.suffix}"
         note(f"{self.path / name} is not geoslope's: left alone, this run's is {new}")
         return new
 

@@ -206,3 +206,16 @@ def test_validate_refuses_what_run_would(earlier, tmp_path, capsys):
         assert main(["validate", str(study), "-o", str(out)]) == 2
         assert f"in use by another geoslope run (pid {os.getpid()} on" in \
             capsys.readouterr().err
+
+
+def test_a_new_output_under_the_name_of_a_users_file_is_written_beside_it(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "fs_map.png").write_text("the user's figure")
+    (out / "fs_map.new.png").write_text("another of the user's")
+    with OutputFolder(out, "s.yaml") as folder:
+        (folder.staging / "fs_map.png").write_text("geoslope's")
+        written = folder.commit([folder.staging / "fs_map.png"])
+    assert written == [out / "fs_map.new2.png"]
+    assert [(out / n).read_text() for n in ("fs_map.png", "fs_map.new.png", "fs_map.new2.png")
+            ] == ["the user's figure", "another of the user's", "geoslope's"]
