@@ -78,12 +78,13 @@ def test_a_results_file_geoslope_did_not_write_is_refused_before_any_work(tmp_pa
     study.write_text(QUICK)
     out.mkdir()
     (out / "results.h5").write_bytes(b"someone else's results")
-    assert main(["run", str(study), "-o", str(out)]) == 1
+    assert main(["run", str(study), "-o", str(out)]) == 2  # refused as validate refuses it
     err = capsys.readouterr().err
-    assert f"error: {out / 'results.h5'}: not written by geoslope here" in err
+    assert f"-o {out}: cannot write the results: {out / 'results.h5'}: not written by " \
+           "geoslope here" in err
     assert "source ..." not in err  # before the packing was loaded
     assert (out / "results.h5").read_bytes() == b"someone else's results"
-    assert sorted(p.name for p in out.iterdir()) == [LOCK, "results.h5"]
+    assert [p.name for p in out.iterdir()] == ["results.h5"]  # nothing added
 
 
 def test_another_studys_folder_is_refused_and_keeps_its_state(earlier, tmp_path, capsys):
@@ -92,9 +93,10 @@ def test_another_studys_folder_is_refused_and_keeps_its_state(earlier, tmp_path,
     _, out, before = earlier
     other = tmp_path / "other.yaml"
     other.write_text(QUICK.replace("seed: 10037", "seed: 10037\ntitle: another study"))
-    assert main(["run", str(other), "-o", str(out)]) == 1
+    assert main(["run", str(other), "-o", str(out)]) == 2
     err = capsys.readouterr().err
-    assert f"error: {out}: holds the outputs of another study ({tmp_path / 'study.yaml'})" in err
+    assert f"-o {out}: cannot write the results: {out}: holds the outputs of another study " \
+           f"({tmp_path / 'study.yaml'})" in err
     assert {n: sha256(out / n) for n in before} == before
 
 
@@ -104,7 +106,7 @@ def test_a_foreign_manifest_is_refused(tmp_path, capsys):
     out.mkdir()
     (out / MANIFEST).write_text('{"files": {"notes.txt": ["0"]}}')
     (out / "notes.txt").write_text("mine")
-    assert main(["run", str(study), "-o", str(out)]) == 1
+    assert main(["run", str(study), "-o", str(out)]) == 2
     assert f"{out / MANIFEST}: not a geoslope manifest" in capsys.readouterr().err
     assert (out / "notes.txt").read_text() == "mine"
 
@@ -175,9 +177,9 @@ def test_two_runs_into_one_folder_the_second_is_refused_naming_the_first(earlier
     study, out, before = earlier
     run, _ = _paused(out, study, tmp_path)
     try:
-        assert main(["run", str(study), "-o", str(out)]) == 1
+        assert main(["run", str(study), "-o", str(out)]) == 2
         err = capsys.readouterr().err
-        assert f"error: {out}: in use by another geoslope run (pid {run.pid} on " in err
+        assert f"{out}: in use by another geoslope run (pid {run.pid} on " in err
         assert "source ..." not in err
     finally:
         run.kill()
