@@ -5,23 +5,27 @@ docs/validation.md, "Known cases").
         [--variant LABEL[:key=value,...] ...] [--workers N] [--markdown PATH]
         [--json PATH [--render]] [--known-from PATH]
 
-With the macro-srm branch: ``PYTHONPATH=/work/wt/macro-srm:/work/wt/macro-srm/plugins``
-and e.g. ``--variant macro:reduce=macro,criterion=energy``; ``--known-from`` an earlier
+E.g. ``--variant macro-energy:reduce=macro,criterion=energy``; ``--known-from`` an earlier
 ``--json`` saves re-measuring the known FS (the cohesionless biaxial tests).
 
 Each study of configs/known/ is built at each particle size H / r̄ (its radii scaled from
 the study's own H / r̄ 20 and, where the bonds are given, NBS = SBS with them: in 2D a disk
 packing scaled by λ with bonds ∝ λ has the same c, φ, E, docs/calibration.md "Graded
 packings") and each seed; on each packing run the DEM strength reduction once per
-`--variant` (LABEL, then `dem-strength-reduction` parameters, e.g. ``micro`` = today's
-defaults, or the keys another reduction mode needs) and the DEM gravity increase once
-(its defaults). A slope of c = 0 has an FS that does not depend on gravity
-(FS = tan φ / tan β): the gravity increase runs only its trial at ``max_factor`` there.
+`--variant` (LABEL, then `dem-strength-reduction` parameters; default `DEFAULT_VARIANTS`:
+``macro`` and ``micro``) and the DEM gravity increase once (its defaults). A macro variant
+of a case whose given micro parameters are a calibration's (vertical-cut-90) runs that
+calibration's strength map (`calibration_map`); of an unbonded case, the packing's friction
+map (docs/calibration.md, "Friction map"). On a c = 0 case the tilt test too (gravity
+rotated until the slope slides: F = tan(β + δ) / tan β, the slope's own φ). A slope of
+c = 0 has an FS that does not depend on gravity (FS = tan φ / tan β): the gravity increase
+runs only its trial at ``max_factor`` there.
 
 The known FS of each case (`KNOWN`):
 - ``cohesionless-25``: tan φ_m / tan β, φ_m the secant peak friction angle (c = 0) of
   biaxial tests of the same unbonded micro parameters at 0.1–1.5 × γH/2, three specimen
-  seeds (`cohesionless_phi`);
+  seeds (`cohesionless_phi`), beside the tilt test's tan(β + δ) / tan β (the slope tilted
+  until it slides: its own φ);
 - ``vertical-cut-90``: the log-spiral upper bound (Chen 1975; `geoslope_lem.logspiral`)
   for the c, φ its calibration reached (no φ = 0 calibration: docs/validation.md);
 - ``griffiths-lane-1``: 1.40, the finite-element strength reduction of Griffiths & Lane
@@ -29,7 +33,8 @@ The known FS of each case (`KNOWN`):
 
 One markdown table (stdout, and `--markdown`): per case, size, variant: FS per seed, mean,
 error against the known FS, seed CV, the size-to-size difference (size against the first
-size's mean); then the gravity increase alike.
+size's mean); then the gravity increase and the tilt test alike. A second: per case, size
+and variant, the F of each failure criterion on the same trials (`criteria_table`).
 """
 
 from __future__ import annotations
@@ -52,12 +57,19 @@ BASE_SIZE = 20.0
 """H / r̄ of the studies in configs/known/ as written."""
 GRIFFITHS_LANE_FE = 1.40
 """Griffiths & Lane (1999), Géotechnique 49(3), example 1: FE strength reduction FS."""
-PHI_PRESSURES = (0.1, 0.25, 0.5, 1.0, 1.5)
-"""σ3 of the cohesionless biaxial tests, × γH/2: the slope's stress range."""
 PHI_SEEDS = (1, 2, 3)
+DEFAULT_VARIANTS = ("macro:reduce=macro", "micro:reduce=micro")
+"""The strength reductions run by default: of the macro strength, and of the micro one."""
 CALIBRATED_FROM = {"vertical-cut-90": "configs/paper-case.yaml"}
 """The study whose calibration a known case's given micro parameters are (scaled); a case
 with ``calibrate: true`` (griffiths-lane-1) is calibrated at each size instead."""
+CALIBRATION_KEYS = {"vertical-cut-90": "9baae09caf0c"}
+"""The calibration cache key (prefix) of the calibration a case's given micro parameters
+are: configs/known/vertical-cut-90.yaml holds the paper case's calibration at 8f9941d
+(kn 9.99e7 N/m, μp 0.2029, S 11.8 kN), not the one shipped since (780afb3b…)."""
+CALIBRATION_MAP_FACTORS = (1.0, 1.25, 1.5, 1.75)
+"""The factors of the strength map of those calibrations (the paper case's is cached at
+these: docs/calibration.md, "Strength map")."""
 
 
 def load(case: str, size: float, seed: int, sets: list[str] = ()):
@@ -76,16 +88,19 @@ def load(case: str, size: float, seed: int, sets: list[str] = ()):
 
 def cohesionless_phi(case: str) -> dict:
     """Secant peak φ (deg, c = 0) of biaxial tests of the case's unbonded micro parameters
-    at `PHI_PRESSURES` × γH/2 on `PHI_SEEDS`, and the c-free fit (c Pa, φ deg) per seed."""
+    at the friction map's confinement (``map_confinement`` × γH/2) on `PHI_SEEDS`, and the
+    c-free fit (c Pa, φ deg) per seed."""
     from geoslope_dem.lab.biaxial import biaxial
+    from geoslope_dem.params import ReductionParams
 
+    pressures = ReductionParams().map_confinement  # the friction map's σ3, × γH/2
     study = load(case, BASE_SIZE, 1)
     scene, run = study.scene, study.source.params.run(study.scene)
     level = 0.5 * scene.material.unit_weight * scene.height
     width = 30 * run.rmax
     secant, fits = [], []
     for seed in PHI_SEEDS:
-        res = biaxial(run, 0.0, 0.0, [m * level for m in PHI_PRESSURES], width, 2 * width,
+        res = biaxial(run, 0.0, 0.0, [m * level for m in pressures], width, 2 * width,
                       seed)
         s3, s1 = np.array([t.peak for t in res.tests]).T
         secant.append(float(np.degrees(np.arcsin((s1 - s3) / (s1 + s3))).mean()))
@@ -126,16 +141,39 @@ def scene_angle(study) -> float:
 
 
 def calibration_of(case: str):
-    """The calibration the micro parameters of `case` come from: that of the suite study
-    `CALIBRATED_FROM[case]` (cached under ~/.cache/geoslope/calibration; else it runs,
-    ~5 min on one core)."""
+    """The calibration the micro parameters of `case` come from: the one of key
+    `CALIBRATION_KEYS[case]` in the calibration cache (the paper case's as calibrated before
+    its calibration was shipped), else the suite study `CALIBRATED_FROM[case]`'s (shipped or
+    cached; else it runs, ~5 min on one core)."""
     from geoslope_dem.calibrated_slope import material_calibration
+    from geoslope_dem.lab.calibration import Calibration, default_cache_dir
+
+    from geoslope.study.config import load_study
+
+    found = sorted(default_cache_dir().glob(f"{CALIBRATION_KEYS.get(case, '-')}*.json"))
+    if found:
+        return Calibration.from_json(json.loads(found[0].read_text()))
+    study = load_study(ROOT / CALIBRATED_FROM[case])
+    p = study.source.params
+    return material_calibration(study.scene, p.run(study.scene), p.calibration)
+
+
+def calibration_map(case: str, factors: list[float]):
+    """The strength map (`geoslope_dem.lab.strength_map`) of the calibration `case`'s given
+    micro parameters are (`calibration_of`), at `factors`: cached beside it, else each
+    point is a calibration (~5 min on one core)."""
+    from geoslope_dem.calibrated_slope import lab_settings
+    from geoslope_dem.lab.calibration_table import table_start
+    from geoslope_dem.lab.strength_map import strength_map
 
     from geoslope.study.config import load_study
 
     study = load_study(ROOT / CALIBRATED_FROM[case])
     p = study.source.params
-    return material_calibration(study.scene, p.run(study.scene), p.calibration)
+    run = p.run(study.scene)
+    lab = lab_settings(study.scene, run, p.calibration)
+    start = table_start(run, calibration_of(case).targets, lab, frozenset())
+    return strength_map(start.run, lab, calibration_of(case), tuple(factors))
 
 
 def reached(study) -> tuple[float, float]:
@@ -157,6 +195,8 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
     """Build `case` at `size`, `seed`; run every variant's strength reduction and the gravity
     increase. Returns {"n": disks, "strength": {label: FS}, "gravity": FS, "seconds": ...}."""
     from geoslope_dem.params import ReductionParams
+    from geoslope_dem.reference.criteria import CRITERIA, bracket
+    from geoslope_dem.reference.reduction import reduction_factor
     from geoslope_dem.reference.run import run_reference
 
     study = load(case, size, seed)
@@ -171,14 +211,32 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
     for label, keys in variants:
         t = time.perf_counter()
         try:
+            smap = (calibration_map(case, keys.get("map_factors", CALIBRATION_MAP_FACTORS))
+                    if keys.get("reduce") == "macro" and case in CALIBRATED_FROM else None)
             res = run_reference("dem-strength-reduction", "strength", ReductionParams(**keys),
-                                scene, state, 0)
+                                scene, state, 0, smap)
         except ValueError as err:  # a variant this packing cannot run: said in the table
             out.setdefault("errors", {})[label] = str(err)
             out["strength"][label] = float("nan")
             continue
         out["strength"][label] = res.fs_min
         out["seconds"][label] = time.perf_counter() - t
+        out.setdefault("criteria", {})[label] = criteria_brackets(res.arrays)
+        out.setdefault("trial_records", {})[label] = [
+            [float(f), int(n)] for f, n in zip(res.arrays["factor"],
+                                               np.bincount(res.arrays["series_trial"]),
+                                               strict=True)]
+    if scene.material.cohesion == 0.0:  # the slope's own φ: tilt it until it slides
+        t = time.perf_counter()
+        params = ReductionParams()
+        red = params.reduction("tilt", state, scene)
+        fs, trials = reduction_factor(state, red, params.start, params.step,
+                                      params.max_factor, params.precision)
+        out["tilt"] = fs
+        out["tilt_criteria"] = {c: list(bracket([q.factor for q in trials],
+                                                [q.verdict[c] for q in trials]))
+                                for c in CRITERIA}
+        out["seconds"]["tilt"] = time.perf_counter() - t
     t = time.perf_counter()
     params = ReductionParams()
     if scene.material.cohesion == 0.0:  # FS independent of γ: one trial at max_factor
@@ -190,6 +248,14 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
     out["gravity_note"] = res.notes
     out["seconds"]["gravity"] = time.perf_counter() - t
     return out
+
+
+def criteria_brackets(arrays: dict) -> dict[str, list[float]]:
+    """{criterion: [stood, slid]} of a strength reduction's trials (its result arrays)."""
+    from geoslope_dem.reference.criteria import CRITERIA, bracket
+
+    return {c: list(bracket(arrays["factor"], arrays[f"slid_{c.replace('-', '_')}"]))
+            for c in CRITERIA}
 
 
 def parse_variant(text: str) -> tuple[str, dict]:
@@ -213,12 +279,16 @@ def stats(values: list[float]) -> tuple[float, float]:
 
 
 def _cell(row: dict, fs: float, method: str) -> str:
-    """One seed's FS, or why there is none: collapsed, or (gravity) stood at every F tried."""
+    """One seed's FS, or why there is none: collapsed, or stood at every F tried (gravity;
+    a strength reduction whose every criterion says stood up to its largest F)."""
     if "collapsed" in row:
         return "collapsed"
     trials = row.get("gravity_trials", [])
     if method == "gravity" and not np.isfinite(fs) and trials and not any(s for _, s in trials):
         return f"> {max(f for f, _ in trials):g} (stands)"
+    brackets = row.get("criteria", {}).get(method, {})
+    if not np.isfinite(fs) and brackets and all(np.isnan(b[1]) for b in brackets.values()):
+        return f"> {max(b[0] for b in brackets.values()):g} (stands)"
     return f"{fs:.3f}"
 
 
@@ -226,28 +296,57 @@ def table(rows: list[dict], known: dict, variants: list[str], sizes: list[float]
     """The markdown table of the module docstring."""
     lines = ["| case | H / r̄ | disks | method | FS per seed | mean | known | error | seed CV | "
              "vs H / r̄ " + f"{sizes[0]:g} |", "|---|---|---|---|---|---|---|---|---|---|"]
+    names = {"gravity": "gravity increase", "tilt": "tilt test tan(β + δ) / tan β"}
     for case in known:
-        for method in [*variants, "gravity"]:
+        tilted = any("tilt" in r for r in rows if r["case"] == case)
+        for method in [*variants, "gravity", *(["tilt"] if tilted else [])]:
             first = None
             for size in sizes:
                 sel = [r for r in rows if r["case"] == case and r["size"] == size]
                 if not sel:
                     continue
-                fs = [r.get("gravity", np.nan) if method == "gravity"
+                fs = [r.get(method, np.nan) if method in names
                       else r["strength"].get(method, np.nan) for r in sel]
                 mean, cv = stats(fs)
                 first = mean if first is None else first
-                name = "gravity increase" if method == "gravity" else f"SRM {method}"
+                name = names.get(method, f"SRM {method}")
                 cells = ", ".join(_cell(r, f, method) for r, f in zip(sel, fs, strict=True))
                 k = known[case][0]
                 lines.append(
                     f"| {case} | {size:g} | {int(np.mean([r['n'] for r in sel]))} | {name} | "
                     f"{cells} | {mean:.3f} | {k:.3f} | {100 * (mean / k - 1):+.1f} % | "
                     f"{100 * cv:.1f} % | {100 * (mean / first - 1):+.1f} % |")
+    lines += ["", criteria_table(rows, known, variants, sizes)]
     notes = [f"- {case}: known FS {v[0]:.3f} = {v[1]}" for case, v in known.items()]
     errors = {(label, msg) for r in rows for label, msg in r.get("errors", {}).items()}
     notes += [f"- SRM {label} could not run: {msg}" for label, msg in sorted(errors)]
     return "\n".join(lines + [""] + notes)
+
+
+def criteria_table(rows: list[dict], known: dict, variants: list[str], sizes: list[float]
+                   ) -> str:
+    """Per case, size and variant (and the tilt test): the mean over seeds of each
+    criterion's F (its bracket's midpoint) on the same trials, and its error."""
+    from geoslope_dem.reference.criteria import CRITERIA
+
+    lines = ["| case | H / r̄ | trials of | " + " | ".join(f"F by {c}" for c in CRITERIA) + " |",
+             "|---|---|---|" + "---|" * len(CRITERIA)]
+    for case in known:
+        for size in sizes:
+            sel = [r for r in rows if r["case"] == case and r["size"] == size]
+            for label in [*variants, "tilt"]:
+                got = [r.get("tilt_criteria") if label == "tilt" else r.get("criteria", {})
+                       .get(label) for r in sel]
+                got = [g for g in got if g]
+                if not got:
+                    continue
+                cells = []
+                for c in CRITERIA:
+                    mean, cv = stats([float(np.mean(g[c])) for g in got])
+                    cells.append(f"{mean:.3f} ({100 * (mean / known[case][0] - 1):+.0f} %, "
+                                 f"CV {100 * cv:.0f} %)")
+                lines.append(f"| {case} | {size:g} | {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def main() -> None:
@@ -256,7 +355,8 @@ def main() -> None:
     ap.add_argument("--sizes", type=float, nargs="+", default=[20.0, 30.0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--variant", action="append", default=None,
-                    help="LABEL[:key=value,...] of dem-strength-reduction (default: micro)")
+                    help="LABEL[:key=value,...] of dem-strength-reduction (default: "
+                    f"{' and '.join(DEFAULT_VARIANTS)})")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--markdown", type=Path, default=None)
     ap.add_argument("--json", type=Path, default=None,
@@ -269,7 +369,7 @@ def main() -> None:
     for case in args.cases:
         if case not in CASES:
             ap.error(f"--cases: unknown case {case!r}; expected one of {', '.join(CASES)}")
-    variants = [parse_variant(v) for v in (args.variant or ["micro"])]
+    variants = [parse_variant(v) for v in (args.variant or list(DEFAULT_VARIANTS))]
     t0 = time.perf_counter()
     if args.render:
         saved = json.loads(args.json.read_text())

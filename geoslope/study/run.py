@@ -27,7 +27,9 @@ from geoslope.runtime.progress import progress_bar, stage, stage_done
 from geoslope.study.calls import (
     call_plugin,
     check_writes,
+    criterion_fields,
     evaluate,
+    frozen,
     generate,
     plugin_label,
     returned,
@@ -51,6 +53,14 @@ def _source(study: Study, timings: dict, checkpoint: Path | None) -> ParticleSta
                          call_plugin(study.source, "source", "load", study.scene,
                                      study.config.seed), ParticleState)
     check_writes(study.source, "source", "load", state)
+    bad = np.flatnonzero(~np.all(np.isfinite(state.xy), axis=1))
+    if bad.size:  # caught here, the source is named, not the graph stage that meets it
+        x, y = state.xy[bad[0]]
+        src = state.provenance.get("loaded_from")
+        raise ValueError(f"{plugin_label(study.source, 'source')}: load() returned "
+                         f"{bad.size} particle(s) whose centre is not finite, the first "
+                         f"particle {bad[0]} (of {state.n_particles}) at ({x:.4g}, {y:.4g}) m"
+                         + (f" ({src})" if src else ""))
     stage_done(timings, "source", f"{state.n_particles} particles, {state.n_contacts} "
                f"contacts, {int(state.bonded.sum())} bonded")
     if checkpoint is not None:
@@ -67,7 +77,7 @@ def _source(study: Study, timings: dict, checkpoint: Path | None) -> ParticleSta
 
 def _graph(study: Study, state: ParticleState, timings: dict) -> VoidGraph:
     """The graph stage: the void graph of the packing."""
-    with stage(timings, "graph"):
+    with stage(timings, "graph"), frozen(state):
         graph = returned(study.graph, "graph", "build()",
                          call_plugin(study.graph, "graph", "build", state), VoidGraph)
     check_writes(study.graph, "graph", "build", graph)
@@ -257,8 +267,9 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
     valid = [k for k, s in enumerate(sequences) if s.valid]
     section = {role: variant.sections.get(role, role) for role in ("weights", "softening",
                                                                      "criterion")}
-    weights = [weigh(variant.weights, section["weights"], state, sequences[k], surfaces[k],
-                     scene, k) for k in valid]
+    with frozen(state, *(sequences[k] for k in valid)):
+        weights = [weigh(variant.weights, section["weights"], state, sequences[k],
+                         surfaces[k], scene, k) for k in valid]
     for w in weights:
         check_writes(variant.weights, section["weights"], "weights", w)
     law = softening_law(variant.softening, section["softening"], scene.material.tan_phi)
@@ -270,7 +281,9 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
                               impact_factor=variant.weights.impact_factor,
                               passing=variant.weights.load_passing,
                               criterion_label=plugin_label(variant.criterion,
-                                                           section["criterion"]))
+                                                           section["criterion"]),
+                              fields=criterion_fields(variant.criterion, state,
+                                                      [sequences[k] for k in valid]))
         idx = np.asarray(valid)
         fs[idx] = np.where(red.slid, red.fs, np.nan)
         status[idx] = np.where(red.below_start, Status.SLID_AT_START,
