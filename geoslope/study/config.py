@@ -39,6 +39,7 @@ from geoslope.model.settings import Settings
 from geoslope.roles.base import ROLES, Plugin
 from geoslope.roles.presets import DEFAULT_METHOD, METHODS, with_method
 from geoslope.roles.registry import PluginError, PluginRegistry, get_registry
+from geoslope.study import yaml_limits
 from geoslope.study.circle_search import SearchConfig
 
 __all__ = ["StudyError", "Study", "StudyConfig", "load_study", "parse_study", "apply_overrides",
@@ -451,7 +452,7 @@ def _compose(text: str) -> tuple[dict[tuple, int], list[tuple[tuple, int, int]]]
     lines: dict[tuple, int] = {}
     duplicates: list[tuple[tuple, int, int]] = []
     try:
-        root = yaml.compose(text)
+        root = yaml_limits.compose(text)
     except yaml.YAMLError:
         return lines, duplicates
 
@@ -568,7 +569,7 @@ def _parsed(item: str, source: str) -> tuple[str, str, Any]:
         raise fail("expected key.path=value")
     key, raw = (x.strip() for x in item.split("=", 1))
     try:
-        return item, key, yaml.safe_load(raw)
+        return item, key, yaml_limits.safe_load(raw)
     except yaml.YAMLError as exc:
         raise fail(f"the value {raw!r} is not valid YAML: "
                    f"{getattr(exc, 'problem', None) or exc}") from None
@@ -633,7 +634,7 @@ def apply_overrides(data: dict, overrides: list[str], source: str = "<study>") -
 def _load_yaml(text: str, source: str) -> dict:
     """The study text as a raw dict; StudyError for a YAML syntax error or a non-mapping."""
     try:
-        data = yaml.safe_load(text)
+        data = yaml_limits.safe_load(text)
     except ValueError as exc:  # PyYAML's int() of a number past Python's digit limit
         if "digits" in str(exc):
             raise StudyError(source, [_long_number(text)]) from None
@@ -642,7 +643,8 @@ def _load_yaml(text: str, source: str) -> dict:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc)
-        raise StudyError(source, [(where, f"YAML syntax error: {problem}")]) from None
+        kind = "" if isinstance(exc, yaml_limits.YAMLLimitError) else "YAML syntax error: "
+        raise StudyError(source, [(where, kind + problem)]) from None
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -667,7 +669,7 @@ def _long_number(text: str) -> tuple[str, str]:
             found.append((f"line {node.start_mark.line + 1}: {'.'.join(path)}",
                           len(node.value.lstrip("+-"))))
 
-    walk(yaml.compose(text), ())
+    walk(yaml_limits.compose(text), ())
     where, digits = found[0] if found else ("", limit + 1)
     return where, (f"a number of {digits:,} digits; expected a number of ordinary size "
                    "(a seed is an integer in [0, 2**32))")
