@@ -28,10 +28,11 @@ def default(model, key: str):
     return model.model_fields[key].default
 
 
-def table(doc: str, header: str) -> dict[str, str]:
-    """First column (a `key`) -> second column of the markdown table under `header`."""
+def table(doc: str, header: str, section: str = "") -> dict[str, str]:
+    """First column (a `key`) -> second column of the markdown table under `header`, the
+    first one after the heading `section` (if given)."""
     text = (DOCS / doc).read_text()
-    start = text.index(header)
+    start = text.index(header, text.index(section) if section else 0)
     rows = {}
     for line in text[start:].splitlines()[2:]:
         if not line.startswith("|"):
@@ -42,18 +43,25 @@ def table(doc: str, header: str) -> dict[str, str]:
 
 
 def literal(cell: str):
-    """A documented default as a value: a number, a `word`, or None for prose and dashes."""
+    """A documented default as a value: a number, a `word`, true/false, a `[list, of, words]`,
+    or None for prose and dashes."""
     cell = cell.strip()
     if re.fullmatch(r"-?\d+(\.\d+)?(e-?\d+)?", cell):
         return float(cell)
     if m := re.fullmatch(r"`([\w-]+)`", cell):
         return m.group(1)
+    if cell in ("true", "false"):
+        return cell == "true"
+    if m := re.fullmatch(r"`\[(.*)\]`", cell):
+        return [item.strip() for item in m.group(1).split(",")]
     return None
 
 
-def test_liggghts_source_table_matches_the_schema():
-    params = plugin("source", "liggghts").Params
-    rows = table("liggghts.md", "| key | default | meaning |")
+@pytest.mark.parametrize("name, section", [("liggghts-run", "## 1. Run LIGGGHTS"),
+                                           ("liggghts", "## 3. Analyse imported dumps")])
+def test_liggghts_source_table_matches_the_schema(name, section):
+    params = plugin("source", name).Params
+    rows = table("liggghts.md", "| key | default | meaning |", section)
     assert set(rows) == set(params.model_fields), "the table lists every key, and only those"
     for key, cell in rows.items():
         value = default(params, key)
