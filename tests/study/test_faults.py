@@ -29,12 +29,13 @@ from ..small_study import small_study
 QUICK = small_study("references: [{plugin: bishop}]\nsearch: {enabled: false}\n"
                     "outputs: {figures: false}\n")
 # two DEM references on the packing: run side by side in two worker processes, long enough
-# (200,000 steps each) to be interrupted while they run
+# to be interrupted while they run (a first trial of 10 million steps that never ends early
+# at rest: minutes, where the defaults end within seconds on a quiet machine)
 WORKERS = small_study("""search: {enabled: false}
 outputs: {figures: false}
 references:
-  - {plugin: dem-strength-reduction, steps: 200000, precision: 0.05}
-  - {plugin: dem-gravity-increase, steps: 200000, precision: 0.05}
+  - {plugin: dem-strength-reduction, steps: 10000000, precision: 0.05, tolerance: 1.0e-12}
+  - {plugin: dem-gravity-increase, steps: 10000000, precision: 0.05, tolerance: 1.0e-12}
 """)
 
 
@@ -81,8 +82,10 @@ def test_a_signal_stops_the_workers_and_keeps_the_earlier_results(tmp_path, sig,
     err = tmp_path / "err.txt"
     run = _cli("run", str(study), "-o", str(out), err=err, env={"NUMBA_NUM_THREADS": "2"})
     deadline = time.monotonic() + 300
-    while "DEM " not in err.read_text() and run.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.5)  # until a worker reports its DEM loop
+    while ("side by side" not in err.read_text() or len(_descendants(run.pid)) < 2) and \
+            run.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.5)  # until the workers are running
+    time.sleep(3)  # into their DEM loops
     assert run.poll() is None, err.read_text()
     children = _descendants(run.pid)
     assert len(children) >= 2, children  # the two workers (and multiprocessing's tracker)
