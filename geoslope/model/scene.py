@@ -7,7 +7,7 @@ foundation down to y = 0.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from pydantic import ConfigDict, Field
@@ -68,6 +68,10 @@ class Scene:
     tension_crack_water : float
         Fraction of the crack's depth filled with water, 0 (dry) to 1 (full): the water
         pushes on the sliding mass's crest-side end (`crack_thrust`).
+    tension_crack_steps : int
+        K: the crack's depth is not known in advance (Baker 1981), `tension_crack_depth` is
+        the deepest it opens; every surface is scored at the depths `crack_depths` (steps
+        of H / K up to it, and it) and keeps the least FS. 0: only the given depth.
     gamma_water : float
         Unit weight of water (N/m³).
     """
@@ -81,6 +85,7 @@ class Scene:
     water_table: np.ndarray | None = None
     tension_crack_depth: float = 0.0
     tension_crack_water: float = 0.0
+    tension_crack_steps: int = 8
     gamma_water: float = 9.81e3
 
     def __post_init__(self) -> None:
@@ -99,6 +104,10 @@ class Scene:
         if self.tension_crack_water > 0 and not self.tension_crack_depth > 0:
             raise ValueError("scene.tension_crack_water: a crack of depth 0 holds no water; "
                              "give scene.tension_crack_depth > 0 m or leave the water out")
+        if not isinstance(self.tension_crack_steps, int | np.integer) or \
+                self.tension_crack_steps < 0:
+            raise ValueError("scene.tension_crack_steps: expected an integer >= 0, got "
+                             f"{self.tension_crack_steps!r}")
         self.toe = np.asarray(self.toe, np.float64)
         self.crest = np.asarray(self.crest, np.float64)
 
@@ -118,6 +127,32 @@ class Scene:
     def crack_water_depth(self) -> float:
         """Depth z_w of the water in the tension crack (m): the filled fraction × its depth."""
         return float(self.tension_crack_water * self.tension_crack_depth)
+
+    def crack_depths(self) -> np.ndarray:
+        """(D,) the crack depths (m) every surface is scored at, ascending: k·H/K for
+        k = 0, 1, … up to `tension_crack_depth` d, and d (K = `tension_crack_steps`; [d]
+        for K = 0, [0] without a crack). The steps do not depend on d, so a deeper crack's
+        depths hold a shallower one's wherever that one lies on the steps: its least FS
+        cannot be higher (docs/validation.md, "Plausibility")."""
+        d, k = self.tension_crack_depth, self.tension_crack_steps
+        if d <= 0 or k == 0:
+            return np.array([d])
+        step = self.height / k
+        grid = np.arange(int(np.floor(d / step + 1e-9)) + 1) * step  # d on a step: that step
+        return grid if d - grid[-1] <= 1e-9 * step else np.r_[grid, d]
+
+    @staticmethod
+    def least_depth(fs: np.ndarray) -> np.ndarray:
+        """(S,) int: for FS (D, S) of S surfaces at the D `crack_depths`, the index of each
+        surface's least finite FS (the shallowest of equals; 0 where none is finite)."""
+        return np.argmin(np.where(np.isfinite(fs), fs, np.inf), axis=0)
+
+    def with_crack(self, depth: float) -> Scene:
+        """This scene with its tension crack `depth` (m) deep, filled to the same fraction
+        (dry at 0), scored at that depth alone."""
+        water = self.tension_crack_water if depth > 0 else 0.0
+        return replace(self, tension_crack_depth=float(depth), tension_crack_water=water,
+                       tension_crack_steps=0)
 
     @property
     def crack_thrust(self) -> float:

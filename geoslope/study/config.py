@@ -161,6 +161,9 @@ class SceneConfig(Settings):
     tension_crack_depth: float = Field(0.0, ge=0)
     tension_crack_water: float = Field(0.0, ge=0, le=1, description="fraction of the "
                                        "tension crack's depth filled with water, 0-1")
+    tension_crack_steps: int = Field(Scene.tension_crack_steps, ge=0, description="K: each "
+                                     "surface takes its least FS over the crack depths k·H/K "
+                                     "up to tension_crack_depth, and it; 0: that depth only")
     gamma_water: float = Field(9.81e3, gt=0)
 
     _order = field_validator("ground", "water_table")(_x_increasing)
@@ -183,7 +186,8 @@ class SceneConfig(Settings):
         """The scene of the ground alone (one layer)."""
         extra = dict(water_table=None if self.water_table is None else np.array(self.water_table),
                      tension_crack_depth=self.tension_crack_depth,
-                     tension_crack_water=self.tension_crack_water, gamma_water=self.gamma_water)
+                     tension_crack_water=self.tension_crack_water,
+                     tension_crack_steps=self.tension_crack_steps, gamma_water=self.gamma_water)
         scene = slope_scene(self.height, self.angle, self.toe, self.width, self.base,
                             self.facing, self.material, **extra)
         if self.ground is not None:

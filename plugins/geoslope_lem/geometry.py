@@ -7,7 +7,7 @@ critical circle's centre (`unmirror_circle`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -21,7 +21,8 @@ class PackedScene:
     gx, gy (P,) ground; tx, ty (K, Q) layer tops padded to Q points, tn (K,) their counts;
     gamma, coh, tphi (K,) unit weight N/m³, cohesion Pa, tan φ; wx, wy (R,) water table
     (R = 1 dummy point and wn = 0 if none); gw γ_w N/m³; base m; crack depth m; crack_water
-    the depth z_w of the water in the crack, m; mirror flag.
+    the depth z_w of the water in the crack, m; mirror flag; depths (D,) m the crack depths
+    every surface is scored at (`geoslope.Scene.crack_depths`), `crack` the deepest.
     """
 
     gx: np.ndarray
@@ -40,6 +41,12 @@ class PackedScene:
     crack: float
     crack_water: float
     mirror: bool
+    depths: np.ndarray
+
+    def at_depth(self, depth: float) -> PackedScene:
+        """This scene with its crack `depth` (m) deep, its water at the same fraction."""
+        water = self.crack_water * depth / self.crack if self.crack > 0 else 0.0
+        return replace(self, crack=float(depth), crack_water=water, depths=np.array([depth]))
 
     def args(self) -> tuple:
         """Positional scene arguments of `kernels.solve_surface` (after the surface)."""
@@ -90,7 +97,7 @@ def pack_scene(scene: geoslope.Scene, scale_strength: float = 1.0) -> PackedScen
         tphi=np.array([m.tan_phi for m in mats], float) / scale_strength,
         wx=wx, wy=wy, wn=wn, gw=float(scene.gamma_water), base=float(scene.base),
         crack=float(scene.tension_crack_depth), crack_water=scene.crack_water_depth,
-        mirror=mirror)
+        mirror=mirror, depths=scene.crack_depths())
 
 
 def pack_surfaces(surfaces: list[geoslope.SlipSurface], mirror: bool

@@ -39,12 +39,24 @@ class Solver:
             raise ValueError(f"slices: expected >= 3, got {self.slices}")
 
     def run(self, packed: PackedScene, kind: np.ndarray, par: np.ndarray, npar: np.ndarray):
-        """(fs, flags, lam) (S,) raw kernel output for packed surfaces."""
+        """(fs, flags, lam) (S,) raw kernel output for packed surfaces (`scored`)."""
+        return self.scored(packed, kind, par, npar)[:3]
+
+    def scored(self, packed: PackedScene, kind: np.ndarray, par: np.ndarray,
+               npar: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(fs, flags, lam, depth) (S,): each surface's least FS over the scene's crack
+        depths (``packed.depths``; Baker 1981, docs/validation.md "Plausibility"), with the
+        flags and λ of that depth and the depth itself (m)."""
         if len(kind) == 0:
-            return np.zeros(0), np.zeros(0, np.int64), np.zeros(0)
-        return K.solve_many(kind, par, npar, *packed.args(), self.slices, METHODS[self.method],
-                            F_FUNCTIONS[self.f_function], self.tolerance, self.max_iterations,
-                            self.lambda_max)
+            return np.zeros(0), np.zeros(0, np.int64), np.zeros(0), np.zeros(0)
+        runs = [K.solve_many(kind, par, npar, *packed.at_depth(z).args(), self.slices,
+                             METHODS[self.method], F_FUNCTIONS[self.f_function],
+                             self.tolerance, self.max_iterations, self.lambda_max)
+                for z in packed.depths]
+        fs, flags, lam = (np.array(a) for a in zip(*runs, strict=True))
+        k = geoslope.Scene.least_depth(fs)
+        pick = (k, np.arange(len(kind)))
+        return fs[pick], flags[pick], lam[pick], packed.depths[k]
 
 
 def evaluate_surfaces(scene: geoslope.Scene, surfaces: list[geoslope.SlipSurface],
