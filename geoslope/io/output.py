@@ -72,6 +72,8 @@ def _variants(g: h5py.Group, res: StudyResult) -> None:
         write_dataset(h, "status", v.status)
         write_dataset(h, "vertex_fs", v.vertex_fs)
         write_dataset(h, "broken_fraction", v.broken_fraction)
+        if v.crack_depth is not None:
+            write_dataset(h, "crack_depth", v.crack_depth)
         h.attrs["fs_min"] = v.fs_min
         h.attrs["critical_surface"] = -1 if v.critical is None else v.critical
         h.attrs["settings"] = json.dumps(v.settings)

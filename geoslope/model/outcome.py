@@ -31,6 +31,8 @@ class VariantResult:
         upper bound) for `Status.SLID_AT_START`.
     status : (S,) int, `geoslope.model.status.Status` codes.
     vertex_fs : (V,) minimum FS of the sequences through each vertex, NaN where none slid.
+    crack_depth : (S,) the tension crack's depth (m) each surface's FS is at, the least
+        over the scene's `Scene.crack_depths` (0 without a crack; None: not recorded).
     """
 
     name: str
@@ -39,6 +41,7 @@ class VariantResult:
     vertex_fs: np.ndarray
     broken_fraction: np.ndarray
     settings: dict
+    crack_depth: np.ndarray | None = None
 
     @classmethod
     def joined(cls, parts: list[VariantResult]) -> VariantResult:
@@ -47,7 +50,9 @@ class VariantResult:
         return cls(parts[0].name, np.concatenate([p.fs for p in parts]),
                    np.concatenate([p.status for p in parts]),
                    np.fmin.reduce([p.vertex_fs for p in parts]),
-                   np.concatenate([p.broken_fraction for p in parts]), parts[0].settings)
+                   np.concatenate([p.broken_fraction for p in parts]), parts[0].settings,
+                   None if any(p.crack_depth is None for p in parts)
+                   else np.concatenate([p.crack_depth for p in parts]))
 
     @property
     def slid(self) -> np.ndarray:

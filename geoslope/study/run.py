@@ -261,7 +261,35 @@ def run_study(study: Study, checkpoint: Path | None = None,
 
 def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSurface],
             sequences: list[EdgeSequence], n_vertices: int, reduction) -> VariantResult:
-    """Weights, progressive strength reduction and FS map for one variant."""
+    """Weights, progressive strength reduction and FS map for one variant: with a tension
+    crack, each surface's least FS over the scene's crack depths (`Scene.crack_depths`;
+    docs/validation.md, "Plausibility"), its status and broken fraction at that depth."""
+    depths = scene.crack_depths()
+    scored = [_reduced(variant, state, scene if len(depths) == 1 else scene.with_crack(z),
+                       surfaces, sequences, reduction) for z in depths]
+    fs, status, broken = (np.array(a) for a in zip(*scored, strict=True))
+    k = scene.least_depth(np.where(slid(status), fs, np.nan))
+    pick = (k, np.arange(len(surfaces)))
+    fs, status, broken = fs[pick], status[pick], broken[pick]
+    vfs = vertex_fs(n_vertices, sequences, np.where(slid(status), fs, np.inf))
+    settings = {
+        "weights": variant.weights.name, "softening": variant.softening.name,
+        "criterion": variant.criterion.name,
+        "weights_params": variant.weights.params.model_dump(mode="json"),
+        "softening_params": variant.softening.params.model_dump(mode="json"),
+        "criterion_params": variant.criterion.params.model_dump(mode="json"),
+        "reduction": reduction.model_dump(mode="json"),
+        "load_passing": variant.weights.load_passing,
+    }
+    return VariantResult(variant.name, fs, status, vfs, broken, settings,
+                         crack_depth=depths[k])
+
+
+def _reduced(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSurface],
+             sequences: list[EdgeSequence], reduction
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(fs, status, broken fraction) (S,) of every surface, its crack at the scene's
+    `tension_crack_depth`: the weights of the valid sequences, then the strength reduction."""
     from geoslope.method.strength_reduction import reduce_strength  # imports Numba
 
     valid = [k for k, s in enumerate(sequences) if s.valid]
@@ -291,17 +319,7 @@ def analyse(variant: Variant, state: ParticleState, scene, surfaces: list[SlipSu
         ptr = red.ptr
         broken[idx] = np.add.reduceat(red.broken.astype(float), ptr[:-1]) / np.maximum(
             np.diff(ptr), 1) if len(red.broken) else 0.0
-    vfs = vertex_fs(n_vertices, sequences, np.where(slid(status), fs, np.inf))
-    settings = {
-        "weights": variant.weights.name, "softening": variant.softening.name,
-        "criterion": variant.criterion.name,
-        "weights_params": variant.weights.params.model_dump(mode="json"),
-        "softening_params": variant.softening.params.model_dump(mode="json"),
-        "criterion_params": variant.criterion.params.model_dump(mode="json"),
-        "reduction": reduction.model_dump(mode="json"),
-        "load_passing": variant.weights.load_passing,
-    }
-    return VariantResult(variant.name, fs, status, vfs, broken, settings)
+    return fs, status, broken
 
 
 def scene_references(study: Study) -> dict[str, ReferenceResult]:

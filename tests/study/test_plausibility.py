@@ -5,6 +5,7 @@ checks' thresholds on both sides, and the tension crack's mechanics."""
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from pathlib import Path
 from types import SimpleNamespace
@@ -89,6 +90,35 @@ def test_a_deeper_crack_drops_no_surface_and_past_every_surface_changes_nothing(
     deepest = max(c.crack_depth(small_scene(10.0)) for c in CIRCLES if c.cuts(small_scene(0)))
     assert deepest < 3.5
     np.testing.assert_array_equal(fs[3], fs[4])   # both deeper than every circle reaches
+
+
+def test_the_least_fs_over_the_crack_depths_cannot_rise_with_a_deeper_crack():
+    """Baker (1981): the given depth is the deepest a crack opens; every surface takes its
+    least FS over the depths k·H/K up to it (`Scene.crack_depths`). Depths on those steps
+    (0.25 m here) have nested depth sets, so on the committed small packing the graph
+    method's and Bishop's minima cannot rise with the depth: by construction, not by luck.
+    Before, both rose (graph 3.036 at 1.0 m to 4.048 at 1.95 m). At d = 0 both are the
+    uncracked run's, to the bit."""
+    from geoslope.study.run import analyse, run_study
+
+    res = run_study(study_with(rest="references: [{plugin: bishop}]\n"))
+    variant, scene = res.study.variants[0], res.study.scene
+    step = scene.height / scene.tension_crack_steps
+    graph, bishop = [], []
+    for z in (0.0, 2 * step, 4 * step, 6 * step, 7 * step):
+        cracked = dataclasses.replace(scene, tension_crack_depth=z)
+        v = analyse(variant, res.state, cracked, res.surfaces, res.sequences,
+                    res.graph.n_vertices, variant.reduction)
+        fs = evaluate_surfaces(cracked, res.surfaces, Solver("bishop"))[0]
+        graph.append(v.fs_min)
+        bishop.append(np.nanmin(fs))
+        assert set(np.unique(v.crack_depth)) <= set(cracked.crack_depths())
+        if z == 0:
+            np.testing.assert_array_equal(v.fs, res.variants[0].fs)
+            ref = res.references["bishop"].fs   # NaN where a rejected flag is set
+            np.testing.assert_array_equal(fs[np.isfinite(ref)], ref[np.isfinite(ref)])
+    assert np.all(np.diff(graph) <= 0) and np.all(np.diff(bishop) <= 0)
+    assert graph[-1] < graph[0] and bishop[-1] < bishop[0]   # the crack does matter
 
 
 def test_chart_source_time_leaves_the_calibration_out():
