@@ -30,7 +30,8 @@ def hoek_bray(facing: int, water: float, uplift: bool):
     scene = geoslope.slope_scene(
         height=h, angle=face, toe=toe, width=100.0, facing=facing,
         material=geoslope.Material(unit_weight=25.5e3, cohesion=48e3, friction_angle=30.0),
-        tension_crack_depth=z, tension_crack_water=water, gamma_water=GW, water_table=table)
+        tension_crack_depth=z, tension_crack_water=water, gamma_water=GW, water_table=table,
+        tension_crack_steps=0)   # their crack, of known depth: no search over shallower ones
     surface = geoslope.PolylineSurface(np.array(sorted([toe, top])), facing)
     return scene, surface, z
 
@@ -78,7 +79,8 @@ def test_bishop_takes_the_thrust_moment_about_the_centre_growing_as_zw_squared()
     def fs(water, facing=-1):
         scene = geoslope.slope_scene(material=mat, tension_crack_depth=z, facing=facing,
                                      toe=(4.0, 3.0) if facing == -1 else (12.0, 3.0),
-                                     tension_crack_water=water, gamma_water=GW)
+                                     tension_crack_water=water, gamma_water=GW,
+                                     tension_crack_steps=0)   # this crack's depth alone
         x = centre[0] if facing == -1 else 16.0 - centre[0]
         circle = geoslope.CircularSurface((x, centre[1]), r, facing)
         out, _, _ = evaluate_surfaces(scene, [circle], Solver("bishop", tolerance=1e-12))

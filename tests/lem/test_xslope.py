@@ -36,7 +36,8 @@ CRACK = 2 * 20e3 / 18.5e3 * np.tan(np.radians(45 + 15 / 2))  # 2c/γ √Kp, ≈ 
 def models():
     scene, lines = cases.layered_water()
     paper = geoslope.slope_scene()
-    wet = geoslope.slope_scene(tension_crack_depth=CRACK, tension_crack_water=1.0)
+    wet = geoslope.slope_scene(tension_crack_depth=CRACK, tension_crack_water=1.0,
+                               tension_crack_steps=0)   # xslope's crack: this depth alone
     return {"paper": (paper, xslope_model(paper), PAPER),
             "layered": (scene, xslope_model(scene, lines), LAYERED),
             "crack-water": (wet, xslope_model(wet), PAPER)}
