@@ -38,15 +38,18 @@ class Solver:
         if self.slices < 3:
             raise ValueError(f"slices: expected >= 3, got {self.slices}")
 
-    def run(self, packed: PackedScene, kind: np.ndarray, par: np.ndarray, npar: np.ndarray):
+    def run(self, packed: PackedScene, kind: np.ndarray, par: np.ndarray, npar: np.ndarray,
+            mask: int = 0):
         """(fs, flags, lam) (S,) raw kernel output for packed surfaces (`scored`)."""
-        return self.scored(packed, kind, par, npar)[:3]
+        return self.scored(packed, kind, par, npar, mask)[:3]
 
     def scored(self, packed: PackedScene, kind: np.ndarray, par: np.ndarray,
-               npar: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+               npar: np.ndarray, mask: int = 0
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(fs, flags, lam, depth) (S,): each surface's least FS over the scene's crack
-        depths (``packed.depths``; Baker 1981, docs/validation.md "Plausibility"), with the
-        flags and λ of that depth and the depth itself (m)."""
+        depths (``packed.depths``; Baker 1981, docs/validation.md "Plausibility") among
+        those without a flag bit of `mask` (the caller's rejected flags; all of them where
+        every depth has one), with the flags and λ of that depth and the depth itself (m)."""
         if len(kind) == 0:
             return np.zeros(0), np.zeros(0, np.int64), np.zeros(0), np.zeros(0)
         runs = [K.solve_many(kind, par, npar, *packed.at_depth(z).args(), self.slices,
@@ -54,13 +57,16 @@ class Solver:
                              self.tolerance, self.max_iterations, self.lambda_max)
                 for z in packed.depths]
         fs, flags, lam = (np.array(a) for a in zip(*runs, strict=True))
-        k = geoslope.Scene.least_depth(fs)
+        kept = np.where(flags & mask, np.nan, fs)
+        k = np.where(np.isfinite(kept).any(axis=0), geoslope.Scene.least_depth(kept),
+                     geoslope.Scene.least_depth(fs))
         pick = (k, np.arange(len(kind)))
         return fs[pick], flags[pick], lam[pick], packed.depths[k]
 
 
 def evaluate_surfaces(scene: geoslope.Scene, surfaces: list[geoslope.SlipSurface],
-                      solver: Solver | None = None, scale_strength: float = 1.0
+                      solver: Solver | None = None, scale_strength: float = 1.0,
+                      reject: tuple[str, ...] = ()
                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """FS of each surface by one method, in bulk (Numba, parallel over surfaces).
 
@@ -70,6 +76,8 @@ def evaluate_surfaces(scene: geoslope.Scene, surfaces: list[geoslope.SlipSurface
     surfaces : S circles and/or polylines.
     solver : method and numerical options (default Bishop, 50 slices).
     scale_strength : divide every c and tan φ by this factor first.
+    reject : `FLAGS` names: with a tension crack, the depth of each surface's least FS is
+        chosen among those without these flags (`Solver.scored`).
 
     Returns
     -------
@@ -79,7 +87,7 @@ def evaluate_surfaces(scene: geoslope.Scene, surfaces: list[geoslope.SlipSurface
     """
     solver = solver or Solver()
     packed = pack_scene(scene, scale_strength)
-    return solver.run(packed, *pack_surfaces(surfaces, packed.mirror))
+    return solver.run(packed, *pack_surfaces(surfaces, packed.mirror), reject_mask(reject))
 
 
 def slice_table(scene: geoslope.Scene, surface: geoslope.SlipSurface, slices: int = 50
@@ -192,7 +200,7 @@ def circle_search(scene: geoslope.Scene, solver: Solver | None = None,
     valid = ok.ravel()
 
     def run(cen, rad, out_flags=None):
-        fs, flags, _ = solver.run(packed, *circles_array(cen, rad))
+        fs, flags, _ = solver.run(packed, *circles_array(cen, rad), mask)
         if out_flags is not None:
             out_flags[:] = flags
         return np.where(flags & mask, np.nan, fs)

@@ -171,7 +171,7 @@ def noncircular_search(scene: geoslope.Scene, solver, seed: geoslope.CircularSur
             s = int(ok.sum())
             fk, flags, _ = solver.run(packed, np.ones(s, np.int64),
                                       np.ascontiguousarray(v[ok].reshape(s, -1)),
-                                      np.full(s, 2 * v.shape[1], np.int64))
+                                      np.full(s, 2 * v.shape[1], np.int64), mask)
             fs[ok] = np.where((flags & mask) | ~np.isfinite(fk), np.inf, fk)
             n_eval += s
         return fs

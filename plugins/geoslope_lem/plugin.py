@@ -111,7 +111,7 @@ class _SliceMethod(geoslope.ReferenceMethod):
 
         p = self.params
         solver = self.solver()
-        fs, flags, lam = evaluate_surfaces(scene, list(surfaces), solver)
+        fs, flags, lam = evaluate_surfaces(scene, list(surfaces), solver, reject=p.reject)
         fs = np.where(flags & reject_mask(p.reject), np.nan, fs)
         counts = {name: int(np.count_nonzero(flags & bit)) for name, bit in FLAGS.items()}
         notes = [f"{self.name}: {len(fs)} surfaces, {int(np.isnan(fs).sum())} without an "

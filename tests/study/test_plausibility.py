@@ -18,7 +18,7 @@ import geoslope
 from geoslope.cli import main
 from geoslope.study.chart import _source_seconds
 from geoslope.study.checks import critical_crack_depth, plausibility, preflight
-from geoslope.study.config import parse_study
+from geoslope.study.config import StudyError, parse_study
 
 from ..small_study import small_study
 
@@ -90,6 +90,19 @@ def test_a_deeper_crack_drops_no_surface_and_past_every_surface_changes_nothing(
     deepest = max(c.crack_depth(small_scene(10.0)) for c in CIRCLES if c.cuts(small_scene(0)))
     assert deepest < 3.5
     np.testing.assert_array_equal(fs[3], fs[4])   # both deeper than every circle reaches
+
+
+def test_the_crack_depths_are_steps_of_h_over_k_that_nest():
+    np.testing.assert_array_equal(small_scene(0.0).crack_depths(), [0.0])
+    np.testing.assert_allclose(small_scene(0.6).crack_depths(), [0, 0.25, 0.5, 0.6])
+    deeper = set(small_scene(1.0).crack_depths())
+    assert set(small_scene(0.5).crack_depths()) <= deeper and len(deeper) == 5
+    alone = dataclasses.replace(small_scene(0.6), tension_crack_steps=0)
+    np.testing.assert_array_equal(alone.crack_depths(), [0.6])
+    with pytest.raises(ValueError, match="tension_crack_steps"):
+        dataclasses.replace(small_scene(0.6), tension_crack_steps=-1)
+    with pytest.raises(StudyError, match="tension_crack_steps"):
+        study_with(", tension_crack_depth: 0.5, tension_crack_steps: -1")
 
 
 def test_the_least_fs_over_the_crack_depths_cannot_rise_with_a_deeper_crack():
