@@ -48,13 +48,16 @@ def _write(path: Path, points, cells, point_data=None, cell_data=None) -> Path:
 
 def critical_edges(res: StudyResult) -> dict[str, np.ndarray] | None:
     """E1, E2 and the broken flag at failure of the contacts on the critical surface of the
-    first variant, by its reduction run again on that one sequence; None if none slid."""
+    first variant, by its reduction run again on that one sequence, with the tension crack
+    at the depth of its FS (`VariantResult.crack_depth`); None if none slid."""
     from geoslope.method.strength_reduction import reduce_strength
 
     if not res.variants or res.variants[0].critical is None:
         return None
     variant, c = res.study.variants[0], res.variants[0].critical
     seq, scene = res.sequences[c], res.study.scene
+    if res.variants[0].crack_depth is not None and len(scene.crack_depths()) > 1:
+        scene = scene.with_crack(res.variants[0].crack_depth[c])
     w = variant.weights.weights(res.state, seq, res.surfaces[c], scene)
     red = variant.reduction
     out = reduce_strength([w], variant.criterion, variant.softening.law(scene.material.tan_phi),
