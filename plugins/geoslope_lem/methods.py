@@ -65,8 +65,7 @@ class Solver:
 
 
 def evaluate_surfaces(scene: geoslope.Scene, surfaces: list[geoslope.SlipSurface],
-                      solver: Solver | None = None, scale_strength: float = 1.0,
-                      reject: tuple[str, ...] = ()
+                      solver: Solver | None = None, scale_strength: float = 1.0
                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """FS of each surface by one method, in bulk (Numba, parallel over surfaces).
 
@@ -76,8 +75,6 @@ def evaluate_surfaces(scene: geoslope.Scene, surfaces: list[geoslope.SlipSurface
     surfaces : S circles and/or polylines.
     solver : method and numerical options (default Bishop, 50 slices).
     scale_strength : divide every c and tan φ by this factor first.
-    reject : `FLAGS` names: with a tension crack, the depth of each surface's least FS is
-        chosen among those without these flags (`Solver.scored`).
 
     Returns
     -------
@@ -87,7 +84,7 @@ def evaluate_surfaces(scene: geoslope.Scene, surfaces: list[geoslope.SlipSurface
     """
     solver = solver or Solver()
     packed = pack_scene(scene, scale_strength)
-    return solver.run(packed, *pack_surfaces(surfaces, packed.mirror), reject_mask(reject))
+    return solver.run(packed, *pack_surfaces(surfaces, packed.mirror))
 
 
 def slice_table(scene: geoslope.Scene, surface: geoslope.SlipSurface, slices: int = 50

@@ -107,17 +107,20 @@ class _SliceMethod(geoslope.ReferenceMethod):
 
     def evaluate(self, scene: geoslope.Scene, surfaces: list[geoslope.SlipSurface],
                  state: geoslope.ParticleState | None, seed: int) -> geoslope.ReferenceResult:
-        from geoslope_lem.methods import SearchGrid, circle_search, evaluate_surfaces
+        from geoslope_lem.geometry import pack_scene, pack_surfaces
+        from geoslope_lem.methods import SearchGrid, circle_search
 
         p = self.params
         solver = self.solver()
-        fs, flags, lam = evaluate_surfaces(scene, list(surfaces), solver, reject=p.reject)
-        fs = np.where(flags & reject_mask(p.reject), np.nan, fs)
+        packed, mask = pack_scene(scene), reject_mask(p.reject)
+        fs, flags, lam, depth = solver.scored(
+            packed, *pack_surfaces(list(surfaces), packed.mirror), mask)
+        fs = np.where(flags & mask, np.nan, fs)
         counts = {name: int(np.count_nonzero(flags & bit)) for name, bit in FLAGS.items()}
         notes = [f"{self.name}: {len(fs)} surfaces, {int(np.isnan(fs).sum())} without an "
                  "admissible FS; flags "
                  + (", ".join(f"{k}={v}" for k, v in counts.items() if v) or "none")]
-        arrays = {"lambda": lam}
+        arrays = {"lambda": lam} | ({"crack_depth": depth} if len(packed.depths) > 1 else {})
         critical = None
         if p.search:
             res = circle_search(scene, solver, SearchGrid(
