@@ -1,24 +1,27 @@
 """Where the graph FS differs from Bishop's: cohesion, friction and driving terms per circle.
 
     python benchmarks/friction_decomposition.py --state DIR/state.h5 [--study STUDY.yaml]
-        [--limit F ...] [--limit-search] [--normal-force packing limit-equilibrium]
+        [--limit F ...] [--limit-search]
+        [--normal-force packing limit-equilibrium limit-columns]
 
 Scores every trial circle of the study on a saved packing with the default graph method's
-Mohr–Coulomb weights and with Bishop's slices, and splits each FS into its moments about the
-centre (per m of thickness, divided by r, kN/m):
+Mohr–Coulomb weights and with Bishop's and Spencer's slices (SLICES each), and splits each FS
+into its moments about the centre (per m of thickness, divided by r, kN/m):
 
-- driving D: the packing's ΣE1 / Bishop's Σ W sin α;
+- driving D: the packing's ΣE1 / the slices' Σ W sin α;
 - cohesion C: Σ c·ℓ over the bonded crossings / Σ c·ℓ of the slices;
-- friction Φ: Σ tanφ·Fn′ (band-averaged, as the weights take it) / Σ tanφ·N′ of Bishop's
-  slices at their FS, N′ = (W − c ℓ sin α / F) / m_α;
-- graph FS = Σ E2pre / Σ E1 (the default's FS of the circle), Bishop's FS.
+- friction Φ: Σ tanφ·Fn′ (band-averaged, as the weights take it) / Σ tanφ·N′ of the slices
+  at their solution (Bishop: X = 0; Spencer: X = λ E, force and moment equilibrium);
+- graph FS = Σ E2pre / Σ E1 (the default's FS of the circle), the slices' FS.
 
 Table 1: over the circles with a valid sequence and a Bishop FS, the median (p5–p95) of each
-graph / Bishop ratio, and the minimum graph FS. Table 2: on the graph's critical circle and on
-Bishop's critical circle of the grid, each term, and the friction of the toe, middle and crest
-thirds of the surface's x span. Each table for each ``normal_force`` of the weights
-(``packing``: the DEM's forces; ``limit-equilibrium``: `geoslope_weights.limit_normal`), on
-the packing as given (at rest) and, with
+graph / Bishop ratio and of the friction's graph / Spencer ratio (over the circles Spencer
+solves), and the minimum graph FS. Table 2: on the graph's critical circle and on Bishop's
+critical circle of the grid, each term, and the friction of the toe, middle and crest thirds
+of the surface's x span, graph : Bishop : Spencer (nan: Spencer has no solution there). Each
+table for each ``normal_force`` of the weights (``packing``: the DEM's forces;
+``limit-equilibrium``, ``limit-columns``: `geoslope_weights.limit_normal`), on the packing
+as given (at rest) and, with
 ``--limit F``, for the packing relaxed at strength / F (`geoslope_dem.reference.limit_state`;
 ``--limit-search``: at the DEM strength reduction's last stable trial).
 """
@@ -32,7 +35,10 @@ from pathlib import Path
 import numpy as np
 from geoslope_dem.params import ReductionParams
 from geoslope_dem.reference.limit_state import limit_state, relaxed_state
-from geoslope_lem.methods import slice_table
+from geoslope_lem import kernels as K
+from geoslope_lem.flags import DEFAULT_REJECT, FLAGS, reject_mask
+from geoslope_lem.geometry import pack_scene, pack_surfaces
+from geoslope_lem.methods import Solver, evaluate_surfaces, slice_table
 
 from geoslope.method.path_search import trace_sequences
 from geoslope.model.state import ParticleState
@@ -41,6 +47,7 @@ from geoslope.study.config import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
 TERMS = ("driving", "cohesion", "friction", "FS")
+SLICES = 100
 
 
 def plugin(role: str, name: str, **params):
@@ -66,53 +73,82 @@ def graph_terms(state, seq, surface, scene, weights) -> dict:
             "by third": thirds(state.point[seq.contacts, 0], t.friction / per, toe, crest)}
 
 
-def bishop_terms(scene, surface, fs: float) -> dict:
-    """Bishop's terms of one circle at its FS `fs`, kN/m; 'by third' (3,)."""
-    sl = slice_table(scene, surface, 100)
-    sin, cos = np.sin(sl["alpha"]), np.cos(sl["alpha"])
-    n = (sl["weight"] - sl["cohesion"] * sl["length"] * sin / fs) / (cos + sin * sl["tan_phi"]
-                                                                      / fs)
-    friction = sl["tan_phi"] * n / 1e3
+def slice_terms(scene, surface, method: str, fs: float, lam: float) -> dict:
+    """Terms of one circle by a slice method at its solution (FS `fs`, interslice λ `lam`),
+    kN/m; 'by third' (3,). Each slice's N′ is read off the method's own slice march
+    (`geoslope_lem.kernels._march`, run over the first m slices: the march is sequential from
+    the toe, so its horizontal-resistance sum grows by one slice's shear strength × cos α)."""
+    sl = slice_table(scene, surface, SLICES)
+    if sl["crack_thrust"]:
+        raise SystemExit("slice_terms: the march over the first m slices drops a crack's thrust")
+    packed = pack_scene(scene)
+    kind, par, _ = pack_surfaces([surface], packed.mirror)
+    n, xs = len(sl["weight"]), sl["x"]
+    centre = K.moment_centre(kind[0], par[0], n, xs, sl["y_base"])
+    fb = (np.sin(np.pi * (xs - xs[0]) / (xs[-1] - xs[0])) if method == "morgenstern-price"
+          else np.ones(n + 1))
+    args = (sl["weight"], sl["alpha"], sl["length"], sl["cohesion"], sl["tan_phi"],
+            sl["pore_force"], sl["x_mid"], sl["y_base"], *centre, 0.0, 0.0)
+    h_res = [K._march(fs, lam, fb, False, m, *args)[3] for m in range(n + 1)]
+    strength = np.diff(h_res) / np.cos(sl["alpha"])          # c ℓ + tanφ N′ per slice
+    friction = (strength - sl["cohesion"] * sl["length"]) / 1e3
     x = sl["x_mid"] if scene.facing == -1 else -sl["x_mid"]
-    toe, crest = (sl["x"][0], sl["x"][-1]) if scene.facing == -1 else (-sl["x"][0],
-                                                                       -sl["x"][-1])
-    return {"driving": (sl["weight"] * sin).sum() / 1e3,
+    toe, crest = (xs[0], xs[-1]) if scene.facing == -1 else (-xs[0], -xs[-1])
+    return {"driving": (sl["weight"] * np.sin(sl["alpha"])).sum() / 1e3,
             "cohesion": (sl["cohesion"] * sl["length"]).sum() / 1e3,
             "friction": friction.sum(), "FS": fs, "by third": thirds(x, friction, toe, crest)}
 
 
-def decompose(study, state, surfaces, bishop: np.ndarray, normal_force: str
-              ) -> tuple[list[int], list, list]:
-    """(circle indices, graph terms, Bishop terms) of the circles with a valid sequence of
-    at least 10 crossings and a finite Bishop FS, the weights' Fn′ by `normal_force`."""
+def lem(scene, surfaces, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(FS, λ, flags) (S,) of every circle by one slice method, SLICES slices; FS NaN where a
+    flag of geoslope_lem's default reject set is up (for Spencer mostly no_convergence: its
+    force and moment equations have no common root on that circle)."""
+    fs, flags, lam = evaluate_surfaces(scene, surfaces, Solver(method, slices=SLICES))
+    return np.where(flags & reject_mask(DEFAULT_REJECT), np.nan, fs), lam, flags
+
+
+def decompose(study, state, surfaces, refs: dict, normal_force: str
+              ) -> tuple[list[int], list, dict]:
+    """(circle indices, graph terms, {method: terms, None where it has no FS}) of the circles
+    with a valid sequence of at least 10 crossings and a Bishop FS, the weights' Fn′ by
+    `normal_force`; `refs` {method: (FS, λ, flags)} of every circle."""
     graph = study.graph.build(state)
     seqs = trace_sequences(graph, state, study.scene, surfaces, study.config.sequences)
     weights = plugin("weights", "mohr-coulomb", normal_force=normal_force)
-    keep = [k for k, s in enumerate(seqs) if s.valid and len(s) >= 10 and np.isfinite(bishop[k])]
+    keep = [k for k, s in enumerate(seqs) if s.valid and len(s) >= 10
+            and np.isfinite(refs["bishop"][0][k])]
     g = [graph_terms(state, seqs[k], surfaces[k], study.scene, weights) for k in keep]
-    b = [bishop_terms(study.scene, surfaces[k], bishop[k]) for k in keep]
-    return keep, g, b
+    lt = {m: [slice_terms(study.scene, surfaces[k], m, r[0][k], r[1][k])
+              if np.isfinite(r[0][k]) else None for k in keep] for m, r in refs.items()}
+    return keep, g, lt
 
 
-def report(label: str, surfaces, keep, g, b) -> None:
-    """Print tables 1 and 2 (module docstring) of one state."""
+def report(label: str, surfaces, keep, g, lt: dict) -> list[str]:
+    """Print table 1's row (module docstring) of one state; return its table 2 rows."""
+    b, s = lt["bishop"], lt["spencer"]
     ratio = {t: np.array([x[t] / y[t] for x, y in zip(g, b, strict=True)]) for t in TERMS}
+    ratio["friction g/S"] = np.array([x["friction"] / y["friction"]
+                                      for x, y in zip(g, s, strict=True) if y is not None])
     fs_g = np.array([x["FS"] for x in g])
     fs_b = np.array([y["FS"] for y in b])
     kg, kb = int(np.argmin(fs_g)), int(np.argmin(fs_b))
     cells = " | ".join(f"{np.median(r):.3f} ({np.percentile(r, 5):.3f}–"
                        f"{np.percentile(r, 95):.3f})" for r in ratio.values())
-    print(f"| {label} | {len(keep)} | {cells} | {fs_g[kg]:.3f} | {fs_b[kg]:.3f} | "
-          f"{fs_b[kb]:.3f} |")
+    print(f"| {label} | {len(keep)} ({len(ratio['friction g/S'])}) | {cells} | "
+          f"{fs_g[kg]:.3f} | {fs_b[kg]:.3f} | {fs_b[kb]:.3f} |")
     rows = []
     for name, k in (("graph critical", kg), ("Bishop critical", kb)):
         gt, bt = g[k], b[k]
-        third = " / ".join(f"{x:.1f}:{y:.1f}" for x, y in zip(gt["by third"], bt["by third"],
-                                                                 strict=True))
+        st = s[k] or {"friction": np.nan, "FS": np.nan, "by third": np.full(3, np.nan)}
+        third = " / ".join(f"{x:.1f}:{y:.1f}:{z:.1f}" for x, y, z in
+                           zip(gt["by third"], bt["by third"], st["by third"], strict=True))
         rows.append(f"| {label} | {name} {surfaces[keep[k]].describe()} | "
-                    + " | ".join(f"{gt[t]:.3f} : {bt[t]:.3f}" if t == "FS" else
-                                 f"{gt[t]:.1f} : {bt[t]:.1f}" for t in TERMS)
-                    + f" | {gt['friction'] / bt['friction']:.3f} | {third} |")
+                    + " | ".join(f"{gt[t]:.3f} : {bt[t]:.3f} : {st[t]:.3f}" if t == "FS" else
+                                 f"{gt[t]:.1f} : {bt[t]:.1f}" for t in TERMS[:2])
+                    + f" | {gt['friction']:.1f} : {bt['friction']:.1f} : {st['friction']:.1f}"
+                    + f" | {gt['FS']:.3f} : {bt['FS']:.3f} : {st['FS']:.3f}"
+                    + f" | {gt['friction'] / bt['friction']:.3f} | "
+                    f"{gt['friction'] / st['friction']:.3f} | {third} |")
     return rows
 
 
@@ -122,7 +158,7 @@ def main() -> None:
     ap.add_argument("--state", required=True, help="a saved packing (state.h5 of a run)")
     ap.add_argument("--limit", type=float, nargs="*", default=[],
                     help="also relax the packing at strength / F and decompose it")
-    ap.add_argument("--normal-force", nargs="+", default=["packing", "limit-equilibrium"],
+    ap.add_argument("--normal-force", nargs="+", default=["packing", "limit-equilibrium", "limit-columns"],
                     help="the Mohr–Coulomb weights' normal_force settings to score")
     ap.add_argument("--limit-search", action="store_true",
                     help="also at the DEM strength reduction's last stable trial")
@@ -130,8 +166,7 @@ def main() -> None:
     study = load_study(args.study)
     state = ParticleState.load(args.state)
     surfaces = study.surfaces.generate(study.scene, state)
-    bishop = plugin("references", "bishop", search=False).evaluate(
-        study.scene, surfaces, state, 1).fs
+    refs = {m: lem(study.scene, surfaces, m) for m in ("bishop", "spencer")}
     red = ReductionParams().reduction("strength", state, study.scene)
     states = [("at rest", state, 0.0)]
     for f in args.limit:
@@ -145,8 +180,12 @@ def main() -> None:
                        relaxed, time.perf_counter() - t0))
     print(f"{Path(args.study).name}, {args.state}: {state.n_particles} particles, "
           f"{len(surfaces)} circles\n")
-    print("| state | circles | driving g/B | cohesion g/B | friction g/B | FS g/B | graph min FS "
-          "| its Bishop FS | Bishop min |\n|---|---|---|---|---|---|---|---|---|")
+    flags = refs["spencer"][2]
+    print(f"Spencer: {int(np.isfinite(refs['spencer'][0]).sum())} of the circles solved "
+          f"({int((flags & FLAGS['no_convergence'] > 0).sum())} no_convergence), "
+          f"{int((flags & FLAGS['interslice_tension'] > 0).sum())} with interslice tension\n")
+    print("| state | circles (with Spencer) | driving g/B | cohesion g/B | friction g/B | FS g/B "
+          "| friction g/S | graph min FS | its Bishop FS | Bishop min |\n" + "|---" * 10 + "|")
     rows = []
     for label, s, seconds in states:
         if seconds:
@@ -155,9 +194,10 @@ def main() -> None:
                       f"{p['limit_ratio']:.1e}, {p['limit_bonds_broken']} bonds broken)")
         for normal in args.normal_force:
             rows += report(f"{label}, Fn′ {normal}", surfaces,
-                           *decompose(study, s, surfaces, bishop, normal))
-    print("\n| state | circle | driving g : B | cohesion g : B | friction g : B | FS g : B | "
-          "friction g/B | friction toe / middle / crest g:B |\n|---|---|---|---|---|---|---|---|")
+                           *decompose(study, s, surfaces, refs, normal))
+    print("\n| state | circle | driving g : B | cohesion g : B | friction g : B : S | "
+          "FS g : B : S | friction g/B | friction g/S | friction toe / middle / crest g:B:S |"
+          "\n|---|---|---|---|---|---|---|---|---|")
     print("\n".join(rows))
 
 

@@ -74,12 +74,19 @@ class MohrCoulombParams(geoslope.PluginParams):
         "envelope", description="a tensile normal force: 'envelope' lowers the strength along "
         "the Mohr–Coulomb line c + σ·tanφ (to 0 at its apex), as limit equilibrium and limit "
         "analysis do; 'cutoff' keeps the cohesion and takes no friction")
-    normal_force: Literal["packing", "limit-equilibrium"] = Field(
-        "limit-equilibrium", description="the normal force Fn′ on the surface: 'packing', the "
+    normal_force: Literal["packing", "limit-equilibrium", "limit-columns"] = Field(
+        "limit-columns", description="the normal force Fn′ on the surface: 'packing', the "
         "band-averaged contact forces as the DEM left them; 'limit-equilibrium', those "
         "changed as little as the sliding mass's force equilibrium at failure (shear = "
-        "strength / F on every crossing) requires (geoslope_weights.limit_normal); a "
-        "sequence that bounds no mass (graph-path's probes) keeps the packing's")
+        "strength / F on every crossing) requires (geoslope_weights.limit_normal); "
+        "'limit-columns', the same least change started from each column's vertical "
+        "equilibrium at failure with the packing's vertical forces (its interslice shear "
+        "kept, its horizontal squeeze dropped); a sequence that bounds no mass (graph-path's "
+        "probes) keeps the packing's")
+    column_m_alpha: float = Field(
+        0.2, gt=0.0, description="'limit-columns': where Bishop's m_α = −(N′_y + tanφ/F S′_y) "
+        "is below this the column's vertical equation hardly fixes N and the crossing starts "
+        "from the packing's normal force, -")
     load_passing: Literal["run", "edge"] = Field(
         "run", description="'run': a run of yielded edges passes its net overload; "
         "'edge': each yielded edge passes its own (the paper's rule)")
@@ -234,12 +241,17 @@ class MohrCoulombWeights(geoslope.WeightModel):
         if foot is not None and not crack.all():
             rest = np.flatnonzero(~crack)
             e1[rest[np.argmin(np.hypot(*(points[rest] - foot).T))]] += thrust
-        if self.params.normal_force == "limit-equilibrium" and sequence.in_mass.any():
+        if self.params.normal_force != "packing" and sequence.in_mass.any():
             # balances the mass the sequence bounds; a probe bounding none (graph-path's
             # one-contact probes) keeps the packing's forces
             push = scene.crack_thrust * state.thickness if foot is not None else 0.0
+            column = None
+            if self.params.normal_force == "limit-columns":
+                column = (band_average(position, fc[:, 1] + water * n_out[:, 1], ell, width),
+                          self.params.column_m_alpha)
             normal = limit_normal(normal, cohesive_force, tan_phi, fc, s_dir, n_out, arm, ell,
-                                  e1, water, np.array([scene.facing * push, 0.0]), ~crack)[0]
+                                  e1, water, np.array([scene.facing * push, 0.0]), ~crack,
+                                  column)[0]
         if self.params.tension == "cutoff":
             normal = np.maximum(normal, 0.0)
         cohesive = cohesive_force * arm

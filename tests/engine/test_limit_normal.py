@@ -12,11 +12,13 @@ import geoslope
 from .conftest import SCENE
 
 LIMIT = MohrCoulombWeights(MohrCoulombParams(normal_force="limit-equilibrium"))
+COLUMNS = MohrCoulombWeights(MohrCoulombParams(normal_force="limit-columns"))
 
 
-def arc(k: int = 40, r: float = 5.0):
-    """Frame of k crossings on a circular arc about the origin: S′, N′ (k, 2), arm (k,)."""
-    t = np.linspace(np.radians(200), np.radians(330), k)
+def arc(k: int = 40, r: float = 5.0, span: tuple[float, float] = (200.0, 330.0)):
+    """Frame of k crossings on a circular arc about the origin, polar angles `span` (°):
+    S′, N′ (k, 2), arm (k,)."""
+    t = np.linspace(*np.radians(span), k)
     n_out = np.stack([np.cos(t), np.sin(t)], axis=1)
     s_dir = np.stack([-n_out[:, 1], n_out[:, 0]], axis=1)
     return s_dir, n_out, np.full(k, r)
@@ -28,23 +30,64 @@ def limit_tractions(normal, cohesive, tan_phi, fs, s_dir, n_out, arm):
     return -normal[:, None] * n_out - shear[:, None] * s_dir, shear * arm
 
 
-def solve(normal, cohesive, tan_phi, force, s_dir, n_out, arm, e1):
+def solve(normal, cohesive, tan_phi, force, s_dir, n_out, arm, e1, columns=False):
+    """limit_normal on a dry arc; `columns`: started from the columns' vertical equilibrium
+    with the bed's vertical forces ``force[:, 1]``."""
     k = len(normal)
     return limit_normal(normal, cohesive, tan_phi, force, s_dir, n_out, arm, np.full(k, 0.1),
-                        e1, np.zeros(k), np.zeros(2), np.ones(k, bool))
+                        e1, np.zeros(k), np.zeros(2), np.ones(k, bool),
+                        (force[:, 1], 0.2) if columns else None)
 
 
-def test_a_limit_state_is_its_own_fixed_point():
+@pytest.mark.parametrize("columns", [False, True])
+def test_a_limit_state_is_its_own_fixed_point(columns):
     # tractions that already mobilise c + σ tanφ by one F everywhere and balance the mass
-    # are the limit state: nothing to change
+    # are the limit state: nothing to change, column by column too
     rng = np.random.default_rng(3)
     s_dir, n_out, arm = arc()
     normal, cohesive = rng.uniform(1e3, 5e3, 40), rng.uniform(1e3, 2e3, 40)
     tan_phi = np.full(40, np.tan(np.radians(25)))
     force, e1 = limit_tractions(normal, cohesive, tan_phi, 1.3, s_dir, n_out, arm)
-    out, fs = solve(normal, cohesive, tan_phi, force, s_dir, n_out, arm, e1)
+    out, fs = solve(normal, cohesive, tan_phi, force, s_dir, n_out, arm, e1, columns)
     assert fs == pytest.approx(1.3, rel=1e-9)
     np.testing.assert_allclose(out, normal, rtol=1e-9)
+
+
+def test_the_columns_drop_a_self_balanced_horizontal_squeeze():
+    # a limit state plus horizontal tractions h_k that balance themselves (Σh = 0, no
+    # moment about the centre: the at-rest lateral squeeze of the mass) loads the toe and
+    # crest normals; the columns' vertical equilibrium finds the limit state again, the
+    # uniform least change alone keeps part of the squeeze
+    rng = np.random.default_rng(5)
+    s_dir, n_out, arm = arc(span=(210.0, 320.0))         # m_α > 0.2 everywhere
+    normal, cohesive = rng.uniform(1e3, 5e3, 40), rng.uniform(1e3, 2e3, 40)
+    tan_phi = np.full(40, np.tan(np.radians(25)))
+    force, e1 = limit_tractions(normal, cohesive, tan_phi, 1.3, s_dir, n_out, arm)
+    basis = np.stack([np.ones(40), s_dir[:, 0] * arm], axis=1)
+    h = 2e3 * np.sign(n_out[:, 0])                       # toe and crest pushed inward
+    h -= basis @ np.linalg.lstsq(basis, h, rcond=None)[0]
+    squeezed = force + h[:, None] * np.array([1.0, 0.0])
+    e1_sq = -np.einsum("ij,ij->i", squeezed, s_dir) * arm
+    assert e1_sq.sum() == pytest.approx(e1.sum(), rel=1e-9)
+    at_rest = -np.einsum("ij,ij->i", squeezed, n_out)
+    assert np.abs(at_rest - normal).max() > 500.0
+    out, fs = solve(at_rest, cohesive, tan_phi, squeezed, s_dir, n_out, arm, e1_sq, True)
+    assert fs == pytest.approx(1.3, rel=1e-6)            # the fixed point's tolerance
+    np.testing.assert_allclose(out, normal, rtol=1e-5)
+    _, fs_uniform = solve(at_rest, cohesive, tan_phi, squeezed, s_dir, n_out, arm, e1_sq)
+    assert abs(fs_uniform - 1.3) > 0.01
+
+
+def test_a_column_too_steep_for_its_vertical_equation_keeps_the_packings_force():
+    # m_α = −(N′_y + tanφ/F S′_y) below m_min: the crossing starts from the packing's N
+    from geoslope_weights.limit_normal import column_normal
+
+    s_dir, n_out, _ = arc(5)
+    g = n_out + 0.5 * s_dir
+    out = column_normal(np.full(5, 1e3), np.zeros(5), g, s_dir, 1.0, 0.2)
+    m_alpha = -g[:, 1]
+    assert np.all(np.isnan(out[m_alpha < 0.2]))
+    np.testing.assert_allclose(out[m_alpha >= 0.2], 1e3 / m_alpha[m_alpha >= 0.2])
 
 
 def test_corrected_tractions_balance_the_mass_at_their_own_fs():
@@ -65,14 +108,15 @@ def test_corrected_tractions_balance_the_mass_at_their_own_fs():
     assert not np.allclose(out, biased)
 
 
-def test_on_the_packing_the_limit_tractions_carry_the_mass_and_give_its_fs(traced):
+@pytest.mark.parametrize("model", [LIMIT, COLUMNS], ids=["uniform", "columns"])
+def test_on_the_packing_the_limit_tractions_carry_the_mass_and_give_its_fs(traced, model):
     state, surfaces, seqs = traced
     tan_phi = SCENE.material.tan_phi
     for surface, seq in zip(surfaces, seqs, strict=True):
-        t = LIMIT.terms(state, seq, surface, SCENE)
+        t = model.terms(state, seq, surface, SCENE)
         _, fc, _, s_dir, n_out, arm, _ = crossed_contacts(state, seq, surface)
         fs = np.maximum(t.cohesive + t.friction, 0.0).sum() / t.e1.sum()
-        w = LIMIT.weights(state, seq, surface, SCENE)
+        w = model.weights(state, seq, surface, SCENE)
         assert w.e2_pre.sum() / w.e1.sum() == pytest.approx(fs)
         normal = t.friction / (tan_phi * arm)
         shear = (t.cohesive / arm + tan_phi * normal) / fs
@@ -84,18 +128,21 @@ def test_on_the_packing_the_limit_tractions_carry_the_mass_and_give_its_fs(trace
         assert abs(carried[0]) < 0.02 * abs(weight[1])
 
 
-def test_without_friction_the_normal_force_changes_nothing(traced):
+@pytest.mark.parametrize("model", [LIMIT, COLUMNS], ids=["uniform", "columns"])
+def test_without_friction_the_normal_force_changes_nothing(traced, model):
     state, surfaces, seqs = traced
     scene = geoslope.slope_scene(height=2.0, angle=60.0, toe=(1.5, 1.0), width=9.0, base=0.0,
                                  material=geoslope.Material(friction_angle=0.0))
-    plain = MohrCoulombWeights()
+    plain = MohrCoulombWeights(MohrCoulombParams(normal_force="packing"))
     for surface, seq in zip(surfaces, seqs, strict=True):
         a = plain.weights(state, seq, surface, scene)
-        b = LIMIT.weights(state, seq, surface, scene)
+        b = model.weights(state, seq, surface, scene)
         assert b.e2_pre.sum() / b.e1.sum() == pytest.approx(a.e2_pre.sum() / a.e1.sum())
 
 
-def test_with_water_and_a_crack_the_limit_tractions_carry_the_packings_load_and_thrust(traced):
+@pytest.mark.parametrize("model", [LIMIT, COLUMNS], ids=["uniform", "columns"])
+def test_with_water_and_a_crack_the_limit_tractions_carry_the_packings_load_and_thrust(traced,
+                                                                                      model):
     # pore forces U below the table join the normal forces, the crack's crossings carry
     # nothing, and the water in the crack pushes the mass toward the facing side
     import dataclasses
@@ -105,7 +152,7 @@ def test_with_water_and_a_crack_the_limit_tractions_carry_the_packings_load_and_
                               tension_crack_depth=0.4, tension_crack_water=1.0)
     tan_phi = SCENE.material.tan_phi
     for surface, seq in zip(surfaces, seqs, strict=True):
-        t = LIMIT.terms(state, seq, surface, wet)
+        t = model.terms(state, seq, surface, wet)
         _, fc, points, s_dir, n_out, arm, _ = crossed_contacts(state, seq, surface)
         assert t.crack.any() and np.all(t.cohesive[t.crack] == 0)
         assert np.all(t.friction[t.crack] == 0) and np.all(t.e1[t.crack] == 0)
