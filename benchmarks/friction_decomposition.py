@@ -16,12 +16,12 @@ into its moments about the centre (per m of thickness, divided by r, kN/m):
 
 Table 1: over the circles with a valid sequence and a Bishop FS, the median (p5–p95) of each
 graph / Bishop ratio and of the friction's graph / Spencer ratio (over the circles Spencer
-solves), and the minimum graph FS. Table 2: on the graph's critical circle and on Bishop's
-critical circle of the grid, each term, and the friction of the toe, middle and crest thirds
-of the surface's x span, graph : Bishop : Spencer (nan: Spencer has no solution there). Each
-table for each ``normal_force`` of the weights (``packing``: the DEM's forces;
-``limit-equilibrium``, ``limit-columns``: `geoslope_weights.limit_normal`), on the packing
-as given (at rest) and, with
+solves), and the minimum graph FS. Table 2: on the graph's, Bishop's and Spencer's critical
+circles of the grid (Spencer's: the least FS among the circles it solves), each term, and
+the friction of the toe, middle and crest thirds of the surface's x span, graph : Bishop :
+Spencer (nan: Spencer has no solution there). Each table for each ``normal_force`` of the
+weights (``packing``: the DEM's forces; ``limit-equilibrium``, ``limit-columns``:
+`geoslope_weights.limit_normal`), on the packing as given (at rest) and, with
 ``--limit F``, for the packing relaxed at strength / F (`geoslope_dem.reference.limit_state`;
 ``--limit-search``: at the DEM strength reduction's last stable trial).
 """
@@ -39,6 +39,7 @@ from geoslope_lem import kernels as K
 from geoslope_lem.flags import DEFAULT_REJECT, FLAGS, reject_mask
 from geoslope_lem.geometry import pack_scene, pack_surfaces
 from geoslope_lem.methods import Solver, evaluate_surfaces, slice_table
+from scipy.optimize import brentq
 
 from geoslope.method.path_search import trace_sequences
 from geoslope.model.state import ParticleState
@@ -48,6 +49,7 @@ from geoslope.study.config import load_study
 ROOT = Path(__file__).resolve().parents[1]
 TERMS = ("driving", "cohesion", "friction", "FS")
 SLICES = 100
+LAMBDAS = np.linspace(0.0, 1.5, 16)
 
 
 def plugin(role: str, name: str, **params):
@@ -99,6 +101,30 @@ def slice_terms(scene, surface, method: str, fs: float, lam: float) -> dict:
             "friction": friction.sum(), "FS": fs, "by third": thirds(x, friction, toe, crest)}
 
 
+def spencer_curves(scene, surface, lams: np.ndarray) -> np.ndarray:
+    """(2, L) the F that solves Spencer's force and its moment equation alone at each λ of
+    `lams` (NaN where none in 0.5–3): where the curves do not cross, no (F, λ) satisfies
+    both and Spencer has no solution on the circle."""
+    sl = slice_table(scene, surface, SLICES)
+    packed = pack_scene(scene)
+    kind, par, _ = pack_surfaces([surface], packed.mirror)
+    n = len(sl["weight"])
+    centre = K.moment_centre(kind[0], par[0], n, sl["x"], sl["y_base"])
+    args = (n, sl["weight"], sl["alpha"], sl["length"], sl["cohesion"], sl["tan_phi"],
+            sl["pore_force"], sl["x_mid"], sl["y_base"], *centre, sl["crack_thrust"],
+            sl["crack_thrust_y"], sl["weight"].sum(), sl["x_mid"][-1] - sl["x_mid"][0])
+    grid, out = np.linspace(0.5, 3.0, 251), np.full((2, len(lams)), np.nan)
+    for j, lam in enumerate(lams):
+        for i in (0, 1):
+            def residual(f, lam=lam, i=i):
+                return K._residuals(f, lam, np.ones(n + 1), *args)[i]
+            r = np.array([residual(f) for f in grid])
+            hit = np.flatnonzero(np.sign(r[:-1]) != np.sign(r[1:]))
+            if len(hit):
+                out[i, j] = brentq(residual, grid[hit[0]], grid[hit[0] + 1])
+    return out
+
+
 def lem(scene, surfaces, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(FS, λ, flags) (S,) of every circle by one slice method, SLICES slices; FS NaN where a
     flag of geoslope_lem's default reject set is up (for Spencer mostly no_convergence: its
@@ -123,25 +149,36 @@ def decompose(study, state, surfaces, refs: dict, normal_force: str
     return keep, g, lt
 
 
-def report(label: str, surfaces, keep, g, lt: dict) -> list[str]:
-    """Print table 1's row (module docstring) of one state; return its table 2 rows."""
+def report(label: str, scene, surfaces, keep, g, lt: dict, gaps: dict) -> list[str]:
+    """Print table 1's row (module docstring) of one state; return its table 2 rows. Where
+    Spencer has no solution on a critical circle, `gaps` [circle] says how far apart its two
+    equations stay (`spencer_curves`)."""
     b, s = lt["bishop"], lt["spencer"]
     ratio = {t: np.array([x[t] / y[t] for x, y in zip(g, b, strict=True)]) for t in TERMS}
     ratio["friction g/S"] = np.array([x["friction"] / y["friction"]
                                       for x, y in zip(g, s, strict=True) if y is not None])
     fs_g = np.array([x["FS"] for x in g])
     fs_b = np.array([y["FS"] for y in b])
-    kg, kb = int(np.argmin(fs_g)), int(np.argmin(fs_b))
+    fs_s = np.array([np.inf if y is None else y["FS"] for y in s])
+    kg, kb, ks = int(np.argmin(fs_g)), int(np.argmin(fs_b)), int(np.argmin(fs_s))
     cells = " | ".join(f"{np.median(r):.3f} ({np.percentile(r, 5):.3f}–"
                        f"{np.percentile(r, 95):.3f})" for r in ratio.values())
     print(f"| {label} | {len(keep)} ({len(ratio['friction g/S'])}) | {cells} | "
           f"{fs_g[kg]:.3f} | {fs_b[kg]:.3f} | {fs_b[kb]:.3f} |")
     rows = []
-    for name, k in (("graph critical", kg), ("Bishop critical", kb)):
+    for name, k in (("graph critical", kg), ("Bishop critical", kb),
+                    ("Spencer critical", ks)):
         gt, bt = g[k], b[k]
         st = s[k] or {"friction": np.nan, "FS": np.nan, "by third": np.full(3, np.nan)}
         third = " / ".join(f"{x:.1f}:{y:.1f}:{z:.1f}" for x, y, z in
                            zip(gt["by third"], bt["by third"], st["by third"], strict=True))
+        circle = surfaces[keep[k]].describe()
+        if s[k] is None and circle not in gaps:
+            f_force, f_moment = spencer_curves(scene, surfaces[keep[k]], LAMBDAS)
+            gaps[circle] = (f"{circle}: no Spencer solution; over λ {LAMBDAS[0]}–"
+                            f"{LAMBDAS[-1]} its force equation alone gives F "
+                            f"{np.nanmin(f_force):.3f}–{np.nanmax(f_force):.3f}, its moment "
+                            f"equation {np.nanmin(f_moment):.3f}–{np.nanmax(f_moment):.3f}")
         rows.append(f"| {label} | {name} {surfaces[keep[k]].describe()} | "
                     + " | ".join(f"{gt[t]:.3f} : {bt[t]:.3f} : {st[t]:.3f}" if t == "FS" else
                                  f"{gt[t]:.1f} : {bt[t]:.1f}" for t in TERMS[:2])
@@ -158,7 +195,8 @@ def main() -> None:
     ap.add_argument("--state", required=True, help="a saved packing (state.h5 of a run)")
     ap.add_argument("--limit", type=float, nargs="*", default=[],
                     help="also relax the packing at strength / F and decompose it")
-    ap.add_argument("--normal-force", nargs="+", default=["packing", "limit-equilibrium", "limit-columns"],
+    ap.add_argument("--normal-force", nargs="+",
+                    default=["packing", "limit-equilibrium", "limit-columns"],
                     help="the Mohr–Coulomb weights' normal_force settings to score")
     ap.add_argument("--limit-search", action="store_true",
                     help="also at the DEM strength reduction's last stable trial")
@@ -186,19 +224,20 @@ def main() -> None:
           f"{int((flags & FLAGS['interslice_tension'] > 0).sum())} with interslice tension\n")
     print("| state | circles (with Spencer) | driving g/B | cohesion g/B | friction g/B | FS g/B "
           "| friction g/S | graph min FS | its Bishop FS | Bishop min |\n" + "|---" * 10 + "|")
-    rows = []
+    rows, gaps = [], {}
     for label, s, seconds in states:
         if seconds:
             p = s.provenance
             label += (f", {seconds:.0f} s DEM ({p['limit_steps']} steps, ratio "
                       f"{p['limit_ratio']:.1e}, {p['limit_bonds_broken']} bonds broken)")
         for normal in args.normal_force:
-            rows += report(f"{label}, Fn′ {normal}", surfaces,
-                           *decompose(study, s, surfaces, refs, normal))
+            rows += report(f"{label}, Fn′ {normal}", study.scene, surfaces,
+                           *decompose(study, s, surfaces, refs, normal), gaps)
     print("\n| state | circle | driving g : B | cohesion g : B | friction g : B : S | "
           "FS g : B : S | friction g/B | friction g/S | friction toe / middle / crest g:B:S |"
           "\n|---|---|---|---|---|---|---|---|---|")
     print("\n".join(rows))
+    print("\n" + "\n".join(gaps.values()))
 
 
 if __name__ == "__main__":

@@ -152,12 +152,12 @@ def test_the_packing_is_writable_again_after_a_plugin_failed():
 # --- 3. a built-in extended through the public API -------------------------------------------
 
 def test_a_subclass_of_the_mohr_coulomb_weights_scales_the_cohesion(authors):
-    """c × 0.5 in the subclass is the built-in on a scene with c × 0.5, exactly (both
-    normal-force modes: the limit-equilibrium normal force takes the scaled c too)."""
+    """c × 0.5 in the subclass is the built-in on a scene with c × 0.5, exactly (in
+    every normal-force mode: the limit-state normal forces take the scaled c too)."""
     assert ap.MohrCoulomb.__name__ == "MohrCoulombWeights"
     assert not private_imports(Path(ap.__file__))
     check_plugin(ap.ScaledCohesion)
-    for normal in ("packing", "limit-equilibrium"):
+    for normal in ("packing", "limit-equilibrium", "limit-columns"):
         scaled = run_study(parse_study(small_study(
             f"weights: {{plugin: scaled-cohesion, cohesion_scale: 0.5, normal_force: {normal}}}"
             "\nsearch: false\n")))
