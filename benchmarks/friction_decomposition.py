@@ -2,7 +2,7 @@
 
     python benchmarks/friction_decomposition.py --state DIR/state.h5 [--study STUDY.yaml]
         [--limit F ...] [--limit-search]
-        [--normal-force packing limit-equilibrium limit-columns]
+        [--normal-force packing limit-equilibrium limit-columns] [--circle X,Y,R ...]
 
 Scores every trial circle of the study on a saved packing with the default graph method's
 Mohr–Coulomb weights and with Bishop's and Spencer's slices (SLICES each), and splits each FS
@@ -17,11 +17,12 @@ into its moments about the centre (per m of thickness, divided by r, kN/m):
 Table 1: over the circles with a valid sequence and a Bishop FS, the median (p5–p95) of each
 graph / Bishop ratio and of the friction's graph / Spencer ratio (over the circles Spencer
 solves), and the minimum graph FS. Table 2: on the graph's, Bishop's and Spencer's critical
-circles of the grid (Spencer's: the least FS among the circles it solves), each term, and
-the friction of the toe, middle and crest thirds of the surface's x span, graph : Bishop :
-Spencer (nan: Spencer has no solution there). Each table for each ``normal_force`` of the
-weights (``packing``: the DEM's forces; ``limit-equilibrium``, ``limit-columns``:
-`geoslope_weights.limit_normal`), on the packing as given (at rest) and, with
+circles of the grid (Spencer's: the least FS among the circles it solves) and on any
+``--circle``, each term, and the friction of the toe, middle and crest thirds of the
+surface's x span, graph : Bishop : Spencer (nan: Spencer has no solution there). Each table
+for each ``normal_force`` of the weights (``packing``: the DEM's forces;
+``limit-equilibrium``, ``limit-columns``: `geoslope_weights.limit_normal`), on the packing
+as given (at rest) and, with
 ``--limit F``, for the packing relaxed at strength / F (`geoslope_dem.reference.limit_state`;
 ``--limit-search``: at the DEM strength reduction's last stable trial).
 """
@@ -41,6 +42,7 @@ from geoslope_lem.geometry import pack_scene, pack_surfaces
 from geoslope_lem.methods import Solver, evaluate_surfaces, slice_table
 from scipy.optimize import brentq
 
+import geoslope
 from geoslope.method.path_search import trace_sequences
 from geoslope.model.state import ParticleState
 from geoslope.roles.registry import get_registry
@@ -149,44 +151,49 @@ def decompose(study, state, surfaces, refs: dict, normal_force: str
     return keep, g, lt
 
 
-def report(label: str, scene, surfaces, keep, g, lt: dict, gaps: dict) -> list[str]:
-    """Print table 1's row (module docstring) of one state; return its table 2 rows. Where
-    Spencer has no solution on a critical circle, `gaps` [circle] says how far apart its two
-    equations stay (`spencer_curves`)."""
+def table2_row(label: str, name: str, scene, surface, gt: dict, bt: dict, st: dict | None,
+               gaps: dict) -> str:
+    """One row of table 2 (module docstring); where Spencer has no solution (`st` None),
+    `gaps` [circle] says how far apart its two equations stay (`spencer_curves`)."""
+    circle = surface.describe()
+    if st is None and circle not in gaps:
+        f_force, f_moment = spencer_curves(scene, surface, LAMBDAS)
+        gaps[circle] = (f"{circle}: no Spencer solution; over λ {LAMBDAS[0]}–{LAMBDAS[-1]} "
+                        f"its force equation alone gives F {np.nanmin(f_force):.3f}–"
+                        f"{np.nanmax(f_force):.3f}, its moment equation "
+                        f"{np.nanmin(f_moment):.3f}–{np.nanmax(f_moment):.3f}")
+    st = st or {"friction": np.nan, "FS": np.nan, "by third": np.full(3, np.nan)}
+    third = " / ".join(f"{x:.1f}:{y:.1f}:{z:.1f}" for x, y, z in
+                       zip(gt["by third"], bt["by third"], st["by third"], strict=True))
+    return (f"| {label} | {name} {circle} | "
+            + " | ".join(f"{gt[t]:.1f} : {bt[t]:.1f}" for t in TERMS[:2])
+            + f" | {gt['friction']:.1f} : {bt['friction']:.1f} : {st['friction']:.1f}"
+            + f" | {gt['FS']:.3f} : {bt['FS']:.3f} : {st['FS']:.3f}"
+            + f" | {gt['friction'] / bt['friction']:.3f} | "
+            f"{gt['friction'] / st['friction']:.3f} | {third} |")
+
+
+def report(label: str, scene, surfaces, keep, g, lt: dict, gaps: dict, given: int
+           ) -> list[str]:
+    """Print table 1's row (module docstring) of one state; return its table 2 rows. The
+    last `given` surfaces (``--circle``) are in table 2 only."""
+    grid = [j for j, k in enumerate(keep) if k < len(surfaces) - given]
     b, s = lt["bishop"], lt["spencer"]
-    ratio = {t: np.array([x[t] / y[t] for x, y in zip(g, b, strict=True)]) for t in TERMS}
-    ratio["friction g/S"] = np.array([x["friction"] / y["friction"]
-                                      for x, y in zip(g, s, strict=True) if y is not None])
-    fs_g = np.array([x["FS"] for x in g])
-    fs_b = np.array([y["FS"] for y in b])
-    fs_s = np.array([np.inf if y is None else y["FS"] for y in s])
-    kg, kb, ks = int(np.argmin(fs_g)), int(np.argmin(fs_b)), int(np.argmin(fs_s))
+    ratio = {t: np.array([g[j][t] / b[j][t] for j in grid]) for t in TERMS}
+    ratio["friction g/S"] = np.array([g[j]["friction"] / s[j]["friction"] for j in grid
+                                      if s[j] is not None])
+    fs_g = np.array([g[j]["FS"] for j in grid])
+    fs_b = np.array([b[j]["FS"] for j in grid])
+    fs_s = np.array([np.inf if s[j] is None else s[j]["FS"] for j in grid])
     cells = " | ".join(f"{np.median(r):.3f} ({np.percentile(r, 5):.3f}–"
                        f"{np.percentile(r, 95):.3f})" for r in ratio.values())
-    print(f"| {label} | {len(keep)} ({len(ratio['friction g/S'])}) | {cells} | "
-          f"{fs_g[kg]:.3f} | {fs_b[kg]:.3f} | {fs_b[kb]:.3f} |")
-    rows = []
-    for name, k in (("graph critical", kg), ("Bishop critical", kb),
-                    ("Spencer critical", ks)):
-        gt, bt = g[k], b[k]
-        st = s[k] or {"friction": np.nan, "FS": np.nan, "by third": np.full(3, np.nan)}
-        third = " / ".join(f"{x:.1f}:{y:.1f}:{z:.1f}" for x, y, z in
-                           zip(gt["by third"], bt["by third"], st["by third"], strict=True))
-        circle = surfaces[keep[k]].describe()
-        if s[k] is None and circle not in gaps:
-            f_force, f_moment = spencer_curves(scene, surfaces[keep[k]], LAMBDAS)
-            gaps[circle] = (f"{circle}: no Spencer solution; over λ {LAMBDAS[0]}–"
-                            f"{LAMBDAS[-1]} its force equation alone gives F "
-                            f"{np.nanmin(f_force):.3f}–{np.nanmax(f_force):.3f}, its moment "
-                            f"equation {np.nanmin(f_moment):.3f}–{np.nanmax(f_moment):.3f}")
-        rows.append(f"| {label} | {name} {surfaces[keep[k]].describe()} | "
-                    + " | ".join(f"{gt[t]:.3f} : {bt[t]:.3f} : {st[t]:.3f}" if t == "FS" else
-                                 f"{gt[t]:.1f} : {bt[t]:.1f}" for t in TERMS[:2])
-                    + f" | {gt['friction']:.1f} : {bt['friction']:.1f} : {st['friction']:.1f}"
-                    + f" | {gt['FS']:.3f} : {bt['FS']:.3f} : {st['FS']:.3f}"
-                    + f" | {gt['friction'] / bt['friction']:.3f} | "
-                    f"{gt['friction'] / st['friction']:.3f} | {third} |")
-    return rows
+    kg, kb, ks = (grid[int(np.argmin(f))] for f in (fs_g, fs_b, fs_s))
+    print(f"| {label} | {len(grid)} ({len(ratio['friction g/S'])}) | {cells} | "
+          f"{g[kg]['FS']:.3f} | {b[kg]['FS']:.3f} | {b[kb]['FS']:.3f} |")
+    picks = [("graph critical", kg), ("Bishop critical", kb), ("Spencer critical", ks)]
+    picks += [("given", j) for j in range(len(keep)) if j not in set(grid)]
+    return [table2_row(label, name, scene, surfaces[keep[j]], g[j], b[j], s[j], gaps)
+            for name, j in picks]
 
 
 def main() -> None:
@@ -198,12 +205,16 @@ def main() -> None:
     ap.add_argument("--normal-force", nargs="+",
                     default=["packing", "limit-equilibrium", "limit-columns"],
                     help="the Mohr–Coulomb weights' normal_force settings to score")
+    ap.add_argument("--circle", nargs="*", default=[], metavar="X,Y,R",
+                    help="also these circles (m), in table 2 (e.g. the searched minima)")
     ap.add_argument("--limit-search", action="store_true",
                     help="also at the DEM strength reduction's last stable trial")
     args = ap.parse_args()
     study = load_study(args.study)
     state = ParticleState.load(args.state)
-    surfaces = study.surfaces.generate(study.scene, state)
+    given = [geoslope.CircularSurface((x, y), r, facing=study.scene.facing)
+             for x, y, r in (map(float, c.split(",")) for c in args.circle)]
+    surfaces = study.surfaces.generate(study.scene, state) + given
     refs = {m: lem(study.scene, surfaces, m) for m in ("bishop", "spencer")}
     red = ReductionParams().reduction("strength", state, study.scene)
     states = [("at rest", state, 0.0)]
@@ -232,7 +243,7 @@ def main() -> None:
                       f"{p['limit_ratio']:.1e}, {p['limit_bonds_broken']} bonds broken)")
         for normal in args.normal_force:
             rows += report(f"{label}, Fn′ {normal}", study.scene, surfaces,
-                           *decompose(study, s, surfaces, refs, normal), gaps)
+                           *decompose(study, s, surfaces, refs, normal), gaps, len(given))
     print("\n| state | circle | driving g : B | cohesion g : B | friction g : B : S | "
           "FS g : B : S | friction g/B | friction g/S | friction toe / middle / crest g:B:S |"
           "\n|---|---|---|---|---|---|---|---|---|")
