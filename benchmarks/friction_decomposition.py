@@ -19,7 +19,10 @@ graph / Bishop ratio and of the friction's graph / Spencer ratio (over the circl
 solves), and the minimum graph FS. Table 2: on the graph's, Bishop's and Spencer's critical
 circles of the grid (Spencer's: the least FS among the circles it solves) and on any
 ``--circle``, each term, and the friction of the toe, middle and crest thirds of the
-surface's x span, graph : Bishop : Spencer (nan: Spencer has no solution there). Each table
+surface's x span, graph : Bishop : Spencer (nan: Spencer has no solution there), and for
+``limit-columns`` the columns' own N before the least change (`columns_alone`): their friction
+/ Bishop's, and the horizontal force they leave unbalanced against Bishop's (its last
+interslice force), kN/m: 0 is horizontal equilibrium. Each table
 for each ``normal_force`` of the weights (``packing``: the DEM's forces;
 ``limit-equilibrium``, ``limit-columns``: `geoslope_weights.limit_normal`), on the packing
 as given (at rest) and, with
@@ -40,6 +43,9 @@ from geoslope_lem import kernels as K
 from geoslope_lem.flags import DEFAULT_REJECT, FLAGS, reject_mask
 from geoslope_lem.geometry import pack_scene, pack_surfaces
 from geoslope_lem.methods import Solver, evaluate_surfaces, slice_table
+from geoslope_weights.crossed_contacts import crossed_contacts
+from geoslope_weights.limit_normal import column_normal
+from geoslope_weights.mohr_coulomb import band_average, surface_lengths
 from scipy.optimize import brentq
 
 import geoslope
@@ -71,10 +77,34 @@ def graph_terms(state, seq, surface, scene, weights) -> dict:
     ends = surface.ground_crossings(scene) if seq.crossings is None else seq.crossings
     per = 1e3 * state.thickness * surface.radius
     toe, crest = sorted(ends[:, 0]) if scene.facing == -1 else sorted(ends[:, 0])[::-1]
+    alone = (columns_alone(state, seq, surface, scene, weights)
+             if weights.params.normal_force == "limit-columns" else (np.nan, np.nan))
     return {"driving": t.e1.sum() / per, "cohesion": t.cohesive.sum() / per,
-            "friction": t.friction.sum() / per,
+            "friction": t.friction.sum() / per, "columns alone": alone,
             "FS": np.maximum(t.cohesive + t.friction, 0.0).sum() / t.e1.sum(),
             "by third": thirds(state.point[seq.contacts, 0], t.friction / per, toe, crest)}
+
+
+def columns_alone(state, seq, surface, scene, weights) -> tuple[float, float]:
+    """`limit-columns` before its least change, on one dry circle: (friction of the columns'
+    own N, Σ tanφ N_col R, and the horizontal force their limit tractions leave unbalanced,
+    Σ(−N_col N′ − T S′)_x − ΣFc_x), kN/m, at the circle's final F."""
+    t = weights.terms(state, seq, surface, scene)
+    _, fc, points, s_dir, n_out, arm, _ = crossed_contacts(state, seq, surface)
+    fs = np.maximum(t.cohesive + t.friction, 0.0).sum() / t.e1.sum()
+    ends = surface.ground_crossings(scene) if seq.crossings is None else seq.crossings
+    position = surface.arc_position(points)
+    ell = surface_lengths(position, tuple(surface.arc_position(ends)))
+    vertical = band_average(position, fc[:, 1], ell,
+                            weights.params.normal_band * float(state.radius.mean()))
+    tan_phi, cohesive = scene.material.tan_phi, t.cohesive / arm
+    g = n_out + (tan_phi / fs) * s_dir
+    normal = column_normal(vertical, cohesive, g, s_dir, fs, weights.params.column_m_alpha)
+    normal = np.where(np.isnan(normal), t.friction / (tan_phi * arm), normal)
+    traction = -normal[:, None] * n_out - ((cohesive + tan_phi * normal) / fs)[:, None] * s_dir
+    per = 1e3 * state.thickness
+    return (float((tan_phi * normal * arm).sum() / (per * surface.radius)),
+            float((traction[:, 0] - fc[:, 0]).sum() / per))
 
 
 def slice_terms(scene, surface, method: str, fs: float, lam: float) -> dict:
@@ -93,7 +123,8 @@ def slice_terms(scene, surface, method: str, fs: float, lam: float) -> dict:
           else np.ones(n + 1))
     args = (sl["weight"], sl["alpha"], sl["length"], sl["cohesion"], sl["tan_phi"],
             sl["pore_force"], sl["x_mid"], sl["y_base"], *centre, 0.0, 0.0)
-    h_res = [K._march(fs, lam, fb, False, m, *args)[3] for m in range(n + 1)]
+    marches = [K._march(fs, lam, fb, False, m, *args) for m in range(n + 1)]
+    h_res = [r[3] for r in marches]
     strength = np.diff(h_res) / np.cos(sl["alpha"])          # c ℓ + tanφ N′ per slice
     friction = (strength - sl["cohesion"] * sl["length"]) / 1e3
     x = sl["x_mid"] if scene.facing == -1 else -sl["x_mid"]
@@ -170,7 +201,9 @@ def table2_row(label: str, name: str, scene, surface, gt: dict, bt: dict, st: di
             + f" | {gt['friction']:.1f} : {bt['friction']:.1f} : {st['friction']:.1f}"
             + f" | {gt['FS']:.3f} : {bt['FS']:.3f} : {st['FS']:.3f}"
             + f" | {gt['friction'] / bt['friction']:.3f} | "
-            f"{gt['friction'] / st['friction']:.3f} | {third} |")
+            f"{gt['friction'] / st['friction']:.3f} | {third} | "
+            f"{gt['columns alone'][0] / bt['friction']:.3f}, {gt['columns alone'][1]:.1f} : "
+            f"{bt['H left']:.1f} |")
 
 
 def report(label: str, scene, surfaces, keep, g, lt: dict, gaps: dict, given: int
@@ -245,8 +278,8 @@ def main() -> None:
             rows += report(f"{label}, Fn′ {normal}", study.scene, surfaces,
                            *decompose(study, s, surfaces, refs, normal), gaps, len(given))
     print("\n| state | circle | driving g : B | cohesion g : B | friction g : B : S | "
-          "FS g : B : S | friction g/B | friction g/S | friction toe / middle / crest g:B:S |"
-          "\n|---|---|---|---|---|---|---|---|---|")
+          "FS g : B : S | friction g/B | friction g/S | friction toe / middle / crest g:B:S | "
+          "columns alone: friction g/B, H left g : B |\n" + "|---" * 10 + "|")
     print("\n".join(rows))
     print("\n" + "\n".join(gaps.values()))
 
