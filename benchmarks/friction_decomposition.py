@@ -22,7 +22,9 @@ circles of the grid (Spencer's: the least FS among the circles it solves) and on
 surface's x span, graph : Bishop : Spencer (nan: Spencer has no solution there), and for
 ``limit-columns`` the columns' own N before the least change (`columns_alone`): their friction
 / Bishop's, and the horizontal force they leave unbalanced against Bishop's (its last
-interslice force), kN/m: 0 is horizontal equilibrium. Each table
+interslice force), kN/m: 0 is horizontal equilibrium. Last, the friction's graph / Bishop
+median binned by Bishop's horizontal imbalance H / ΣW (its last interslice force over the
+mass's weight, in the sign of geoslope_lem's slice march). Each table
 for each ``normal_force`` of the weights (``packing``: the DEM's forces;
 ``limit-equilibrium``, ``limit-columns``: `geoslope_weights.limit_normal`), on the packing
 as given (at rest) and, with
@@ -57,7 +59,7 @@ from geoslope.study.config import load_study
 ROOT = Path(__file__).resolve().parents[1]
 TERMS = ("driving", "cohesion", "friction", "FS")
 SLICES = 100
-LAMBDAS = np.linspace(0.0, 1.5, 16)
+LAMBDAS = np.linspace(0.0, 3.0, 13)
 
 
 def plugin(role: str, name: str, **params):
@@ -131,18 +133,20 @@ def slice_terms(scene, surface, method: str, fs: float, lam: float) -> dict:
     toe, crest = (xs[0], xs[-1]) if scene.facing == -1 else (-xs[0], -xs[-1])
     return {"driving": (sl["weight"] * np.sin(sl["alpha"])).sum() / 1e3,
             "cohesion": (sl["cohesion"] * sl["length"]).sum() / 1e3,
-            "friction": friction.sum(), "FS": fs, "by third": thirds(x, friction, toe, crest)}
+            "friction": friction.sum(), "FS": fs, "by third": thirds(x, friction, toe, crest),
+            "H left": marches[-1][0] * 1e-3, "weight": sl["weight"].sum() * 1e-3}
 
 
-def spencer_curves(scene, surface, lams: np.ndarray) -> np.ndarray:
-    """(2, L) the F that solves Spencer's force and its moment equation alone at each λ of
-    `lams` (NaN where none in 0.5–3): where the curves do not cross, no (F, λ) satisfies
-    both and Spencer has no solution on the circle."""
+def rigorous_curves(scene, surface, lams: np.ndarray, half_sine: bool) -> np.ndarray:
+    """(2, L) the F that solves the force and the moment equation alone of Spencer's
+    (X = λE) or, `half_sine`, Morgenstern–Price's (X = λ sin(π x̂) E) slices at each λ of `lams`
+    (NaN where none in 0.5–3): where the curves do not cross, the method has no solution."""
     sl = slice_table(scene, surface, SLICES)
     packed = pack_scene(scene)
     kind, par, _ = pack_surfaces([surface], packed.mirror)
-    n = len(sl["weight"])
-    centre = K.moment_centre(kind[0], par[0], n, sl["x"], sl["y_base"])
+    n, xs = len(sl["weight"]), sl["x"]
+    centre = K.moment_centre(kind[0], par[0], n, xs, sl["y_base"])
+    fb = np.sin(np.pi * (xs - xs[0]) / (xs[-1] - xs[0])) if half_sine else np.ones(n + 1)
     args = (n, sl["weight"], sl["alpha"], sl["length"], sl["cohesion"], sl["tan_phi"],
             sl["pore_force"], sl["x_mid"], sl["y_base"], *centre, sl["crack_thrust"],
             sl["crack_thrust_y"], sl["weight"].sum(), sl["x_mid"][-1] - sl["x_mid"][0])
@@ -150,7 +154,7 @@ def spencer_curves(scene, surface, lams: np.ndarray) -> np.ndarray:
     for j, lam in enumerate(lams):
         for i in (0, 1):
             def residual(f, lam=lam, i=i):
-                return K._residuals(f, lam, np.ones(n + 1), *args)[i]
+                return K._residuals(f, lam, fb, *args)[i]
             r = np.array([residual(f) for f in grid])
             hit = np.flatnonzero(np.sign(r[:-1]) != np.sign(r[1:]))
             if len(hit):
@@ -185,14 +189,15 @@ def decompose(study, state, surfaces, refs: dict, normal_force: str
 def table2_row(label: str, name: str, scene, surface, gt: dict, bt: dict, st: dict | None,
                gaps: dict) -> str:
     """One row of table 2 (module docstring); where Spencer has no solution (`st` None),
-    `gaps` [circle] says how far apart its two equations stay (`spencer_curves`)."""
+    `gaps` [circle] says how far apart its two equations stay (`rigorous_curves`)."""
     circle = surface.describe()
     if st is None and circle not in gaps:
-        f_force, f_moment = spencer_curves(scene, surface, LAMBDAS)
-        gaps[circle] = (f"{circle}: no Spencer solution; over λ {LAMBDAS[0]}–{LAMBDAS[-1]} "
-                        f"its force equation alone gives F {np.nanmin(f_force):.3f}–"
-                        f"{np.nanmax(f_force):.3f}, its moment equation "
-                        f"{np.nanmin(f_moment):.3f}–{np.nanmax(f_moment):.3f}")
+        gaps[circle] = f"{circle}: no Spencer solution; over λ {LAMBDAS[0]}–{LAMBDAS[-1]}"
+        for method, half_sine in (("Spencer", False), ("M-P half-sine", True)):
+            f_force, f_moment = rigorous_curves(scene, surface, LAMBDAS, half_sine)
+            gaps[circle] += (f"; {method}'s force equation alone gives F "
+                             f"{np.nanmin(f_force):.3f}–{np.nanmax(f_force):.3f}, its moment "
+                             f"equation {np.nanmin(f_moment):.3f}–{np.nanmax(f_moment):.3f}")
     st = st or {"friction": np.nan, "FS": np.nan, "by third": np.full(3, np.nan)}
     third = " / ".join(f"{x:.1f}:{y:.1f}:{z:.1f}" for x, y, z in
                        zip(gt["by third"], bt["by third"], st["by third"], strict=True))
@@ -206,10 +211,11 @@ def table2_row(label: str, name: str, scene, surface, gt: dict, bt: dict, st: di
             f"{bt['H left']:.1f} |")
 
 
-def report(label: str, scene, surfaces, keep, g, lt: dict, gaps: dict, given: int
-           ) -> list[str]:
+def report(label: str, scene, surfaces, keep, g, lt: dict, gaps: dict, given: int,
+           by_imbalance: list) -> list[str]:
     """Print table 1's row (module docstring) of one state; return its table 2 rows. The
-    last `given` surfaces (``--circle``) are in table 2 only."""
+    last `given` surfaces (``--circle``) are in table 2 only. Appends to `by_imbalance` the
+    friction's g / B median by how far Bishop's slices are from horizontal equilibrium."""
     grid = [j for j, k in enumerate(keep) if k < len(surfaces) - given]
     b, s = lt["bishop"], lt["spencer"]
     ratio = {t: np.array([g[j][t] / b[j][t] for j in grid]) for t in TERMS}
@@ -221,6 +227,14 @@ def report(label: str, scene, surfaces, keep, g, lt: dict, gaps: dict, given: in
     cells = " | ".join(f"{np.median(r):.3f} ({np.percentile(r, 5):.3f}–"
                        f"{np.percentile(r, 95):.3f})" for r in ratio.values())
     kg, kb, ks = (grid[int(np.argmin(f))] for f in (fs_g, fs_b, fs_s))
+    imbalance = np.array([b[j]["H left"] / b[j]["weight"] for j in grid])
+    bins = [(-np.inf, -0.05), (-0.05, -0.02), (-0.02, 0.02), (0.02, 0.05), (0.05, 0.1),
+            (0.1, np.inf)]
+    by_imbalance.append(f"{label}: friction g / B median (n) where Bishop's slices leave "
+                        "H / ΣW in " + ", ".join(
+                            f"[{lo:.0%}, {hi:.0%}): {np.median(ratio['friction'][m]):.3f} "
+                            f"({int(m.sum())})" for lo, hi in bins
+                            if (m := (imbalance >= lo) & (imbalance < hi)).any()))
     print(f"| {label} | {len(grid)} ({len(ratio['friction g/S'])}) | {cells} | "
           f"{g[kg]['FS']:.3f} | {b[kg]['FS']:.3f} | {b[kb]['FS']:.3f} |")
     picks = [("graph critical", kg), ("Bishop critical", kb), ("Spencer critical", ks)]
@@ -268,7 +282,7 @@ def main() -> None:
           f"{int((flags & FLAGS['interslice_tension'] > 0).sum())} with interslice tension\n")
     print("| state | circles (with Spencer) | driving g/B | cohesion g/B | friction g/B | FS g/B "
           "| friction g/S | graph min FS | its Bishop FS | Bishop min |\n" + "|---" * 10 + "|")
-    rows, gaps = [], {}
+    rows, gaps, by_imbalance = [], {}, []
     for label, s, seconds in states:
         if seconds:
             p = s.provenance
@@ -276,12 +290,14 @@ def main() -> None:
                       f"{p['limit_ratio']:.1e}, {p['limit_bonds_broken']} bonds broken)")
         for normal in args.normal_force:
             rows += report(f"{label}, Fn′ {normal}", study.scene, surfaces,
-                           *decompose(study, s, surfaces, refs, normal), gaps, len(given))
+                           *decompose(study, s, surfaces, refs, normal), gaps, len(given),
+                           by_imbalance)
     print("\n| state | circle | driving g : B | cohesion g : B | friction g : B : S | "
           "FS g : B : S | friction g/B | friction g/S | friction toe / middle / crest g:B:S | "
           "columns alone: friction g/B, H left g : B |\n" + "|---" * 10 + "|")
     print("\n".join(rows))
     print("\n" + "\n".join(gaps.values()))
+    print("\n" + "\n".join(by_imbalance))
 
 
 if __name__ == "__main__":
