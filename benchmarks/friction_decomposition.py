@@ -59,7 +59,7 @@ from geoslope.study.config import load_study
 ROOT = Path(__file__).resolve().parents[1]
 TERMS = ("driving", "cohesion", "friction", "FS")
 SLICES = 100
-LAMBDAS = np.linspace(0.0, 3.0, 13)
+LAMBDAS = np.linspace(0.0, 1.5, 16)
 
 
 def plugin(role: str, name: str, **params):
