@@ -78,6 +78,23 @@ def test_the_columns_drop_a_self_balanced_horizontal_squeeze():
     assert abs(fs_uniform - 1.3) > 0.01
 
 
+def test_a_columns_limit_traction_has_the_packings_vertical_force():
+    # −N_col N′ − (C + tanφ N_col)/F S′, the bed's limit traction on the column, has the
+    # vertical component V the packing's bed exerts there: each column's weight less its
+    # interslice shear is kept
+    from geoslope_weights.limit_normal import column_normal
+
+    rng = np.random.default_rng(6)
+    s_dir, n_out, _ = arc(30, span=(215.0, 320.0))
+    vertical, cohesive = rng.uniform(1e3, 8e3, 30), rng.uniform(0.0, 3e3, 30)
+    tan_phi, fs = np.tan(np.radians(30)), 1.4
+    g = n_out + (tan_phi / fs) * s_dir
+    normal = column_normal(vertical, cohesive, g, s_dir, fs, 0.2)
+    assert np.isfinite(normal).all()
+    traction = -normal[:, None] * n_out - ((cohesive + tan_phi * normal) / fs)[:, None] * s_dir
+    np.testing.assert_allclose(traction[:, 1], vertical, rtol=1e-12)
+
+
 def test_a_column_too_steep_for_its_vertical_equation_keeps_the_packings_force():
     # m_α = −(N′_y + tanφ/F S′_y) below m_min: the crossing starts from the packing's N
     from geoslope_weights.limit_normal import column_normal
