@@ -1,0 +1,334 @@
+"""How the analysis grows with the packing: time and peak memory per stage at ≈5k, 50k, 200k
+particles, with the log-log slope of each stage.
+
+    python benchmarks/scale.py [--sizes 5000 50000 200000] [--state PATH] [--out DIR]
+        [--plot docs/img/scale.png] [--json]
+
+The packings are the paper case's settled packing (``--state``: a ``state.h5`` or results
+file of ``configs/paper-case.yaml``; default: benchmarks/analysis_speed.py's cache) tiled into
+the paper slope scaled by s = sqrt(size / 4976): H = 6 s m, width 16 s m, the same disks
+(r = 0.05–0.1 m). It is a packing for timing the analysis stages only, not a settled slope:
+a rectangle of the foundation (15.5 m × 2.5 m, away from the walls) is repeated with its
+contacts, bonds and forces, disks whose centre leaves the ground are dropped, and pairs of
+disks of neighbouring tiles closer than 25 % of the mean radius get an unbonded contact with
+no force. Gravity and the unit weight are divided by s, so that γH/c, and so the FS, stay of
+the paper case's order and every surface meets the strength reduction's scan as there. The
+study is configs/paper-case.yaml with its centre grid and radius step scaled by s (the same
+number of trial circles at every size), Bishop as the only reference (the DEM references
+are off: they are a DEM cost, docs/performance.md), the circle search on.
+
+Each size runs in its own process (its peak memory alone). Per stage: wall time, CPU time
+of the process (all threads) and peak resident memory during the stage (VmHWM, reset at
+the stage's start through /proc/self/clear_refs). Stages: graph, sequences, reduction
+(weights, strength reduction, FS map), search, reference:bishop, results (writing
+results.h5), figures, show (``geoslope show`` in a fresh process: its own wall, CPU, peak).
+Numba kernels are compiled by a warm-up at ≈1/10 of the smallest size first. The slope of
+each stage is the least-squares fit of log(wall) on log(particles).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+import yaml
+from scipy.spatial import cKDTree
+
+import geoslope
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "configs" / "paper-case.yaml"
+CACHE = Path(__file__).resolve().parent / ".cache" / "paper_state.h5"
+PAPER_PARTICLES = 4976
+TILE = ((0.25, 15.75), (0.25, 2.75))  # (x0, x1), (y0, y1) of the repeated foundation block, m
+SEAM_GAP = 0.25  # a seam contact: a gap below this × mean radius
+STAGES = ("graph", "sequences", "reduction", "search", "reference:bishop", "results",
+          "figures", "show")
+
+
+def _block(paper: geoslope.ParticleState, mask: np.ndarray, shift: tuple[float, float]
+           ) -> dict[str, np.ndarray]:
+    """The particles of `mask` moved by `shift` (m) with the contacts among them."""
+    index = np.cumsum(mask) - 1
+    c = mask[paper.i] & mask[paper.j]
+    out = {"xy": paper.xy[mask] + shift, "radius": paper.radius[mask],
+           "mass": paper.mass[mask], "i": index[paper.i[c]], "j": index[paper.j[c]],
+           "point": paper.point[c] + shift}
+    out.update({k: getattr(paper, k)[c] for k in ("normal", "fn", "fs", "bonded", "nbs",
+                                                   "sbs")})
+    return out
+
+
+def _joined(blocks: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """The blocks as one packing, contact indices offset; ``tile``: each particle's block."""
+    offs = np.cumsum([0] + [len(b["xy"]) for b in blocks])
+    out = {k: np.concatenate([b[k] + (o if k in "ij" else 0) for b, o in zip(
+        blocks, offs, strict=False)]) for k in blocks[0]}
+    out["tile"] = np.repeat(np.arange(len(blocks)), np.diff(offs))
+    return out
+
+
+def _seams(p: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Unbonded, unloaded contacts between near disks of different blocks."""
+    xy, rad = p["xy"], p["radius"]
+    pairs = cKDTree(xy).query_pairs(2.0 * rad.max() + SEAM_GAP * rad.mean(),
+                                    output_type="ndarray")
+    pi, pj = pairs[:, 0], pairs[:, 1]
+    d = np.linalg.norm(xy[pj] - xy[pi], axis=1)
+    near = (p["tile"][pi] != p["tile"][pj]) & (d - rad[pi] - rad[pj] < SEAM_GAP * rad.mean())
+    pi, pj, d = pi[near], pj[near], d[near]
+    n = (xy[pj] - xy[pi]) / d[:, None]
+    zero = np.zeros(len(pi))
+    return {"i": pi, "j": pj, "point": xy[pi] + rad[pi, None] * n, "normal": n, "fn": zero,
+            "fs": zero, "bonded": zero.astype(bool), "nbs": zero, "sbs": zero}
+
+
+def tiled_state(paper: geoslope.ParticleState, scene: geoslope.Scene, s: float
+                ) -> geoslope.ParticleState:
+    """The paper packing's foundation block `TILE` repeated over `scene` (the paper slope
+    scaled by `s`; the bottom row with the paper's base layer, which touches the base
+    wall), gravity / s; see the module docstring."""
+    (x0, x1), (y0, y1) = TILE
+    x, y = paper.xy.T
+    inner = (x > x0) & (x < x1) & (y > y0) & (y < y1)
+    bottom = (x > x0) & (x < x1) & (y < y1)
+    top = float(np.max(scene.ground_y(np.array([scene.xmin, scene.xmax]))))
+    cols = int(np.ceil((scene.xmax - scene.xmin) / (x1 - x0)))
+    rows = int(np.ceil((top - scene.base) / (y1 - y0)))
+    p = _joined([_block(paper, bottom if b == 0 else inner,
+                        (scene.xmin - x0 + a * (x1 - x0), scene.base + b * (y1 - y0)))
+                 for a in range(cols) for b in range(rows)])
+    seam = _seams(p)
+    m = len(seam["i"])
+    c = {k: np.concatenate([p[k], seam[k]]) for k in seam}
+    xy, rad = p["xy"], p["radius"]
+    ok = (xy[:, 0] - rad > scene.xmin) & (xy[:, 0] + rad < scene.xmax) & (
+        xy[:, 1] < scene.ground_y(xy[:, 0]))
+    keep = ok[c["i"]] & ok[c["j"]]
+    new = np.cumsum(ok) - 1
+    i, j = new[c["i"][keep]], new[c["j"][keep]]
+    flip = i > j  # i < j by the state's rule: the normal turns round (fn, fs do not)
+    sign = np.where(flip, -1.0, 1.0)
+    walls = geoslope.Walls(paper.walls.segments * s, paper.walls.force * 0.0, paper.walls.names)
+    return geoslope.ParticleState(
+        xy=xy[ok], radius=rad[ok], mass=p["mass"][ok], i=np.minimum(i, j), j=np.maximum(i, j),
+        point=c["point"][keep], normal=c["normal"][keep] * sign[:, None], fn=c["fn"][keep],
+        fs=c["fs"][keep], bonded=c["bonded"][keep], nbs=c["nbs"][keep],
+        sbs=c["sbs"][keep], gravity=paper.gravity / s, thickness=paper.thickness,
+        walls=walls, provenance={"source": "benchmarks/scale.py tiled", "scale": s,
+                                 "seam_contacts": int(keep[len(keep) - m:].sum())})
+
+
+def scaled_config(s: float, state_path: Path, outdir: Path) -> dict:
+    """configs/paper-case.yaml scaled by `s`, its source the tiled packing, Bishop alone."""
+    cfg = yaml.safe_load(CONFIG.read_text())
+    sc = cfg["scene"]
+    sc["height"], sc["width"] = sc["height"] * s, sc["width"] * s
+    sc["toe"] = [v * s for v in sc["toe"]]
+    sc["material"]["unit_weight"] = float(sc["material"]["unit_weight"]) / s
+    surf = cfg["surfaces"]
+    for axis in ("x", "y"):
+        surf["centers"][axis] = [v * s for v in surf["centers"][axis]]
+    surf["radii"]["step"] *= s
+    cfg["source"] = {"plugin": "state-file", "path": str(state_path)}
+    cfg["references"] = [{"plugin": "bishop"}]
+    cfg["limits"] = {"particles": 1_000_000}
+    cfg["outputs"] = {"dir": str(outdir), "figures": True, "dpi": 150}
+    return cfg
+
+
+def _hwm_mib() -> float:
+    with open("/proc/self/status") as f:
+        line = next(x for x in f if x.startswith("VmHWM"))
+    return int(line.split()[1]) / 1024
+
+
+@contextmanager
+def measured(rows: list[dict], name: str):
+    """Append {stage, wall, cpu, peak_mib} of the block to `rows`."""
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")  # resets VmHWM to the present RSS
+    t0, c0 = time.perf_counter(), time.process_time()
+    yield
+    rows.append({"stage": name, "wall": time.perf_counter() - t0,
+                 "cpu": time.process_time() - c0, "peak_mib": _hwm_mib()})
+
+
+SHOW = ("import sys; from geoslope.cli import main; code = main(['show', sys.argv[1]]); "
+        "print(open('/proc/self/status').read(), file=sys.stderr); sys.exit(code)")
+
+
+def _show(path: Path) -> dict:
+    """`geoslope show path` in a fresh process: its wall, CPU and peak memory (its own VmHWM:
+    a child's ru_maxrss on Linux counts the parent's memory it forked from)."""
+    t0, before = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
+    proc = subprocess.Popen([sys.executable, "-c", SHOW, str(path)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    _, err = proc.communicate()
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode:
+        raise RuntimeError(f"geoslope show {path} failed ({proc.returncode}): {err[-500:]}")
+    hwm = next(x for x in err.splitlines() if x.startswith("VmHWM"))
+    return {"stage": "show", "wall": time.perf_counter() - t0,
+            "cpu": after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime,
+            "peak_mib": int(hwm.split()[1]) / 1024}
+
+
+def one_size(size: int, paper_path: Path, work: Path) -> dict:
+    """Every stage at `size` particles (this process alone): {particles, contacts, rows}."""
+    from geoslope.io.figures import study_figures
+    from geoslope.io.output import write_results
+    from geoslope.model.outcome import StudyResult
+    from geoslope.study import run
+    from geoslope.study.config import load_study
+    from geoslope.study.workers import evaluate_references
+
+    s = float(np.sqrt(size / PAPER_PARTICLES))
+    work.mkdir(parents=True, exist_ok=True)
+    state_path, cfg_path = work / "state.h5", work / "study.yaml"
+    cfg = scaled_config(s, state_path, work / "out")
+    cfg_path.write_text(yaml.safe_dump(cfg))
+    rows: list[dict] = []
+    paper = geoslope.ParticleState.load(paper_path)
+    scene = load_study(cfg_path, [f"source.path={paper_path}"]).scene
+    with measured(rows, "packing (tiled)"):
+        state = tiled_state(paper, scene, s)
+        state.save(state_path)
+    study = load_study(cfg_path)
+    timings: dict[str, float] = {}
+    surfaces = run.preflight(study)
+    with measured(rows, "graph"):
+        graph = run._graph(study, state, timings)
+    with measured(rows, "sequences"):
+        seqs = run._sequences(study, graph, state, surfaces, timings)
+    with measured(rows, "reduction"):
+        variants = run._reduction(study, graph, state, surfaces, seqs, timings)
+    with measured(rows, "search"):
+        surfaces, seqs, variants, searched = run.search_circles(
+            study, graph, state, surfaces, seqs, variants, timings)
+    with measured(rows, "reference:bishop"):
+        refs = evaluate_references(study, surfaces, state, timings)
+    res = StudyResult(study, state, graph, surfaces, seqs, variants, refs, timings,
+                      run._counts(surfaces, seqs, state, graph), searched=searched)
+    out = work / "out"
+    out.mkdir(exist_ok=True)
+    with measured(rows, "results"):
+        path = write_results(res, out / "results.h5")
+    with measured(rows, "figures"):
+        study_figures(res, out, dpi=150)
+    rows.append(_show(path))
+    return {"size": size, "particles": state.n_particles, "contacts": state.n_contacts,
+            "surfaces": len(surfaces), "fs": variants[0].fs_min,
+            "bishop": refs["bishop"].fs_min, "results_mib": path.stat().st_size / 2**20,
+            "rows": rows}
+
+
+def paper_packing(path: Path | None) -> Path:
+    """The paper packing to tile: `path`, else analysis_speed.py's cache (built once)."""
+    if path is not None:
+        return path
+    if not CACHE.exists():
+        subprocess.run([sys.executable, str(ROOT / "benchmarks" / "analysis_speed.py"),
+                        "--repeat", "1"], check=True)
+    return CACHE
+
+
+def slopes(results: list[dict]) -> dict[str, float]:
+    """Stage -> least-squares slope of log(wall) on log(particles)."""
+    n = np.log([r["particles"] for r in results])
+    out = {}
+    for name in [row["stage"] for row in results[0]["rows"]]:
+        t = [next(x["wall"] for x in r["rows"] if x["stage"] == name) for r in results]
+        out[name] = float(np.polyfit(n, np.log(t), 1)[0]) if len(results) > 1 else np.nan
+    return out
+
+
+def table(results: list[dict]) -> str:
+    """The markdown table: size, stage, wall, CPU, peak MiB, and each stage's slope."""
+    fit = slopes(results)
+    lines = ["| particles | contacts | stage | wall (s) | CPU (s) | peak (MiB) | slope |",
+             "|---:|---:|---|---:|---:|---:|---:|"]
+    for r in results:
+        for x in r["rows"]:
+            lines.append(f"| {r['particles']:,} | {r['contacts']:,} | {x['stage']} | "
+                         f"{x['wall']:.2f} | {x['cpu']:.2f} | {x['peak_mib']:.0f} | "
+                         f"{fit[x['stage']]:.2f} |")
+    lines += ["", "| particles | surfaces | graph FS | Bishop | results.h5 (MiB) |",
+              "|---:|---:|---:|---:|---:|"]
+    lines += [f"| {r['particles']:,} | {r['surfaces']} | {r['fs']:.3f} | {r['bishop']:.3f} | "
+              f"{r['results_mib']:.1f} |" for r in results]
+    return "\n".join(lines)
+
+
+def plot(results: list[dict], path: Path) -> None:
+    """Log-log wall time of each stage against the particle count, with N and N log N."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = np.array([r["particles"] for r in results], float)
+    fit = slopes(results)
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for name in fit:
+        t = [next(x["wall"] for x in r["rows"] if x["stage"] == name) for r in results]
+        ax.loglog(n, t, "o-", label=f"{name} (slope {fit[name]:.2f})")
+    ref = n / n[0]
+    ax.loglog(n, ref, "k:", lw=1, label="∝ N (from 1 s)")
+    ax.loglog(n, ref * np.log(n) / np.log(n[0]), "k--", lw=1, label="∝ N log N (from 1 s)")
+    ax.set_xlabel("particles")
+    ax.set_ylabel("wall time (s)")
+    ax.set_title("geoslope analysis stages against packing size")
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sizes", type=int, nargs="+", default=[5000, 50000, 200000])
+    ap.add_argument("--state", type=Path, help="the paper packing to tile (state.h5)")
+    ap.add_argument("--out", type=Path, help="work folder (default: a temporary one)")
+    ap.add_argument("--plot", type=Path, help="write the log-log plot here (PNG)")
+    ap.add_argument("--json", action="store_true", help="print the measurements as JSON")
+    ap.add_argument("--one", type=int, help=argparse.SUPPRESS)  # a size, in this process
+    args = ap.parse_args()
+    paper = paper_packing(args.state)
+    out = args.out or Path(tempfile.mkdtemp(prefix="geoslope-scale-"))
+    if args.one:
+        print(json.dumps(one_size(args.one, paper, out / str(args.one))))
+        return
+    results = []
+    for size in [max(500, min(args.sizes) // 10), *args.sizes]:  # the first: warm-up
+        proc = subprocess.run([sys.executable, __file__, "--one", str(size), "--state",
+                               str(paper), "--out", str(out)], check=True,
+                              capture_output=True, text=True)
+        results.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+        print(f"{size}: {results[-1]['particles']} particles, "
+              f"{sum(x['wall'] for x in results[-1]['rows']):.1f} s", file=sys.stderr)
+    results = results[1:]
+    load = os.getloadavg()
+    if args.json:
+        print(json.dumps(results))
+    else:
+        print(table(results))
+        print(f"\nload average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; {os.cpu_count()} "
+              f"cores; work folder {out}")
+    if args.plot:
+        plot(results, args.plot)
+
+
+if __name__ == "__main__":
+    main()
