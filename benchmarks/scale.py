@@ -232,6 +232,62 @@ def one_size(size: int, paper_path: Path, work: Path) -> dict:
             "rows": rows}
 
 
+LIGGGHTS_STEPS_5K = (48_000, 16_000)
+"""Steps of the paper case's full liggghts-run (seed 1, 5112 particles; docs/liggghts.md, "At
+the full size"): before the cut (fill and cohesion stages), after it. A full run at N
+particles is extrapolated as these × sqrt(N / 5112) (dt ∝ r, H / r ∝ sqrt(N))."""
+
+
+def liggghts_cost(size: int, steps: int, work: Path) -> dict:
+    """`steps` steps of each settling stage of the liggghts-run deck of the scaled scene on
+    2 ranks (the fill, its cohesion stage, the cut, the equilibrium: unsettled), then the
+    import of its dumps: loop time per step, LIGGGHTS' memory, the import's time and peak,
+    and the extrapolated full run."""
+    import re
+
+    from geoslope_liggghts.deck import FILES, write_deck
+    from geoslope_liggghts.importer import Liggghts, LiggghtsParams
+    from geoslope_liggghts.mpi import mpi_env, mpirun_command, run_logged
+    from geoslope_liggghts.run import LiggghtsRun, LiggghtsRunParams
+
+    from geoslope.study.config import load_study
+
+    s = float(np.sqrt(size / PAPER_PARTICLES))
+    folder = work / f"liggghts-{size}"
+    folder.mkdir(parents=True, exist_ok=True)
+    cfg = scaled_config(s, folder / "none.h5", folder)
+    cfg["scene"]["material"]["unit_weight"] *= s  # the real slope: LIGGGHTS' own gravity
+    cfg["source"] = {"plugin": "liggghts-run", "ranks": 2}
+    (folder / "study.yaml").write_text(yaml.safe_dump(cfg))
+    scene = load_study(folder / "study.yaml").scene
+    src = LiggghtsRun(LiggghtsRunParams(ranks=2, chunk=steps, max_chunks=1))
+    (folder / "in.deck").write_text(write_deck(scene, src.deck_inputs(), 1))
+    t0, ru0 = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
+    lines = run_logged(mpirun_command(2, "liggghts", Path("in.deck"),
+                                      mpirun_args=src.params.mpirun_args), folder,
+                       lambda line: None, mpi_env())
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    text = "\n".join(lines)
+    loops = [(float(a), int(b), int(c)) for a, b, c in re.findall(
+        r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+)", text)
+        if int(b) > 0]
+    mem = [float(x) for x in re.findall(r"Memory usage per processor = ([0-9.eE+-]+)", text)]
+    rows: list[dict] = []
+    with measured(rows, "import"):
+        state = Liggghts(LiggghtsParams(atoms=folder / FILES["atoms"],
+                                        pairs=folder / FILES["pairs"],
+                                        script=folder / "in.deck")).load(scene, 1)
+    per_step = [t / n for t, n, _ in loops]
+    before, after_cut = (n * np.sqrt(state.n_particles / 5112) for n in LIGGGHTS_STEPS_5K)
+    return {"size": size, "particles": state.n_particles, "fill_atoms": loops[0][2],
+            "steps": sum(n for _, n, _ in loops), "wall": time.perf_counter() - t0,
+            "cpu": ru1.ru_utime + ru1.ru_stime - ru0.ru_utime - ru0.ru_stime,
+            "s_per_step_fill": per_step[0], "s_per_step_slope": per_step[-1],
+            "memory_mib_2_ranks": 2 * max(mem, default=float("nan")),
+            "import": rows[0], "full_steps": before + after_cut,
+            "full_wall_h": (before * per_step[0] + after_cut * per_step[-1]) / 3600}
+
+
 def paper_packing(path: Path | None) -> Path:
     """The paper packing to tile: `path`, else analysis_speed.py's cache (built once)."""
     if path is not None:

@@ -63,3 +63,30 @@ def test_existing_results_survive_a_failed_rewrite(tmp_path):
             h5.attrs["fs_min"] = 9.0
             raise RuntimeError("crash")
     assert results.load_results(target).fs_min == 1.25
+
+
+def test_large_datasets_are_chunked_by_rows_and_compressed_and_read_back(tmp_path):
+    """A state of many particles: its per-particle and per-contact arrays are chunked by
+    whole rows, shuffled and gzipped, smaller than raw, and read back exactly."""
+    import h5py
+
+    n = 50_000
+    rng = np.random.default_rng(1)
+    xy = rng.random((n, 2)) * 100.0
+    i = np.arange(n - 1)
+    state = geoslope.ParticleState(xy=xy, radius=np.full(n, 0.05), mass=np.ones(n), i=i,
+                                   j=i + 1, normal=np.tile([1.0, 0.0], (n - 1, 1)),
+                                   fn=rng.random(n - 1))
+    path = tmp_path / "state.h5"
+    state.save(path)
+    with h5py.File(path) as h5:
+        for name in ("state/xy", "contacts/fn", "contacts/i", "contacts/normal"):
+            ds = h5[name]
+            assert ds.compression == "gzip" and ds.shuffle, name
+            assert ds.chunks[1:] == ds.shape[1:] and ds.chunks[0] < ds.shape[0], name
+            assert ds.id.get_storage_size() < ds.nbytes, name  # compressed: smaller than raw
+        assert h5["state/radius"].id.get_storage_size() < 0.05 * h5["state/radius"].nbytes
+    back = geoslope.ParticleState.load(path)
+    np.testing.assert_array_equal(back.xy, xy)
+    np.testing.assert_array_equal(back.fn, state.fn)
+    np.testing.assert_array_equal(back.j, state.j)
