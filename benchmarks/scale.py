@@ -227,7 +227,9 @@ def one_size(size: int, paper_path: Path, work: Path) -> dict:
         study_figures(res, out, dpi=150)
     rows.append(_show(path))
     return {"size": size, "particles": state.n_particles, "contacts": state.n_contacts,
-            "surfaces": len(surfaces), "fs": variants[0].fs_min,
+            "surfaces": len(surfaces), "searched": int(searched.sum()),
+            "mean_sequence": float(np.mean([len(q) for q in seqs if q.valid])),
+            "fs": variants[0].fs_min,
             "bishop": refs["bishop"].fs_min, "results_mib": path.stat().st_size / 2**20,
             "rows": rows}
 
@@ -298,35 +300,48 @@ def paper_packing(path: Path | None) -> Path:
     return CACHE
 
 
-def slopes(results: list[dict]) -> dict[str, float]:
-    """Stage -> least-squares slope of log(wall) on log(particles)."""
+def slopes(results: list[dict], key: str = "cpu") -> dict[str, float]:
+    """Stage -> least-squares slope of log(`key`: "cpu" or "wall") on log(particles)."""
     n = np.log([r["particles"] for r in results])
     out = {}
     for name in [row["stage"] for row in results[0]["rows"]]:
-        t = [next(x["wall"] for x in r["rows"] if x["stage"] == name) for r in results]
+        t = [next(x[key] for x in r["rows"] if x["stage"] == name) for r in results]
         out[name] = float(np.polyfit(n, np.log(t), 1)[0]) if len(results) > 1 else np.nan
     return out
 
 
 def table(results: list[dict]) -> str:
-    """The markdown table: size, stage, wall, CPU, peak MiB, and each stage's slope."""
-    fit = slopes(results)
-    lines = ["| particles | contacts | stage | wall (s) | CPU (s) | peak (MiB) | slope |",
-             "|---:|---:|---|---:|---:|---:|---:|"]
+    """The markdown table: size, stage, wall, CPU, peak MiB, each stage's slopes."""
+    cpu, wall = slopes(results), slopes(results, "wall")
+    lines = ["| particles | contacts | stage | wall (s) | CPU (s) | peak (MiB) | slope CPU | "
+             "slope wall |", "|---:|---:|---|---:|---:|---:|---:|---:|"]
     for r in results:
         for x in r["rows"]:
             lines.append(f"| {r['particles']:,} | {r['contacts']:,} | {x['stage']} | "
                          f"{x['wall']:.2f} | {x['cpu']:.2f} | {x['peak_mib']:.0f} | "
-                         f"{fit[x['stage']]:.2f} |")
-    lines += ["", "| particles | surfaces | graph FS | Bishop | results.h5 (MiB) |",
-              "|---:|---:|---:|---:|---:|"]
-    lines += [f"| {r['particles']:,} | {r['surfaces']} | {r['fs']:.3f} | {r['bishop']:.3f} | "
+                         f"{cpu[x['stage']]:.2f} | {wall[x['stage']]:.2f} |")
+    lines += ["", "| particles | surfaces (searched) | mean sequence (edges) | graph FS | "
+              "Bishop | results.h5 (MiB) |", "|---:|---:|---:|---:|---:|---:|"]
+    lines += [f"| {r['particles']:,} | {r['surfaces']} ({r['searched']}) | "
+              f"{r['mean_sequence']:.0f} | {r['fs']:.3f} | {r['bishop']:.3f} | "
               f"{r['results_mib']:.1f} |" for r in results]
     return "\n".join(lines)
 
 
+def liggghts_table(rows: list[dict]) -> str:
+    """The LIGGGHTS table: per-step cost, memory, the import, the extrapolated full run."""
+    lines = ["| scene for | fill atoms | s/step fill | s/step slope | LIGGGHTS MiB (2 ranks) | "
+             "import s (CPU) | import MiB | full run steps | full run h (2 ranks, wall) |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines += [f"| {r['size']:,} | {r['fill_atoms']:,} | {r['s_per_step_fill']:.4f} | "
+              f"{r['s_per_step_slope']:.4f} | {r['memory_mib_2_ranks']:.0f} | "
+              f"{r['import']['cpu']:.1f} | {r['import']['peak_mib']:.0f} | "
+              f"{r['full_steps']:,.0f} | {r['full_wall_h']:.2f} |" for r in rows]
+    return "\n".join(lines)
+
+
 def plot(results: list[dict], path: Path) -> None:
-    """Log-log wall time of each stage against the particle count, with N and N log N."""
+    """Log-log CPU time of each stage against the particle count, with N and N log N."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -336,13 +351,13 @@ def plot(results: list[dict], path: Path) -> None:
     fit = slopes(results)
     fig, ax = plt.subplots(figsize=(7, 5))
     for name in fit:
-        t = [next(x["wall"] for x in r["rows"] if x["stage"] == name) for r in results]
+        t = [next(x["cpu"] for x in r["rows"] if x["stage"] == name) for r in results]
         ax.loglog(n, t, "o-", label=f"{name} (slope {fit[name]:.2f})")
     ref = n / n[0]
     ax.loglog(n, ref, "k:", lw=1, label="∝ N (from 1 s)")
     ax.loglog(n, ref * np.log(n) / np.log(n[0]), "k--", lw=1, label="∝ N log N (from 1 s)")
     ax.set_xlabel("particles")
-    ax.set_ylabel("wall time (s)")
+    ax.set_ylabel("CPU time (s)")
     ax.set_title("geoslope analysis stages against packing size")
     ax.legend(fontsize=7, ncol=2)
     ax.grid(True, which="both", alpha=0.3)
@@ -359,6 +374,8 @@ def main() -> None:
     ap.add_argument("--out", type=Path, help="work folder (default: a temporary one)")
     ap.add_argument("--plot", type=Path, help="write the log-log plot here (PNG)")
     ap.add_argument("--json", action="store_true", help="print the measurements as JSON")
+    ap.add_argument("--liggghts-steps", type=int, default=0, help="also run each size's "
+                    "liggghts-run deck on 2 ranks for this many steps a stage (0: not)")
     ap.add_argument("--one", type=int, help=argparse.SUPPRESS)  # a size, in this process
     args = ap.parse_args()
     paper = paper_packing(args.state)
@@ -375,11 +392,15 @@ def main() -> None:
         print(f"{size}: {results[-1]['particles']} particles, "
               f"{sum(x['wall'] for x in results[-1]['rows']):.1f} s", file=sys.stderr)
     results = results[1:]
+    lig = [liggghts_cost(size, args.liggghts_steps, out) for size in args.sizes
+           if args.liggghts_steps]
     load = os.getloadavg()
     if args.json:
-        print(json.dumps(results))
+        print(json.dumps({"analysis": results, "liggghts": lig}))
     else:
         print(table(results))
+        if lig:
+            print("\n" + liggghts_table(lig))
         print(f"\nload average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; {os.cpu_count()} "
               f"cores; work folder {out}")
     if args.plot:

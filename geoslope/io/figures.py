@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
-from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm  # noqa: E402
+from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm, to_rgba  # noqa: E402
 
 from geoslope.method.fs_map import FS_CLASSES  # noqa: E402
 
@@ -34,12 +34,14 @@ def plot_packing(ax, state, highlight=None, face="#c8c8c8", edge="#8a8a8a",
     `highlight` (N,) bool colours a subset (e.g. the sliding mass); `values` (N,)
     colours every disk through `cmap` and `norm` instead.
     """
-    colours = np.array([face] * state.n_particles, dtype=object)
+    colours = np.tile(to_rgba(face), (state.n_particles, 1))
     if highlight is not None:
-        colours[np.asarray(highlight, bool)] = highlight_face
+        colours[np.asarray(highlight, bool)] = to_rgba(highlight_face)
     d = 2 * state.radius
+    # one artist for every disk, drawn as an image even in a vector file (200,000 disks)
     disks = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=state.xy,
-                              offset_transform=ax.transData, edgecolors=edge, linewidths=0.2)
+                              offset_transform=ax.transData, edgecolors=edge, linewidths=0.2,
+                              rasterized=True)
     if values is None:
         disks.set_facecolors(colours)
     else:
@@ -89,9 +91,9 @@ def plot_fs_map(ax, graph, vertex_fs, scene, surfaces=(), size=6.0):
     """Void vertices coloured by FS class; returns the scatter (for a colour bar)."""
     xy = graph.vertex_xy
     ok = np.isfinite(vertex_fs) & np.all(np.isfinite(xy), axis=1)
-    ax.scatter(xy[~ok, 0], xy[~ok, 1], s=size * 0.4, c="#dddddd", lw=0)
+    ax.scatter(xy[~ok, 0], xy[~ok, 1], s=size * 0.4, c="#dddddd", lw=0, rasterized=True)
     sc = ax.scatter(xy[ok, 0], xy[ok, 1], s=size, c=vertex_fs[ok], cmap=FS_CMAP, norm=FS_NORM,
-                    lw=0)
+                    lw=0, rasterized=True)
     _ground(ax, scene)
     for surf, style in surfaces:
         plot_surface(ax, surf, scene, **style)
@@ -372,9 +374,11 @@ def _difference_maps(res, rows: list[dict], outdir: Path, dpi: int) -> Path:
     sc = None
     for ax, v, row, (both, d) in zip(axes.ravel(), others, rows[1:], diffs, strict=False):
         one = np.isfinite(v.vertex_fs) != np.isfinite(base.vertex_fs)
-        ax.scatter(xy[~both & ~one, 0], xy[~both & ~one, 1], s=1.5, c="#dddddd", lw=0)
-        ax.scatter(xy[one, 0], xy[one, 1], s=4, c="k", lw=0)
-        sc = ax.scatter(xy[both, 0], xy[both, 1], s=5, c=d[both], cmap="RdBu", norm=norm, lw=0)
+        ax.scatter(xy[~both & ~one, 0], xy[~both & ~one, 1], s=1.5, c="#dddddd", lw=0,
+                   rasterized=True)
+        ax.scatter(xy[one, 0], xy[one, 1], s=4, c="k", lw=0, rasterized=True)
+        sc = ax.scatter(xy[both, 0], xy[both, 1], s=5, c=d[both], cmap="RdBu", norm=norm, lw=0,
+                        rasterized=True)
         _ground(ax, res.study.scene)
         mean = "-" if not np.isfinite(row["dfs_mean"]) else f"{row['dfs_mean']:+.3f}"
         ax.set_title(f"{v.name} − {base.name}\nmean ΔFS {mean}, {row['fell']} fell, "
