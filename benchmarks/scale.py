@@ -2,7 +2,7 @@
 particles, with the log-log slope of each stage.
 
     python benchmarks/scale.py [--sizes 5000 50000 200000] [--state PATH] [--out DIR]
-        [--plot docs/img/scale.png] [--json]
+        [--plot docs/img/scale.png] [--json] [--liggghts-steps N]
 
 The packings are the paper case's settled packing (``--state``: a ``state.h5`` or results
 file of ``configs/paper-case.yaml``; default: benchmarks/analysis_speed.py's cache) tiled into
@@ -23,7 +23,14 @@ the stage's start through /proc/self/clear_refs). Stages: graph, sequences, redu
 (weights, strength reduction, FS map), search, reference:bishop, results (writing
 results.h5), figures, show (``geoslope show`` in a fresh process: its own wall, CPU, peak).
 Numba kernels are compiled by a warm-up at ≈1/10 of the smallest size first. The slope of
-each stage is the least-squares fit of log(wall) on log(particles).
+each stage is the least-squares fit of log(CPU) (and of log(wall)) on log(particles).
+
+``--liggghts-steps N`` then writes the liggghts-run deck of each size's scene (the real
+scaled slope, its own gravity) and runs N steps of each of its stages on 2 MPI ranks (the
+fill, the cohesion stage, the cut, the equilibrium: far from rest), then imports the dumps:
+seconds per step before and after the cut, LIGGGHTS' memory, the import's time and peak,
+and the full run extrapolated from the paper case's measured step counts (`LIGGGHTS_STEPS_5K`
+× sqrt(N / 5112)) at the measured cost per step.
 """
 
 from __future__ import annotations
@@ -290,6 +297,40 @@ def liggghts_cost(size: int, steps: int, work: Path) -> dict:
             "full_wall_h": (before * per_step[0] + after_cut * per_step[-1]) / 3600}
 
 
+NUMBA_STEPS_5K = (8_400, 32_200)
+"""Steps of the paper case's numba-dem packing (seed 1, 4976 particles, its provenance):
+the radius expansion (fixed: 80 stages of 100 steps and the unloading), the settling and
+the equilibrium (27,000 + 5,200, extrapolated × sqrt(N / 4976))."""
+
+
+def numba_cost(size: int, steps: int, work: Path, paper: geoslope.ParticleState,
+               threads: int) -> dict:
+    """`steps` steps of numba-dem on `threads` threads on the tiled packing of `size` (built
+    by `one_size` in `work`), the paper packing's micro parameters, under gravity: seconds
+    per step, the model's peak memory, and the full packing extrapolated."""
+    from geoslope_dem.engine.model import DemModel, Physics
+
+    state = geoslope.ParticleState.load(work / str(size) / "state.h5")
+    prov = paper.provenance
+    physics = Physics(kn=prov["kn"], ks=prov["ks"], friction=prov["friction"],
+                      wall_kn=prov["kn"], wall_ks=prov["ks"], wall_friction=prov["friction"],
+                      damping=prov["damping"], density=2170.0)
+    rows: list[dict] = []
+    with measured(rows, "numba-dem"):
+        model = DemModel(state.xy, state.radius, physics, state.walls.segments,
+                         state.walls.names, gravity=(0.0, -9.81), threads=threads)
+        model.cycle(10, strict=False)  # compiled, lists built
+        t0, c0 = time.perf_counter(), time.process_time()
+        model.cycle(steps, strict=False)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    fixed, grows = NUMBA_STEPS_5K
+    full = fixed + grows * np.sqrt(state.n_particles / 4976)
+    return {"size": size, "particles": state.n_particles, "steps": steps, "threads": threads,
+            "s_per_step": wall / steps, "cpu_per_step": cpu / steps,
+            "peak_mib": rows[0]["peak_mib"], "full_steps": full,
+            "full_wall_h": full * wall / steps / 3600}
+
+
 def paper_packing(path: Path | None) -> Path:
     """The paper packing to tile: `path`, else analysis_speed.py's cache (built once)."""
     if path is not None:
@@ -340,6 +381,17 @@ def liggghts_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def numba_table(rows: list[dict]) -> str:
+    """The numba-dem table: per-step cost, memory, the extrapolated packing."""
+    lines = ["| particles | threads | s/step (wall) | CPU s/step | peak MiB | full packing "
+             "steps | full packing h (wall) |", "|---:|---:|---:|---:|---:|---:|---:|"]
+    lines += [f"| {r['particles']:,} | {r['threads']} | {r['s_per_step']:.4f} | "
+              f"{r['cpu_per_step']:.4f} | "
+              f"{r['peak_mib']:.0f} | {r['full_steps']:,.0f} | {r['full_wall_h']:.2f} |"
+              for r in rows]
+    return "\n".join(lines)
+
+
 def plot(results: list[dict], path: Path) -> None:
     """Log-log CPU time of each stage against the particle count, with N and N log N."""
     import matplotlib
@@ -376,6 +428,10 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print the measurements as JSON")
     ap.add_argument("--liggghts-steps", type=int, default=0, help="also run each size's "
                     "liggghts-run deck on 2 ranks for this many steps a stage (0: not)")
+    ap.add_argument("--numba-steps", type=int, default=0, help="also run numba-dem for this "
+                    "many steps on each size's packing (0: not)")
+    ap.add_argument("--numba-threads", type=int, nargs="+", default=[1, 2],
+                    help="numba-dem's thread counts for --numba-steps")
     ap.add_argument("--one", type=int, help=argparse.SUPPRESS)  # a size, in this process
     args = ap.parse_args()
     paper = paper_packing(args.state)
@@ -394,13 +450,17 @@ def main() -> None:
     results = results[1:]
     lig = [liggghts_cost(size, args.liggghts_steps, out) for size in args.sizes
            if args.liggghts_steps]
+    dem = [numba_cost(size, args.numba_steps, out, geoslope.ParticleState.load(paper), threads)
+           for size in args.sizes for threads in args.numba_threads if args.numba_steps]
     load = os.getloadavg()
     if args.json:
-        print(json.dumps({"analysis": results, "liggghts": lig}))
+        print(json.dumps({"analysis": results, "liggghts": lig, "numba": dem}))
     else:
         print(table(results))
         if lig:
             print("\n" + liggghts_table(lig))
+        if dem:
+            print("\n" + numba_table(dem))
         print(f"\nload average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; {os.cpu_count()} "
               f"cores; work folder {out}")
     if args.plot:
