@@ -242,16 +242,23 @@ def one_size(size: int, paper_path: Path, work: Path) -> dict:
 
 
 LIGGGHTS_STEPS_5K = (48_000, 16_000)
-"""Steps of the paper case's full liggghts-run (seed 1, 5112 particles; docs/liggghts.md, "At
-the full size"): before the cut (fill and cohesion stages), after it. A full run at N
-particles is extrapolated as these × sqrt(N / 5112) (dt ∝ r, H / r ∝ sqrt(N))."""
+"""Steps of the paper case's full liggghts-run (seed 1, 5112 particles, 7844 in the fill;
+its log, docs/liggghts.md "At the full size"): before the cut (fill and cohesion stages),
+after it. A full run of the scene scaled by s is extrapolated as these × s (dt ∝ r, the
+heights ∝ s), the fill's atoms and the slope's 5112 s² particles."""
+
+
+def _atom_steps(s: float, fill_atoms: int) -> float:
+    """Atom-steps of a full liggghts-run of the scene scaled by `s` (`LIGGGHTS_STEPS_5K`)."""
+    before, after = LIGGGHTS_STEPS_5K
+    return s * (before * fill_atoms + after * 5112 * s * s)
 
 
 def liggghts_cost(size: int, steps: int, work: Path) -> dict:
     """`steps` steps of each settling stage of the liggghts-run deck of the scaled scene on
-    2 ranks (the fill, its cohesion stage, the cut, the equilibrium: unsettled), then the
-    import of its dumps: loop time per step, LIGGGHTS' memory, the import's time and peak,
-    and the extrapolated full run."""
+    2 ranks (the fill, its cohesion stage, the cut, the equilibrium: far from rest), then
+    the import of its dumps: CPU per atom-step, LIGGGHTS' memory, the import's time and
+    peak, and the atom-steps of a full run (`_atom_steps`)."""
     import re
 
     from geoslope_liggghts.deck import FILES, write_deck
@@ -286,15 +293,29 @@ def liggghts_cost(size: int, steps: int, work: Path) -> dict:
         state = Liggghts(LiggghtsParams(atoms=folder / FILES["atoms"],
                                         pairs=folder / FILES["pairs"],
                                         script=folder / "in.deck")).load(scene, 1)
-    per_step = [t / n for t, n, _ in loops]
-    before, after_cut = (n * np.sqrt(state.n_particles / 5112) for n in LIGGGHTS_STEPS_5K)
-    return {"size": size, "particles": state.n_particles, "fill_atoms": loops[0][2],
-            "steps": sum(n for _, n, _ in loops), "wall": time.perf_counter() - t0,
-            "cpu": ru1.ru_utime + ru1.ru_stime - ru0.ru_utime - ru0.ru_stime,
-            "s_per_step_fill": per_step[0], "s_per_step_slope": per_step[-1],
+    cpu = ru1.ru_utime + ru1.ru_stime - ru0.ru_utime - ru0.ru_stime
+    atom_steps = sum(n * a for _, n, a in loops)
+    return {"size": size, "scale": s, "fill_atoms": loops[0][2], "cut_particles":
+            state.n_particles, "steps": sum(n for _, n, _ in loops),
+            "wall": time.perf_counter() - t0, "cpu": cpu, "cpu_per_atom_step": cpu / atom_steps,
+            "wall_per_atom_step": sum(t for t, _, _ in loops) / atom_steps,
             "memory_mib_2_ranks": 2 * max(mem, default=float("nan")),
-            "import": rows[0], "full_steps": before + after_cut,
-            "full_wall_h": (before * per_step[0] + after_cut * per_step[-1]) / 3600}
+            "import": rows[0], "full_atom_steps": _atom_steps(s, loops[0][2])}
+
+
+def extrapolated(rows: list[dict], reference: Path | None) -> None:
+    """Each row's full run in CPU hours: its atom-steps at the CPU per atom-step of a real
+    full run (`reference`: the results or state file of the paper case's liggghts-run, its
+    provenance cpu_s), × the short runs' measured growth of the cost per atom-step from the
+    smallest size; without `reference`, at the short runs' own cost (an underestimate: the
+    falling fill has few contacts)."""
+    base = rows[0]["cpu_per_atom_step"]
+    rate = base
+    if reference is not None:
+        prov = geoslope.ParticleState.load(reference).provenance
+        rate = prov["cpu_s"] / _atom_steps(1.0, prov["atoms_per_stage"]["settle"][0])
+    for r in rows:
+        r["full_cpu_h"] = r["full_atom_steps"] * rate * r["cpu_per_atom_step"] / base / 3600
 
 
 NUMBA_STEPS_5K = (8_400, 32_200)
@@ -370,14 +391,14 @@ def table(results: list[dict]) -> str:
 
 
 def liggghts_table(rows: list[dict]) -> str:
-    """The LIGGGHTS table: per-step cost, memory, the import, the extrapolated full run."""
-    lines = ["| scene for | fill atoms | s/step fill | s/step slope | LIGGGHTS MiB (2 ranks) | "
-             "import s (CPU) | import MiB | full run steps | full run h (2 ranks, wall) |",
-             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    lines += [f"| {r['size']:,} | {r['fill_atoms']:,} | {r['s_per_step_fill']:.4f} | "
-              f"{r['s_per_step_slope']:.4f} | {r['memory_mib_2_ranks']:.0f} | "
-              f"{r['import']['cpu']:.1f} | {r['import']['peak_mib']:.0f} | "
-              f"{r['full_steps']:,.0f} | {r['full_wall_h']:.2f} |" for r in rows]
+    """The LIGGGHTS table: cost per atom-step, memory, the import, the extrapolated run."""
+    lines = ["| scene for | fill atoms | steps | CPU s | CPU µs/atom-step | LIGGGHTS MiB "
+             "(2 ranks) | import CPU s | import MiB | full run atom-steps | full run CPU h |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines += [f"| {r['size']:,} | {r['fill_atoms']:,} | {r['steps']} | {r['cpu']:.1f} | "
+              f"{1e6 * r['cpu_per_atom_step']:.3f} | {r['memory_mib_2_ranks']:.0f} | "
+              f"{r['import']['cpu']:.2f} | {r['import']['peak_mib']:.0f} | "
+              f"{r['full_atom_steps']:.3g} | {r['full_cpu_h']:.2f} |" for r in rows]
     return "\n".join(lines)
 
 
@@ -428,6 +449,8 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print the measurements as JSON")
     ap.add_argument("--liggghts-steps", type=int, default=0, help="also run each size's "
                     "liggghts-run deck on 2 ranks for this many steps a stage (0: not)")
+    ap.add_argument("--liggghts-reference", type=Path, help="results.h5 of a full "
+                    "liggghts-run of the paper case: its CPU per atom-step extrapolates")
     ap.add_argument("--numba-steps", type=int, default=0, help="also run numba-dem for this "
                     "many steps on each size's packing (0: not)")
     ap.add_argument("--numba-threads", type=int, nargs="+", default=[1, 2],
@@ -450,6 +473,8 @@ def main() -> None:
     results = results[1:]
     lig = [liggghts_cost(size, args.liggghts_steps, out) for size in args.sizes
            if args.liggghts_steps]
+    if lig:
+        extrapolated(lig, args.liggghts_reference)
     dem = [numba_cost(size, args.numba_steps, out, geoslope.ParticleState.load(paper), threads)
            for size in args.sizes for threads in args.numba_threads if args.numba_steps]
     load = os.getloadavg()
