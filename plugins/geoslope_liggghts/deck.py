@@ -20,6 +20,7 @@ The last step writes the atom dump (``atoms.dump``) and the pair dump (``pairs.d
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -45,6 +46,9 @@ class DeckInputs:
     `rolling_friction` (``epsd2``), `cohesion_energy_density` (``sjkr``, 0: none); the
     walls are of the particles' material. `terminal_velocity` (m/s) sets a viscous drag
     (``fix viscous``, zero at rest: it leaves the static forces alone).
+    `settle_softening` f > 1: the first settling (no cohesion) runs with the stiffness (kn,
+    kt or `young`) / f at dt × sqrt(f); the deck's stiffness and dt are restored for the
+    cohesion stage, which settles at them before the cut; 1: one stiffness throughout.
     """
 
     rmin: float
@@ -65,6 +69,7 @@ class DeckInputs:
     chunk: int
     max_chunks: int
     gravity: float = 9.81
+    settle_softening: float = 1.0
 
 
 def prime_at_least(n: int) -> int:
@@ -162,6 +167,22 @@ def _settle(label: str, ratio: float, d: DeckInputs) -> list[str]:
             f"label {label}_done", "variable k delete"]
 
 
+def _soft(d: DeckInputs) -> DeckInputs:
+    """The inputs of the first settling: the stiffness / `settle_softening`. (Not of the
+    cohesion stage: sjkr's pull grows with the overlap, and at a quarter of the stiffness
+    it tore the test scene apart, measured.)"""
+    f = d.settle_softening
+    return dataclasses.replace(d, kn=d.kn / f, kt=d.kt / f, young=d.young / f,
+                               dt=d.dt * math.sqrt(f))
+
+
+def _restored(d: DeckInputs) -> list[str]:
+    """Back to the deck's stiffness and dt (nothing if never softened)."""
+    if d.settle_softening == 1.0:
+        return []
+    return [*_materials(d)[0], f"timestep {d.dt:.6g}"]
+
+
 def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str:
     """The input deck (text) for `scene`; `seed` (>= 0) draws the radii and the jitter.
 
@@ -173,7 +194,8 @@ def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str:
     top = fill + 2.0 * a
     mean_r = 0.5 * (d.rmin + d.rmax)
     seeds = [prime_at_least(15485863 + 1000 * seed), prime_at_least(32452843 + 1000 * seed)]
-    materials, normal = _materials(d)
+    soft = _soft(d)
+    materials, normal = _materials(soft)
     wall = f"wall/gran model {normal} tangential history"
     jitter = 0.2 * (a - 2 * d.rmax)
     lines = [
@@ -183,7 +205,7 @@ def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str:
         "newton off", "communicate single vel yes", "processors * 1 1", "units si",
         f"region domain block {x0:.10g} {x1:.10g} {base:.10g} {top:.10g} -0.5 0.5 units box",
         "create_box 1 domain", f"neighbor {0.2 * d.rmax:.6g} bin", "neigh_modify delay 0",
-        *materials, *_pair_style(d, normal, cohesion=False), f"timestep {d.dt:.6g}",
+        *materials, *_pair_style(d, normal, cohesion=False), f"timestep {soft.dt:.6g}",
         f"fix wb all {wall} primitive type 1 yplane {base:.10g}",
         f"fix wl all {wall} primitive type 1 xplane {x0:.10g}",
         f"fix wr all {wall} primitive type 1 xplane {x1:.10g}",
@@ -202,7 +224,8 @@ def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str:
         "thermo_style custom step atoms c_kin v_ratio cpu", f"thermo {d.chunk}",
         "thermo_modify lost ignore norm no",
         *_settle("settle", 100 * d.ke_tolerance, d),
-        *_pair_style(d, normal, cohesion=True), *_settle("cohesion", 100 * d.ke_tolerance, d),
+        *_restored(d), *_pair_style(d, normal, cohesion=True),
+        *_settle("cohesion", 100 * d.ke_tolerance, d),
         'print "geoslope-stage cut"', *_cut_regions(scene.ground), "delete_atoms region above",
         f"dump dc all custom 1 {FILES['cut']} id x y z radius", "run 0", "undump dc",
         *_settle("equilibrium", d.ke_tolerance, d),

@@ -72,6 +72,10 @@ class LiggghtsRunParams(geoslope.PluginParams):
     terminal_velocity: float = Field(4.0, gt=0, description="viscous drag: the largest "
                                      "fall speed of a mean disk (m/s); none at rest")
     chunk: int = Field(2000, ge=1, description="steps between rest checks")
+    settle_softening: float = Field(1.0, ge=1.0, description="the first settling (no "
+                                    "cohesion) runs with the stiffness / this at dt × its "
+                                    "square root; restored for the cohesion stage before the "
+                                    "cut; 1: one stiffness throughout")
     max_chunks: int = Field(60, ge=1, description="rest checks per stage before giving up")
     bonds: Literal["cohesion", "none"] = Field("cohesion", description="bond rule at import: "
                                                "every contact, NBS = SBS = c·thickness·ℓ")

@@ -1,0 +1,54 @@
+"""The liggghts-run deck's softened first settling (`settle_softening`), as text: no LIGGGHTS
+needed."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from .run_helpers import small_scene, source
+
+
+def _deck(**params) -> tuple[str, object]:
+    from geoslope_liggghts.deck import write_deck
+
+    src = source(**params)
+    d = src.deck_inputs()
+    return write_deck(small_scene(), d, 1), d
+
+
+def _values(deck: str, pattern: str) -> list[tuple[int, float]]:
+    """(line number, value) of every line matching `pattern` (its last number)."""
+    return [(k, float(m.group(1))) for k, line in enumerate(deck.splitlines())
+            if (m := re.search(pattern, line))]
+
+
+def test_one_stiffness_without_softening():
+    deck, d = _deck()
+    assert [v for _, v in _values(deck, r"youngsModulus peratomtype (\S+)")] == [
+        pytest.approx(d.young)]
+    assert [v for _, v in _values(deck, r"^timestep (\S+)")] == [pytest.approx(d.dt, rel=1e-5)]
+
+
+@pytest.mark.parametrize("model, key", [("hertz", "youngsModulus peratomtype"),
+                                        ("hooke", "kn peratomtypepair 1")])
+def test_softened_first_settling_then_the_decks_stiffness_before_cohesion(model, key):
+    deck, d = _deck(model=model, settle_softening=4.0)
+    lines = deck.splitlines()
+    stiff = _values(deck, key + r" (\S+)")
+    steps = _values(deck, r"^timestep (\S+)")
+    full = d.young if model == "hertz" else d.kn
+    assert [v for _, v in stiff] == [pytest.approx(full / 4), pytest.approx(full)]
+    assert [v for _, v in steps] == [pytest.approx(2 * d.dt), pytest.approx(d.dt, rel=1e-5)]
+    settle = lines.index('print "geoslope-stage settle"')
+    cohesion = lines.index('print "geoslope-stage cohesion"')
+    sjkr = next(k for k, line in enumerate(lines) if "cohesion sjkr" in line)
+    # soft before the first settling; restored after it, before sjkr and its settling
+    assert stiff[0][0] < settle and steps[0][0] < settle
+    assert settle < stiff[1][0] < sjkr < cohesion and settle < steps[1][0] < cohesion
+
+
+def test_softening_below_one_is_refused_naming_the_key():
+    with pytest.raises(ValueError, match="settle_softening"):
+        source(settle_softening=0.5)
