@@ -29,7 +29,13 @@ The known FS of each case (`KNOWN`):
 - ``vertical-cut-90``: the log-spiral upper bound (Chen 1975; `geoslope_lem.logspiral`)
   for the c, φ its calibration reached (no φ = 0 calibration: docs/validation.md);
 - ``griffiths-lane-1``: 1.40, the finite-element strength reduction of Griffiths & Lane
-  (1999), example 1 (charts: 1.38; log-spiral 1.368).
+  (1999), example 1 (charts: 1.38; log-spiral 1.368);
+- ``cohesive-cut-90`` (φ = 0: bonded disks made frictionless once bonded): Ns c / (γH),
+  Ns = 3.83 (the log-spiral bound for φ = 0, the circle's; Taylor), c measured by biaxial
+  tests of the same material at 0.05–1.5 × γH/2, three specimen seeds
+  (`cohesive_strength`). Its strength reduction is ``--variant micro:reduce=micro`` (bonds
+  / F: with μp = μ_r = 0 the only strength, c / F); for φ = 0 the gravity increase must
+  give the same F.
 
 One markdown table (stdout, and `--markdown`): per case, size, variant: FS per seed, mean,
 error against the known FS, seed CV, the size-to-size difference (size against the first
@@ -45,6 +51,7 @@ import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -52,12 +59,17 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 KNOWN_DIR = ROOT / "configs" / "known"
-CASES = ("cohesionless-25", "vertical-cut-90", "griffiths-lane-1")
+CASES = ("cohesionless-25", "vertical-cut-90", "griffiths-lane-1", "cohesive-cut-90")
 BASE_SIZE = 20.0
 """H / r̄ of the studies in configs/known/ as written."""
 GRIFFITHS_LANE_FE = 1.40
 """Griffiths & Lane (1999), Géotechnique 49(3), example 1: FE strength reduction FS."""
 PHI_SEEDS = (1, 2, 3)
+COHESIVE_CONFINEMENT = (0.05, 0.25, 0.5, 1.0, 1.5)
+"""σ3 of the biaxial tests of a φ = 0 case's material, × γH/2 of its scene (its own range)."""
+COHESIVE_TOLERANCE = 5e-4
+"""Unbalanced-force ratio of those tests' consolidation: a loose specimen at 0.05 × γH/2
+(1.9 kPa) does not come to 1e-4 within 200,000 steps."""
 DEFAULT_VARIANTS = ("macro:reduce=macro", "micro:reduce=micro")
 """The strength reductions run by default: of the macro strength, and of the micro one."""
 CALIBRATED_FROM = {"vertical-cut-90": "configs/paper-case.yaml"}
@@ -108,6 +120,34 @@ def cohesionless_phi(case: str) -> dict:
     return {"secant": secant, "fits": fits}
 
 
+def cohesive_strength(case: str) -> dict:
+    """c (Pa) of a φ = 0 case's material: biaxial specimens of its micro parameters (radii,
+    kn, bonds at the study's size) consolidated with the run's μp (as the slope settles),
+    bonded, sheared with its layer's μp and μ_r (0), at `COHESIVE_CONFINEMENT` × γH/2, on
+    `PHI_SEEDS`. ``cohesion``: the mean peak (σ1 − σ3) / 2 over every test (the φ = 0 fit);
+    ``seeds``: per seed (that mean, the free fit's c Pa, φ deg and its standard error, disks)."""
+    from geoslope_dem.lab.biaxial import biaxial, specimens
+
+    study = load(case, BASE_SIZE, 1)
+    scene, run = study.scene, study.source.params.run(study.scene)
+    own = run.layers[0]
+    shear = replace(run, physics=replace(run.physics, friction=own.friction,
+                                         rolling_friction=own.rolling_friction))
+    level = 0.5 * scene.material.unit_weight * scene.height
+    ps = [q * level for q in COHESIVE_CONFINEMENT]
+    width = 30 * run.rmax
+    half, seeds = [], []
+    for seed in PHI_SEEDS:
+        spec = specimens(run, ps, width, 2 * width, seed, tol=COHESIVE_TOLERANCE)
+        res = biaxial(shear, run.nbs, run.sbs, ps, width, 2 * width, seed, consolidated=spec,
+                      tol=COHESIVE_TOLERANCE)
+        q = [0.5 * (s1 - s3) for s3, s1 in (t.peak for t in res.tests)]
+        half += q
+        seeds.append((float(np.mean(q)), res.peak.cohesion, res.peak.friction_angle,
+                      res.peak.friction_se, res.n_particles))
+    return {"cohesion": float(np.mean(half)), "seeds": seeds}
+
+
 def known_fs(case: str) -> tuple[float, str]:
     """(known FS, where it comes from) of `case`."""
     study = load(case, BASE_SIZE, 1)
@@ -131,6 +171,19 @@ def known_fs(case: str) -> tuple[float, str]:
         return fs, (f"log-spiral upper bound (Chen 1975) for the calibration's c {c / 1e3:.2f} "
                     f"kPa, φ {phi:.2f}° (for the targets c {m.cohesion / 1e3:g} kPa, φ "
                     f"{m.friction_angle:g}°: {target:.3f})")
+    if case == "cohesive-cut-90":
+        from geoslope_lem.logspiral import log_spiral_fs
+
+        got = cohesive_strength(case)
+        c, h, gamma = got["cohesion"], scene.height, m.unit_weight
+        fs = log_spiral_fs(h, scene_angle(study), c, 0.0, gamma)
+        fits = "; ".join(f"seed {s}: c {c_ / 1e3:.2f} kPa, free fit c {cf / 1e3:.2f} kPa φ "
+                         f"{p:.2f} ± {se:.2f}° ({n} disks)" for s, (c_, cf, p, se, n)
+                         in zip(PHI_SEEDS, got["seeds"], strict=True))
+        return fs, (f"Ns c / (γH), Ns = {fs * gamma * h / c:.3f} (φ = 0: the log-spiral bound "
+                    f"is the circle's; Taylor 3.83), c = {c / 1e3:.2f} kPa the mean (σ1 − σ3) "
+                    f"/ 2 at peak of biaxial tests at σ3 = "
+                    f"{', '.join(f'{q:g}' for q in COHESIVE_CONFINEMENT)} × γH/2 ({fits})")
     if case == "griffiths-lane-1":
         return GRIFFITHS_LANE_FE, "Griffiths & Lane (1999) ex. 1, FE strength reduction"
     raise ValueError(f"--cases: unknown case {case!r}; expected one of {', '.join(CASES)}")

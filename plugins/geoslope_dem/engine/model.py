@@ -414,8 +414,9 @@ class DemModel:
 
         With rolling resistance (μ_r > 0) the provenance records ``rolling_friction`` (the
         largest particle's) and the contacts' rolling moments (on j, N m, CCW > 0) go to
-        ``extras["rolling"]`` (array ``moment``); particles of unequal friction (layers)
-        put theirs in ``extras["particle_friction"]`` (arrays ``friction``,
+        ``extras["rolling"]`` (array ``moment``); particles whose friction is not the
+        physics' (layers; a packing bonded, then made frictionless) put theirs in
+        ``extras["particle_friction"]`` (arrays ``friction``,
         ``rolling_friction`` (N,)); `from_state` restarts with both.
         """
         ov = self.overlaps()
@@ -427,7 +428,8 @@ class DemModel:
         walls = geoslope.Walls(segments=self.seg.copy(), force=self.wall_reactions(),
                                names=list(self.wall_names))
         provenance, extras = dict(provenance), {}
-        if len(self.mu) and (np.ptp(self.mu) > 0.0 or np.ptp(self.mur) > 0.0):
+        if len(self.mu) and (np.any(self.mu != self.physics.friction)
+                             or np.any(self.mur != self.physics.rolling_friction)):
             extras["particle_friction"] = geoslope.ExtraGroup(
                 arrays={"friction": self.mu.copy(), "rolling_friction": self.mur.copy()})
         if len(self.mur) and self.mur.max() > 0.0:
