@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from geoslope_dem.engine.model import DemModel
 from geoslope_dem.lab.biaxial import biaxial, specimens
+from geoslope_dem.lab.box import box_size, box_stresses
 from geoslope_dem.lab.tension import tension_test
 from geoslope_dem.params import DemParams
 
@@ -63,3 +64,12 @@ def test_particle_friction_other_than_the_physics_survives_a_restart(consolidate
     cold.set_particle_friction(0.0, 0.0)
     restarted = DemModel.from_state(cold.to_state({}), model.physics)
     assert np.all(restarted.mu == 0.0) and np.all(restarted.mur == 0.0)
+
+
+def test_specimens_consolidate_anisotropically_at_rest():
+    run = DemParams(friction=0.2).run()
+    (spec,) = specimens(run, [20e3], 1.0, 1.0, seed=3, lateral_ratio=0.4)
+    sxx, syy = box_stresses(spec, *box_size(spec))
+    assert (sxx, syy) == pytest.approx((8e3, 20e3), rel=0.02)
+    with pytest.raises(ValueError, match="lateral_ratio"):
+        specimens(run, [20e3], 1.0, 1.0, seed=3, lateral_ratio=0.0)

@@ -1,8 +1,10 @@
 """Virtual biaxial test: plane-strain compression of a bonded packing.
 
 A `width` × `height` box of the run's micro parameters (`geoslope_dem.lab.box`) is
-consolidated isotropically to the confining pressure σ3 by servo-controlled walls,
-every touching pair is bonded, and the platens (base and lid) then approach at a
+consolidated isotropically to the confining pressure σ3 by servo-controlled walls (or to
+σyy = p, σxx = K p, as a slope is bonded at rest, then unloaded to σxx = σ3 with σyy
+held once bonded: `specimens` lateral_ratio, `biaxial_test` axial), every touching pair
+is bonded, and the platens (base and lid) then approach at a
 constant axial strain per step while the side walls hold σxx = σ3 by servo. Compression
 is positive: σ1 = σyy, σ3 = σxx, deviator q = σ1 − σ3, axial strain εa = 1 − h/h0 from
 the platens, lateral strain εl = 1 − w/w0 from the side walls, volumetric εv = εa + εl.
@@ -90,19 +92,21 @@ def _squeeze(model: DemModel, lateral: float, axial: float) -> None:
 
 
 def _consolidate(model: DemModel, pressure: float, tol: float, max_steps: int,
-                 chunk: int) -> None:
-    """Servo all four walls to σxx = σyy = `pressure` (Pa) within 1 % and the ratio `tol`."""
+                 chunk: int, axial: float | None = None) -> None:
+    """Servo the walls to σxx = `pressure` and σyy = `axial` (Pa; None: `pressure`) within
+    1 % and the ratio `tol`."""
+    axial = pressure if axial is None else axial
     steps, ratio, off = 0, np.inf, np.inf
     while not (off < 0.01 and ratio < tol):
         if steps >= max_steps:
-            test = f"biaxial consolidation to {pressure:g} Pa"
+            test = f"biaxial consolidation to {pressure:g} Pa (σyy {axial:g} Pa)"
             check_converged("unbalanced-force ratio", ratio, tol, max_steps, test)
             check_converged("relative stress error", off, 0.01, max_steps, test)
         w, h = box_size(model)
         sxx, syy = box_stresses(model, w, h)
-        off = max(abs(sxx / pressure - 1.0), abs(syy / pressure - 1.0))
+        off = max(abs(sxx / pressure - 1.0), abs(syy / axial - 1.0))
         _squeeze(model, 0.5 * servo_speed(model, "right", sxx, pressure, h, chunk),
-                 0.5 * servo_speed(model, "lid", syy, pressure, w, chunk))
+                 0.5 * servo_speed(model, "lid", syy, axial, w, chunk))
         ratio = model.cycle(chunk)
         steps += chunk
     _squeeze(model, 0.0, 0.0)
@@ -123,9 +127,14 @@ def _elastic(ds1: np.ndarray, ds3: np.ndarray, exx: np.ndarray,
 
 
 def specimens(run: SlopeRun, pressures: list[float], width: float, height: float, seed: int,
-              tol: float = 1e-4, chunk: int = 20) -> list[DemModel]:
+              tol: float = 1e-4, chunk: int = 20, lateral_ratio: float = 1.0
+              ) -> list[DemModel]:
     """One `width` × `height` m packing of `run` (seeded), consolidated without bonds to each
-    of `pressures` (Pa) by `_consolidate` (at most ``run.max_steps``)."""
+    of `pressures` (Pa, σyy; σxx = `lateral_ratio` × it: 1 isotropic, K0 as a slope is
+    bonded at rest) by `_consolidate` (at most ``run.max_steps``)."""
+    if not 0.0 < lateral_ratio <= 1.0:
+        raise ValueError(f"specimens lateral_ratio: expected 0 < σxx / σyy <= 1, got "
+                         f"{lateral_ratio}")
     model = packed_box(run, width, height, seed)
     model.set_walls(box_segments(0.0, width, 0.0, height, 0.25 * min(width, height)),
                     BOX_WALLS)
@@ -134,7 +143,7 @@ def specimens(run: SlopeRun, pressures: list[float], width: float, height: float
         if not p > 0.0:
             raise ValueError(f"biaxial confining pressure: expected > 0 Pa, got {p}")
         m = copy.deepcopy(model)
-        _consolidate(m, p, tol, run.max_steps, chunk)
+        _consolidate(m, lateral_ratio * p, tol, run.max_steps, chunk, axial=p)
         out.append(m)
     return out
 
@@ -143,13 +152,14 @@ def biaxial_test(specimen: DemModel, confining: float, physics: Physics, nbs: fl
                  sbs: float, max_strain: float = 0.05, inertial_number: float = 1e-4,
                  residual_fraction: float = 0.2, smoothing: float = 0.0025,
                  elastic: float = 0.3, tol: float = 1e-4, max_steps: int = 200_000,
-                 chunk: int = 20) -> BiaxialTest:
+                 chunk: int = 20, axial: float | None = None) -> BiaxialTest:
     """Biaxial test of a copy of `specimen`, consolidated to `confining` (Pa) (`specimens`).
 
     Bonds its touching pairs with `nbs`, `sbs` (N; none if both are 0) — so the bonded
     network does not depend on `physics` —, switches to `physics` (`lab.lab_physics`
     applied), re-consolidates until the stresses are within 1 % and the unbalanced-force
-    ratio below `tol` (at most `max_steps`), then compresses up to `max_strain` at the
+    ratio below `tol` (at most `max_steps`; σyy to `axial` if given, as a slope's face
+    unloads σxx with σyy kept), then compresses up to `max_strain` at the
     axial strain rate ε̇ of the inertial number I = ε̇ d sqrt(ρ / σ3) = `inertial_number`
     (d the mean diameter, ρ the particle density), the side walls' servo updated every
     `chunk` steps. The peak is taken on the records averaged over `smoothing` axial strain; E and
@@ -165,7 +175,7 @@ def biaxial_test(specimen: DemModel, confining: float, physics: Physics, nbs: fl
     model = copy.deepcopy(specimen)
     bonds = model.bond_touching(nbs, sbs) if nbs > 0.0 or sbs > 0.0 else 0
     model.set_physics(lab_physics(physics))
-    _consolidate(model, confining, tol, max_steps, chunk)
+    _consolidate(model, confining, tol, max_steps, chunk, axial=axial)
     strain_rate = inertial_number * model.dt / (2.0 * float(model.rad.mean()) * np.sqrt(
         physics.density / confining))
     broken0 = model.broken
