@@ -42,6 +42,7 @@ def test_bonded_frictionless_envelope_is_flat(consolidated):
         flat.peak.friction_se, rough.peak.friction_se)
 
 
+@pytest.mark.slow
 def test_tension_strength_follows_the_bonds(consolidated):
     run, spec = consolidated
     weak, strong = (tension_test(spec[0], frictionless(run).physics, s, s)
@@ -68,8 +69,8 @@ def test_particle_friction_other_than_the_physics_survives_a_restart(consolidate
 
 def test_specimens_consolidate_anisotropically_at_rest():
     run = DemParams(friction=0.2).run()
-    (spec,) = specimens(run, [20e3], 1.0, 1.0, seed=3, lateral_ratio=0.4)
+    (spec,) = specimens(run, [20e3], 1.0, 1.0, seed=3, lateral_ratio=0.8)
     sxx, syy = box_stresses(spec, *box_size(spec))
-    assert (sxx, syy) == pytest.approx((8e3, 20e3), rel=0.02)
+    assert (sxx, syy) == pytest.approx((16e3, 20e3), rel=0.02)
     with pytest.raises(ValueError, match="lateral_ratio"):
         specimens(run, [20e3], 1.0, 1.0, seed=3, lateral_ratio=0.0)

@@ -39,10 +39,12 @@ class TensionTest:
 def tension_test(specimen: DemModel, physics: Physics, nbs: float, sbs: float,
                  grip: float | None = None, max_strain: float = 0.01,
                  inertial_number: float = 1e-4, smoothing: float = 2.5e-4,
-                 tol: float = 1e-4, max_steps: int = 200_000, chunk: int = 20) -> TensionTest:
+                 tol: float = 1e-4, max_steps: int = 200_000, chunk: int = 1) -> TensionTest:
     """Direct tension test of a copy of `specimen` (a consolidated box): bonds NBS `nbs`,
     SBS `sbs` (N), then `physics` (`lab.lab_physics` applied); grips the particles within
-    `grip` (m; default 2 r_max) of the top and bottom; pulled up to `max_strain`."""
+    `grip` (m; default 2 r_max) of the top and bottom; pulled up to `max_strain`, the grip
+    moved every `chunk` steps (a fixed particle is moved, not accelerated: each move is a
+    jump of ε̇ × chunk × the specimen's length)."""
     if not nbs > 0.0:
         raise ValueError(f"tension test nbs: expected > 0 N (a bonded specimen), got {nbs}")
     model = copy.deepcopy(specimen)
