@@ -246,7 +246,8 @@ def reached(study) -> tuple[float, float]:
 
 def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> dict:
     """Build `case` at `size`, `seed`; run every variant's strength reduction and the gravity
-    increase. Returns {"n": disks, "strength": {label: FS}, "gravity": FS, "seconds": ...}."""
+    increase. Returns {"n": disks, "strength": {label: FS}, "gravity": FS, "seconds": ...,
+    "bond_use": `bond_use`}."""
     from geoslope_dem.params import ReductionParams
     from geoslope_dem.reference.criteria import CRITERIA, bracket
     from geoslope_dem.reference.reduction import reduction_factor
@@ -257,7 +258,8 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
     t0 = time.perf_counter()
     state = study.source.load(scene, seed)
     out = {"case": case, "size": size, "seed": seed, "n": state.n_particles,
-           "build": time.perf_counter() - t0, "strength": {}, "seconds": {}}
+           "build": time.perf_counter() - t0, "strength": {}, "seconds": {},
+           "bond_use": bond_use(state)}
     if state.provenance.get("collapsed"):
         out["collapsed"] = str(state.provenance["collapsed"])
         return out
@@ -301,6 +303,17 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
     out["gravity_note"] = res.notes
     out["seconds"]["gravity"] = time.perf_counter() - t
     return out
+
+
+def bond_use(state) -> list[float]:
+    """[largest bond tension / NBS, largest |shear| / SBS] of the settled packing's bonds
+    (0, 0 without bonds): a bonded cut's F follows its most loaded bond (docs/validation.md,
+    "A purely cohesive cut")."""
+    b = state.bonded
+    if not b.any():
+        return [0.0, 0.0]
+    return [float(np.max(-state.fn[b] / state.nbs[b])), float(np.max(np.abs(state.fs[b])
+                                                                       / state.sbs[b]))]
 
 
 def criteria_brackets(arrays: dict) -> dict[str, list[float]]:
