@@ -34,8 +34,8 @@ The known FS of each case (`KNOWN`):
   Ns = 3.83 (the log-spiral bound for φ = 0, the circle's; Taylor), c measured by biaxial
   tests of the same material at 0.05–1.5 × γH/2, three specimen seeds
   (`cohesive_strength`). Its strength reduction is ``--variant micro:reduce=micro`` (bonds
-  / F: with μp = μ_r = 0 the only strength, c / F); for φ = 0 the gravity increase must
-  give the same F.
+  / F: with μp = μ_r = 0 the only strength, c / F); for φ = 0 the gravity increase would
+  give the same F (measured, it does not: docs/validation.md, "A purely cohesive cut").
 
 One markdown table (stdout, and `--markdown`): per case, size, variant: FS per seed, mean,
 error against the known FS, seed CV, the size-to-size difference (size against the first
@@ -68,8 +68,8 @@ PHI_SEEDS = (1, 2, 3)
 COHESIVE_CONFINEMENT = (0.05, 0.25, 0.5, 1.0, 1.5)
 """σ3 of the biaxial tests of a φ = 0 case's material, × γH/2 of its scene (its own range)."""
 COHESIVE_TOLERANCE = 5e-4
-"""Unbalanced-force ratio of those tests' consolidation: a loose specimen at 0.05 × γH/2
-(1.9 kPa) does not come to 1e-4 within 200,000 steps."""
+"""Unbalanced-force ratio of those tests' consolidation: loose specimens at a few kPa did
+not come to 1e-4 (docs/validation.md, "Macro strength reduction on the known cases")."""
 DEFAULT_VARIANTS = ("macro:reduce=macro", "micro:reduce=micro")
 """The strength reductions run by default: of the macro strength, and of the micro one."""
 CALIBRATED_FROM = {"vertical-cut-90": "configs/paper-case.yaml"}
@@ -130,6 +130,9 @@ def cohesive_strength(case: str) -> dict:
 
     study = load(case, BASE_SIZE, 1)
     scene, run = study.scene, study.source.params.run(study.scene)
+    if len(run.layers) != 1 or run.layers[0].friction is None:
+        raise ValueError(f"configs/known/{case}.yaml: a φ = 0 case needs source.layers with "
+                         "its one layer's friction (and rolling_friction) once bonded")
     own = run.layers[0]
     shear = replace(run, physics=replace(run.physics, friction=own.friction,
                                          rolling_friction=own.rolling_friction))
