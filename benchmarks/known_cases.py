@@ -134,8 +134,10 @@ def cohesive_strength(case: str) -> dict:
         raise ValueError(f"configs/known/{case}.yaml: a φ = 0 case needs source.layers with "
                          "its one layer's friction (and rolling_friction) once bonded")
     own = run.layers[0]
+    rolling = run.physics.rolling_friction if own.rolling_friction is None \
+        else own.rolling_friction
     shear = replace(run, physics=replace(run.physics, friction=own.friction,
-                                         rolling_friction=own.rolling_friction))
+                                         rolling_friction=rolling))
     level = 0.5 * scene.material.unit_weight * scene.height
     ps = [q * level for q in COHESIVE_CONFINEMENT]
     width = 30 * run.rmax
