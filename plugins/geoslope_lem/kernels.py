@@ -36,6 +36,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+import geoslope
+
 from geoslope_lem.flags import (  # noqa: F401  (re-exported for callers of the kernels)
     BISHOP,
     F_HALF_SINE,
@@ -255,8 +257,17 @@ def _add_crossings(xs, m, kind, par, npar, lx, ly, ln):
 
 @njit(cache=True)
 def _dedupe_sorted(xs, m, eps):
-    """Sort xs[:m] in place and drop points closer than eps to their predecessor; new count."""
-    xs[:m] = np.sort(xs[:m])
+    """Sort xs[:m] in place and drop points closer than eps to their predecessor; new count.
+
+    An insertion sort: m is a few dozen points, mostly in order, and np.sort would compile
+    a general sort (and a slice assignment its shape error) into every first run."""
+    for i in range(1, m):
+        v = xs[i]
+        j = i - 1
+        while j >= 0 and xs[j] > v:
+            xs[j + 1] = xs[j]
+            j -= 1
+        xs[j + 1] = v
     k = 1
     for i in range(1, m):
         if xs[i] - xs[k - 1] > eps:
@@ -565,9 +576,8 @@ def solve_surface(kind, par, npar, gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, t
     return fs, flags, lam
 
 
-@njit(cache=True, parallel=True)
-def solve_many(kind, par, npar, gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, tphi,
-               wx, wy, wn, gw, base, crack, zw, nslice, method, ftype, tol, maxit, lam_max):
+def _solve_many(kind, par, npar, gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, tphi,
+                wx, wy, wn, gw, base, crack, zw, nslice, method, ftype, tol, maxit, lam_max):
     """`solve_surface` over S surfaces (kind (S,), par (S, P), npar (S,)): fs, flags, lam (S,)."""
     s = kind.size
     fs = np.empty(s)
@@ -578,3 +588,15 @@ def solve_many(kind, par, npar, gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, tphi
             kind[i], par[i], npar[i], gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, tphi,
             wx, wy, wn, gw, base, crack, zw, nslice, method, ftype, tol, maxit, lam_max)
     return fs, flags, lam
+
+
+# The surfaces are independent, so either gives the same bits. The parallel one costs a third
+# more to compile; `solve_many` compiles it only when it has threads to run it on.
+_solve_parallel = njit(cache=True, parallel=True)(_solve_many)
+_solve_serial = njit(cache=True)(_solve_many)
+
+
+def solve_many(*args):
+    """`_solve_many` on the Numba threads this process may use now (`geoslope.thread_budget`),
+    the serial kernel on one."""
+    return (_solve_parallel if geoslope.thread_budget() > 1 else _solve_serial)(*args)
