@@ -98,7 +98,7 @@ def cmd_run(args) -> int:
     with OutputFolder(outdir, args.study, keep) as folder:  # locked; earlier outputs kept
         note(f"outputs go to {outdir}")
         res = run_study(study, checkpoint=folder.staging / "state.h5" if study.source else None,
-                        surfaces=surfaces, search=plan.search if plan else None)
+                        surfaces=surfaces, search=plan.search if plan else None, warm_up=True)
         if plan is not None:
             res.plan = plan.record()
         written = folder.commit(write_staged(res, folder.staging))

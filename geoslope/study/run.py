@@ -38,7 +38,8 @@ from geoslope.study.calls import (
 )
 from geoslope.study.checks import preflight
 from geoslope.study.config import Study, Variant
-from geoslope.study.workers import SideBySide, evaluate_references, side_by_side
+from geoslope.study.warm_up import WarmUp
+from geoslope.study.workers import SideBySide, evaluate_references, side_by_side, threads_beside
 
 __all__ = ["run_study", "analyse", "search_circles", "scene_references"]
 
@@ -203,7 +204,8 @@ def _counts(surfaces: list[SlipSurface], sequences: list[EdgeSequence],
 
 
 def run_study(study: Study, checkpoint: Path | None = None,
-              surfaces: list[SlipSurface] | None = None, search=None) -> StudyResult:
+              surfaces: list[SlipSurface] | None = None, search=None,
+              warm_up: bool = False) -> StudyResult:
     """Run every stage of a validated study.
 
     `surfaces` are the trial surfaces `preflight` made; without them `preflight`
@@ -214,8 +216,10 @@ def run_study(study: Study, checkpoint: Path | None = None,
     appended to the surfaces (``StudyResult.searched`` flags them). With `checkpoint`, the
     packing is saved there (atomically) as soon as the source stage ends, so a failure in
     a later stage loses no DEM work: rerun with ``source: {plugin: state-file, path:
-    <checkpoint>}``. Results files and figures are written by `geoslope.io.output`. Each
-    stage prints a line (`geoslope.runtime.progress`).
+    <checkpoint>}``. With `warm_up`, the references that need no packing are run once
+    beside the source (`geoslope.study.warm_up`: a first run compiles their kernels on the
+    core the DEM's compilation leaves idle). Results files and figures are written by
+    `geoslope.io.output`. Each stage prints a line (`geoslope.runtime.progress`).
     """
     from geoslope.study.circle_search import all_circles
 
@@ -224,7 +228,12 @@ def run_study(study: Study, checkpoint: Path | None = None,
         surfaces = preflight(study)
     if search is not None and surfaces is not None:
         surfaces = search.starting_set(surfaces)
-    state = _source(study, timings, checkpoint) if study.source is not None else None
+    warm = WarmUp(study, surfaces if warm_up else None, threads_beside(study))
+    try:
+        state = _source(study, timings, checkpoint) if study.source is not None else None
+    except BaseException:
+        warm.close()
+        raise
     # the references on the packing start now if the surfaces are known (not generated
     # from the graph), and run while the analysis does: on the starting surfaces
     apart = (SideBySide(study, surfaces, state) if state is not None and surfaces is not None
@@ -247,9 +256,11 @@ def run_study(study: Study, checkpoint: Path | None = None,
             if study.config.search.enabled and all_circles(surfaces):
                 surfaces, sequences, variants, searched = search_circles(
                     study, graph, state, surfaces, sequences, variants, timings)
+        warm.wait()
         refs = _padded(evaluate_references(study, surfaces, state, timings, apart),
                        len(surfaces))
     finally:
+        warm.close()
         if apart is not None:
             apart.close()
     counts = _counts(surfaces, sequences, state, graph)

@@ -20,7 +20,7 @@ from geoslope.runtime.progress import configure, mode, note, stage, stage_done
 from geoslope.study.calls import evaluate, plugin_label
 from geoslope.study.config import Study
 
-__all__ = ["side_by_side", "SideBySide", "evaluate_references"]
+__all__ = ["side_by_side", "threads_beside", "SideBySide", "evaluate_references"]
 
 _STOP = {signal.SIGINT, signal.SIGTERM}
 
@@ -72,6 +72,23 @@ def side_by_side(study: Study) -> list[str]:
     return [] if alone or shared else names
 
 
+def _shares(references: int, threads: int) -> tuple[int, int, int]:
+    """(workers, threads each, threads left to this process) of `references` side by side."""
+    workers = min(references, threads)
+    each = max(1, threads // workers)
+    return workers, each, max(1, threads - workers * each)
+
+
+def threads_beside(study: Study) -> int:
+    """The Numba threads this process keeps while the study's `side_by_side` references run
+    (all of them if none does)."""
+    import numba
+
+    threads = numba.get_num_threads()
+    together = side_by_side(study)
+    return _shares(len(together), threads)[2] if together else threads
+
+
 class SideBySide:
     """The `side_by_side` references of a study, each in a spawned worker process on an
     equal share of the Numba threads (at most as many at once as threads). They start as
@@ -87,8 +104,7 @@ class SideBySide:
         together = side_by_side(study)
         self.indices = [k for k, ref in enumerate(study.references) if ref.name in together]
         self.threads = numba.get_num_threads()
-        self.workers = min(len(self.indices), self.threads)
-        each = max(1, self.threads // self.workers)
+        self.workers, each, left = _shares(len(self.indices), self.threads)
         note(f"references {', '.join(together)}: side by side in {self.workers} processes ...")
         # spawned, not forked: a threading layer (GNU OpenMP) may not survive a fork
         self.context = multiprocessing.get_context("spawn")
@@ -104,7 +120,7 @@ class SideBySide:
         except BaseException:  # a signal while they start: none is left running
             self.close()
             raise
-        numba.set_num_threads(max(1, self.threads - self.workers * each))
+        numba.set_num_threads(left)
 
     def _start(self) -> None:
         while self.waiting and len(self.running) < self.workers:

@@ -37,7 +37,6 @@ import numpy as np
 from numba import njit, prange
 
 import geoslope
-
 from geoslope_lem.flags import (  # noqa: F401  (re-exported for callers of the kernels)
     BISHOP,
     F_HALF_SINE,
@@ -576,27 +575,30 @@ def solve_surface(kind, par, npar, gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, t
     return fs, flags, lam
 
 
-def _solve_many(kind, par, npar, gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, tphi,
-                wx, wy, wn, gw, base, crack, zw, nslice, method, ftype, tol, maxit, lam_max):
-    """`solve_surface` over S surfaces (kind (S,), par (S, P), npar (S,)): fs, flags, lam (S,)."""
+@njit(cache=True, parallel=True)
+def _solve_parallel(kind, par, npar, *scene):
+    """`solve_surface` over S surfaces (kind (S,), par (S, P), npar (S,)) on the Numba
+    threads, `scene` the rest of its arguments: fs, flags, lam (S,)."""
     s = kind.size
-    fs = np.empty(s)
-    flags = np.empty(s, np.int64)
-    lam = np.empty(s)
+    fs, flags, lam = np.empty(s), np.empty(s, np.int64), np.empty(s)
     for i in prange(s):
-        fs[i], flags[i], lam[i] = solve_surface(
-            kind[i], par[i], npar[i], gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, tphi,
-            wx, wy, wn, gw, base, crack, zw, nslice, method, ftype, tol, maxit, lam_max)
+        fs[i], flags[i], lam[i] = solve_surface(kind[i], par[i], npar[i], *scene)
     return fs, flags, lam
 
 
-# The surfaces are independent, so either gives the same bits. The parallel one costs a third
-# more to compile; `solve_many` compiles it only when it has threads to run it on.
-_solve_parallel = njit(cache=True, parallel=True)(_solve_many)
-_solve_serial = njit(cache=True)(_solve_many)
+@njit(cache=True)
+def _solve_serial(kind, par, npar, *scene):
+    """`_solve_parallel` on one thread: the same bits (the surfaces are independent), a
+    third less to compile. Its own function: Numba's cache keys a function by its name,
+    not by its `parallel` flag."""
+    s = kind.size
+    fs, flags, lam = np.empty(s), np.empty(s, np.int64), np.empty(s)
+    for i in range(s):
+        fs[i], flags[i], lam[i] = solve_surface(kind[i], par[i], npar[i], *scene)
+    return fs, flags, lam
 
 
 def solve_many(*args):
-    """`_solve_many` on the Numba threads this process may use now (`geoslope.thread_budget`),
-    the serial kernel on one."""
+    """`_solve_parallel`, or `_solve_serial` where this process may use one Numba thread now
+    (`geoslope.thread_budget`): a first run compiles only the one it runs."""
     return (_solve_parallel if geoslope.thread_budget() > 1 else _solve_serial)(*args)
