@@ -77,15 +77,14 @@ def _stage_rows(recs: list[dict]) -> list[dict]:
 
 
 def _worker_rows(by_pid: dict[int, list[dict]], main: int) -> list[dict]:
-    """One row a worker process: what it ran (its first progress line), its life, CPU and
-    compile CPU."""
+    """One row a spawned process (its multiprocessing name): its life, CPU, compile CPU."""
     rows = []
     for pid, recs in sorted(by_pid.items()):
         if pid == main or not recs:
             continue
-        first = next((r["message"].strip() for r in recs if r["kind"] == "note"), "(no line)")
+        name = recs[-1].get("name") or "(ended without exit)"
         c = _compiles(recs)
-        rows.append({"process": first.split(":")[0], "pid": pid,
+        rows.append({"process": name, "pid": pid,
                      "wall s": f"{recs[-1]['t'] - recs[0]['t']:.1f}",
                      "CPU s": f"{recs[-1]['cpu']:.1f}",
                      "compile CPU s": f"{sum(x['inclusive_cpu'] for x in c):.1f}",

@@ -79,4 +79,8 @@ if _DIR:
         return module
 
     builtins.__import__ = _import
-    atexit.register(lambda: _write({"kind": "exit"}))
+    def _exit() -> None:
+        mp = sys.modules.get("multiprocessing")
+        _write({"kind": "exit", "name": mp.current_process().name if mp else "MainProcess"})
+
+    atexit.register(_exit)

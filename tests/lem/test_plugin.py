@@ -105,3 +105,28 @@ def test_log_spiral_reference_is_the_bound_and_says_where_it_does_not_apply():
     wet = geoslope.slope_scene(water_table=np.array([[0.0, 5.0], [16.0, 8.0]]))
     res = ref(ref.Params()).evaluate(wet, [], None, 0)
     assert np.isnan(res.fs_min) and "water table" in res.notes
+
+
+@pytest.mark.parametrize("method", ["bishop", "spencer", "janbu"])
+def test_one_thread_and_two_give_the_same_bits(method):
+    """On one Numba thread (a side-by-side study's own process) `solve_many` runs the serial
+    kernel, on two the parallel one: the same FS, flags and λ to the bit."""
+    import numba
+    from geoslope_lem.methods import Solver, evaluate_surfaces
+
+    scene = geoslope.slope_scene()
+    rng = np.random.default_rng(5)
+    circles = [geoslope.CircularSurface((x, y), r) for x, y, r in zip(
+        rng.uniform(2.0, 8.0, 60), rng.uniform(9.0, 13.0, 60), rng.uniform(6.0, 12.0, 60),
+        strict=True)]
+    threads = numba.get_num_threads()
+    runs = []
+    try:
+        for n in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
+            numba.set_num_threads(n)
+            runs.append(evaluate_surfaces(scene, circles, Solver(method=method)))
+    finally:
+        numba.set_num_threads(threads)
+    for a, b in zip(*runs, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert np.isfinite(runs[0][0]).sum() > 20

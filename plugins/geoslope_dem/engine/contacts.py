@@ -239,7 +239,8 @@ def external_rank(n: int, pi, pj, ext) -> np.ndarray:
     for a in range(n):
         _sort_by(idx, erj, ptr[a], ptr[a + 1])
     rank = np.empty(pi.shape[0], np.int64)
-    rank[idx] = np.arange(pi.shape[0])
+    for k in range(idx.shape[0]):  # not rank[idx] = arange: no broadcast shape error to compile
+        rank[idx[k]] = k
     return rank
 
 

@@ -101,6 +101,14 @@ def _advance(x, v, w, rad, mass, inertia, free, x_build, pairs, csr, walls, cf, 
 
 
 @njit(cache=True)
+def _copy_into(dst, src):
+    """``dst[...] = src`` for arrays of one shape, element by element: a slice assignment
+    would compile its broadcast shape error (string formatting) into every first run."""
+    for i in np.ndindex(dst.shape):
+        dst[i] = src[i]
+
+
+@njit(cache=True)
 def run_steps(nsteps, x, v, w, rad, mass, inertia, free, mu, mur, ext, x_build, seg_build,
               skin, pairs, csr, walls, cf, seg, wvel, fsw, fwall, prm, f, mom):
     """Advance `nsteps` steps in place (internal order, `geoslope_dem.engine.contacts`).
@@ -148,8 +156,8 @@ def run_steps(nsteps, x, v, w, rad, mass, inertia, free, mu, mur, ext, x_build, 
             pairs, csr, walls = build_lists(x, rad, ext, seg, skin, (
                 pairs[0], pairs[1], pairs[3], pairs[4], pairs[5], pairs[6], pairs[7]))
             cf = np.empty((pairs[0].shape[0], 2))
-            x_build[:] = x
-            seg_build[:] = seg
+            _copy_into(x_build, x)
+            _copy_into(seg_build, seg)
             wshift = 0.0
             rebuilds += 1
         # arrays passed one by one: numba 0.68 can lose prange writes to tuple members
