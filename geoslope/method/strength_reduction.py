@@ -84,7 +84,6 @@ from geoslope.method.settings import ReductionConfig
 from geoslope.model.edge_sequence import EdgeWeights
 from geoslope.roles.base import READ_ONLY_HINT, FailureCriterion, SofteningLaw, read_only
 from geoslope.runtime.progress import progress_bar
-from geoslope.runtime.threads import thread_budget
 
 __all__ = ["ReductionResult", "reduce_strength", "pack_weights", "ratio_table", "law_ratio"]
 
@@ -307,48 +306,35 @@ def _spread_run_loads(a, b, e1, broken, load, cap):
             load[q] = carried * cap[q] / total_cap if total_cap > 0.0 else carried / (k - start)
 
 
-@numba.njit(cache=True)
-def _advance_one(s, factors, ptr, fixed_point, net_runs, impact, e1, e2pre, e2post, e2fix,
-                 initial, table, src_broken, src_load, broken, load, cap, arrivals, left, right,
-                 slid, engine_broke):
-    """Copy the state of sequence s from src to dst and cascade it at factors[s].
+@numba.njit(cache=True, parallel=True)
+def _advance(seqs, factors, ptr, fixed_point, net_runs, impact, e1, e2pre, e2post, e2fix,
+             initial, table, src_broken, src_load, broken, load, cap, arrivals, left, right, slid,
+             engine_broke):
+    """Copy the state of each sequence in ``seqs`` from src to dst and cascade it at factors[s].
 
     Writes ``slid[s]`` (no intact edge left to take a load) and ``engine_broke[s]``
-    (the state holds a bond broken by the reduction); only sequence s's edges and entries.
+    (the state holds a bond broken by the reduction). The sequences are independent (each
+    writes only its own edges and entries), so they run on the Numba threads.
     """
-    a, b = ptr[s], ptr[s + 1]
-    for k in range(a, b):
-        broken[k] = src_broken[k]
-        load[k] = src_load[k]
-    t0 = a + s  # sequence s's ratio table: table[t0 + n_broken], n_broken = 0 .. b - a
-    if fixed_point:
-        slid[s] = _fixed_point_one(a, b, factors[s], impact, e1, e2pre, e2post, e2fix, table,
-                                   t0, broken, load, cap, arrivals, net_runs)
-    else:
-        slid[s] = _cascade_one(a, b, factors[s], impact, e1, e2pre, e2post, e2fix, table, t0,
-                               broken, load, cap, arrivals, left, right)
-    any_new = False
-    for k in range(a, b):
-        if broken[k] and not initial[k]:
-            any_new = True
-            break
-    engine_broke[s] = any_new
-
-
-@numba.njit(cache=True, parallel=True)
-def _advance_parallel(seqs, *args):
-    """`_advance_one` of each sequence in ``seqs`` (`args` its arguments after s), on the
-    Numba threads: the sequences are independent."""
     for m in numba.prange(len(seqs)):
-        _advance_one(seqs[m], *args)
-
-
-@numba.njit(cache=True)
-def _advance_serial(seqs, *args):
-    """`_advance_parallel` on one thread: the same bits, less to compile. Its own function:
-    Numba's cache keys a function by its name, not by its `parallel` flag."""
-    for m in range(len(seqs)):
-        _advance_one(seqs[m], *args)
+        s = seqs[m]
+        a, b = ptr[s], ptr[s + 1]
+        for k in range(a, b):
+            broken[k] = src_broken[k]
+            load[k] = src_load[k]
+        t0 = a + s  # sequence s's ratio table: table[t0 + n_broken], n_broken = 0 .. b - a
+        if fixed_point:
+            slid[s] = _fixed_point_one(a, b, factors[s], impact, e1, e2pre, e2post, e2fix, table,
+                                       t0, broken, load, cap, arrivals, net_runs)
+        else:
+            slid[s] = _cascade_one(a, b, factors[s], impact, e1, e2pre, e2post, e2fix, table, t0,
+                                   broken, load, cap, arrivals, left, right)
+        any_new = False
+        for k in range(a, b):
+            if broken[k] and not initial[k]:
+                any_new = True
+                break
+        engine_broke[s] = any_new
 
 
 @numba.njit(cache=True)
@@ -478,8 +464,7 @@ class _Engine:
 
     def evaluate(self, seqs: np.ndarray, factors: np.ndarray, dst: tuple) -> np.ndarray:
         """Cascade the lo state of ``seqs`` at factors[s] into ``dst``; (len(seqs),) slid."""
-        advance = _advance_parallel if thread_budget() > 1 else _advance_serial
-        advance(seqs, factors, self.ptr, self.fixed_point, self.net_runs, self.impact, self.e1,
+        _advance(seqs, factors, self.ptr, self.fixed_point, self.net_runs, self.impact, self.e1,
                  self.e2pre, self.e2post, self.e2fix, self.initial, self.table, self.lo[0],
                  self.lo[1], *dst, *self.scratch, self.slid_rule, self.engine_broke)
         broke = seqs[self.engine_broke[seqs]]

@@ -238,27 +238,3 @@ def test_bad_inputs_are_clear_errors():
 
     with pytest.raises(ValueError, match="shape"):
         reduce_strength([SIX], Wrong(), NONE, settings=PROGRESSIVE)
-
-
-
-@pytest.mark.parametrize("settings", [PROGRESSIVE, FIXED_POINT])
-def test_one_thread_and_two_give_the_same_bits(settings):
-    """On one Numba thread (a side-by-side study's own process) the serial driver runs,
-    on two the parallel one: the same answers to the bit (the sequences are independent)."""
-    import numba
-
-    rng = np.random.default_rng(3)
-    seqs = [w(rng.uniform(0.5, 2.0, 12), rng.uniform(0.5, 3.0, 12), rng.uniform(0.0, 1.0, 12),
-              rng.random(12) < 0.1) for _ in range(30)]
-    threads = numba.get_num_threads()
-    runs = []
-    try:
-        for n in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
-            numba.set_num_threads(n)
-            runs.append(reduce_strength(seqs, BrokenFraction(), NONE, settings=settings))
-    finally:
-        numba.set_num_threads(threads)
-    one, two = runs
-    np.testing.assert_array_equal(one.fs, two.fs)
-    np.testing.assert_array_equal(one.broken, two.broken)
-    assert np.isfinite(one.fs).sum() > 5  # most slide: a real comparison
