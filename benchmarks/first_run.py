@@ -1,7 +1,7 @@
 """A study's first run on a fresh clone: cold Numba cache, no calibration cache.
 
     python benchmarks/first_run.py [--study configs/paper-case.yaml] [--repo .]
-                                   [--keep DIR] [--warm] [--analysis-only STATE.h5]
+                                   [--keep DIR] [--warm]
 
 Clones the repository's committed HEAD (`--repo`) into a temporary folder, then runs
 ``geoslope run STUDY`` from the clone with ``NUMBA_CACHE_DIR`` and ``XDG_CACHE_HOME``
@@ -11,9 +11,8 @@ compile) and every stage line of every process, the study's and its spawned work
 Prints one row a stage of the study's process (wall, CPU and compile CPU seconds, the
 functions compiled), one row a worker process, the end to end wall and CPU (every process)
 and the load average before and after, then the functions whose compilation cost most.
-``--warm`` runs the study a second time on the same caches, for the warm figures;
-``--analysis-only STATE.h5`` runs the study on that saved packing with only its references
-that need none (no DEM). Run it on a quiet machine: the load is in the table.
+``--warm`` runs the study a second time on the same caches, for the warm figures. Run it
+on a quiet machine: the load is in the table.
 """
 
 from __future__ import annotations
@@ -28,8 +27,6 @@ import tempfile
 import time
 from collections import defaultdict
 from pathlib import Path
-
-import yaml
 
 from geoslope.io.tables import text_table
 
@@ -107,17 +104,6 @@ def _top_functions(by_pid: dict[int, list[dict]], n: int = 15) -> list[dict]:
              "processes": len(procs[f])} for f in top]
 
 
-def _analysis_study(study: Path, state: Path, folder: Path) -> Path:
-    """The study on the saved packing `state`, with its references that need no packing."""
-    cfg = yaml.safe_load(study.read_text(encoding="utf-8"))
-    cfg["source"] = {"plugin": "state-file", "path": str(state.resolve())}
-    cfg["references"] = [r for r in cfg.get("references", [])
-                         if not str(r.get("plugin", "")).startswith("dem-")]
-    path = folder / "analysis.yaml"
-    path.write_text(yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True), encoding="utf-8")
-    return path
-
-
 def run_once(clone: Path, study: Path, folder: Path, caches: Path, label: str) -> dict:
     """One traced `geoslope run` of `study` from `clone` on the caches under `caches`."""
     trace = folder / f"trace-{label}"
@@ -170,8 +156,6 @@ def main() -> None:
     ap.add_argument("--repo", default=str(Path(__file__).resolve().parents[1]))
     ap.add_argument("--keep", help="work in this (new) folder and keep it")
     ap.add_argument("--warm", action="store_true", help="then run again on the warm caches")
-    ap.add_argument("--analysis-only", type=Path, metavar="STATE.h5",
-                    help="the study on this saved packing, no DEM reference")
     args = ap.parse_args()
     folder = Path(args.keep or tempfile.mkdtemp(prefix="geoslope-first-run-"))
     folder.mkdir(parents=True, exist_ok=not args.keep)
@@ -180,10 +164,7 @@ def main() -> None:
     commit = subprocess.run(["git", "-C", str(clone), "rev-parse", "--short", "HEAD"],
                             check=True, capture_output=True, text=True).stdout.strip()
     study = clone / args.study
-    if args.analysis_only:
-        study = _analysis_study(study, args.analysis_only, folder)
-    print(f"commit {commit}, {os.cpu_count()} cores, study {args.study}"
-          + (f" on {args.analysis_only}" if args.analysis_only else "") + f", in {folder}")
+    print(f"commit {commit}, {os.cpu_count()} cores, study {args.study}, in {folder}")
     report(run_once(clone, study, folder, folder / "caches", "cold"))
     if args.warm:
         report(run_once(clone, study, folder, folder / "caches", "warm"))
