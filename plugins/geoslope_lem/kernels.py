@@ -36,6 +36,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+import geoslope
 from geoslope_lem.flags import (  # noqa: F401  (re-exported for callers of the kernels)
     BISHOP,
     F_HALF_SINE,
@@ -255,8 +256,17 @@ def _add_crossings(xs, m, kind, par, npar, lx, ly, ln):
 
 @njit(cache=True)
 def _dedupe_sorted(xs, m, eps):
-    """Sort xs[:m] in place and drop points closer than eps to their predecessor; new count."""
-    xs[:m] = np.sort(xs[:m])
+    """Sort xs[:m] in place and drop points closer than eps to their predecessor; new count.
+
+    An insertion sort: m is a few dozen points, mostly in order, and np.sort would compile
+    a general sort (and a slice assignment its shape error) into every first run."""
+    for i in range(1, m):
+        v = xs[i]
+        j = i - 1
+        while j >= 0 and xs[j] > v:
+            xs[j + 1] = xs[j]
+            j -= 1
+        xs[j + 1] = v
     k = 1
     for i in range(1, m):
         if xs[i] - xs[k - 1] > eps:
@@ -566,15 +576,29 @@ def solve_surface(kind, par, npar, gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, t
 
 
 @njit(cache=True, parallel=True)
-def solve_many(kind, par, npar, gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, tphi,
-               wx, wy, wn, gw, base, crack, zw, nslice, method, ftype, tol, maxit, lam_max):
-    """`solve_surface` over S surfaces (kind (S,), par (S, P), npar (S,)): fs, flags, lam (S,)."""
+def _solve_parallel(kind, par, npar, *scene):
+    """`solve_surface` over S surfaces (kind (S,), par (S, P), npar (S,)) on the Numba
+    threads, `scene` the rest of its arguments: fs, flags, lam (S,)."""
     s = kind.size
-    fs = np.empty(s)
-    flags = np.empty(s, np.int64)
-    lam = np.empty(s)
+    fs, flags, lam = np.empty(s), np.empty(s, np.int64), np.empty(s)
     for i in prange(s):
-        fs[i], flags[i], lam[i] = solve_surface(
-            kind[i], par[i], npar[i], gx, gy, gn, tx, ty, tn, nlayer, gamma, coh, tphi,
-            wx, wy, wn, gw, base, crack, zw, nslice, method, ftype, tol, maxit, lam_max)
+        fs[i], flags[i], lam[i] = solve_surface(kind[i], par[i], npar[i], *scene)
     return fs, flags, lam
+
+
+@njit(cache=True)
+def _solve_serial(kind, par, npar, *scene):
+    """`_solve_parallel` on one thread: the same bits (the surfaces are independent), a
+    third less to compile. Its own function: Numba's cache keys a function by its name,
+    not by its `parallel` flag."""
+    s = kind.size
+    fs, flags, lam = np.empty(s), np.empty(s, np.int64), np.empty(s)
+    for i in range(s):
+        fs[i], flags[i], lam[i] = solve_surface(kind[i], par[i], npar[i], *scene)
+    return fs, flags, lam
+
+
+def solve_many(*args):
+    """`_solve_parallel`, or `_solve_serial` where this process may use one Numba thread now
+    (`geoslope.thread_budget`): a first run compiles only the one it runs."""
+    return (_solve_parallel if geoslope.thread_budget() > 1 else _solve_serial)(*args)
