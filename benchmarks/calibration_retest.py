@@ -2,16 +2,18 @@
 docs/calibration.md, "How far the calibration can be trusted").
 
     python benchmarks/calibration_retest.py [--configs STUDY.yaml ...] [--seeds 1 2 3]
-        [--pressures 0.1 0.25 0.5 1.0 1.5] [--workers N] [--markdown PATH]
+        [--pressures 0.1 0.25 0.5 1.0 1.5] [--prepared slope|calibration] [--workers N]
+        [--markdown PATH]
 
 For each study (default: the paper case and the suite materials frictional-45 and
-steep-cohesive-75) its calibration (`geoslope_dem.calibrated_slope.material_calibration`:
-cached, else it calibrates, ~5 min on one core) is re-tested by `geoslope_dem.lab.retest`:
-one specimen per seed, of the calibration's size, packed and consolidated with the
-calibrated kn, μp (μ_r), bonded with its NBS = SBS, sheared at σ3 = the pressures × the
-slope's γH/2. One markdown table: per study and seed c, φ, E, ν; mean ± sd; the targets;
-the calibration's own values (its one specimen, consolidated with the starting micro
-parameters); the verdict.
+griffiths-lane-1) its calibration (`geoslope_dem.calibrated_slope.material_calibration`:
+shipped or cached, else it calibrates) is re-tested by `geoslope_dem.lab.retest`: one
+specimen per seed, of the calibration's size, prepared as the slope's packing is
+(consolidated with the calibrated kn and the consolidation μp, μ_r, bonded with the
+calibrated NBS = SBS, switched to the calibrated μp, μ_r), sheared at σ3 = the pressures ×
+the slope's γH/2. One markdown table: per study and seed c, φ, E, ν; mean ± sd; the
+targets; the calibration's own values; the mean τ ± its standard error at the judged σ
+against τ*; the calibration's verdict on the means.
 """
 
 from __future__ import annotations
@@ -26,30 +28,37 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ("configs/paper-case.yaml", "configs/accuracy/frictional-45.yaml",
-           "configs/accuracy/steep-cohesive-75.yaml")
+           "configs/accuracy/griffiths-lane-1.yaml")
 
 
-def one(config: str, seeds: list[int], pressures: list[float] | None) -> tuple:
+def one(config: str, seeds: list[int], pressures: list[float] | None,
+        prepared: str) -> tuple:
     """(config, calibration, retest, the calibration specimen's seed) of one study."""
+    import dataclasses
+
     from geoslope_dem.calibrated_slope import lab_settings, material_calibration
+    from geoslope_dem.lab.calibration_table import GIVEN, table_start
     from geoslope_dem.lab.retest import RetestSettings, retest
 
     from geoslope.study.config import load_study
 
     study = load_study(ROOT / config)
     scene, p = study.scene, study.source.params
-    run = p.run(scene)
-    cal = material_calibration(scene, run, p.calibration)
+    run = dataclasses.replace(p.run(scene), layers=())
+    given = frozenset(GIVEN) & p.model_fields_set
+    cal = material_calibration(scene, run, p.calibration, given)
     lab = lab_settings(scene, run, p.calibration)
+    start = table_start(run, cal.targets, lab, given)
     extra = {} if pressures is None else {"pressures": tuple(pressures)}
     settings = RetestSettings(width=lab.width, height=lab.height, seeds=tuple(seeds),
+                              strength_at=tuple(p.calibration.strength_at),
                               inertial_number=lab.inertial_number, max_strain=lab.max_strain,
-                              tolerance=lab.tolerance, phi_tolerance=lab.phi_tolerance,
-                              **extra)
+                              tolerance=lab.tolerance, prepared=prepared, **extra)
     level = 0.5 * scene.material.unit_weight * scene.height
-    t0 = time.perf_counter()
-    res = retest(run, cal.kn, cal.friction, cal.bond, cal.targets, settings, level)
-    print(f"{config}: re-test {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
+    t0, c0 = time.perf_counter(), time.process_time()
+    res = retest(start.run, cal, settings, level)
+    print(f"{config}: re-test {time.perf_counter() - t0:.0f} s wall, "
+          f"{time.process_time() - c0:.0f} s CPU", file=sys.stderr, flush=True)
     return config, cal, res, lab.seed
 
 
@@ -73,7 +82,14 @@ def table(results: list[tuple]) -> str:
             f"{res.sd('cohesion') / 1e3:.2f} | {res.mean('friction_angle'):.2f} ± "
             f"{res.sd('friction_angle'):.2f} | {res.mean('young') / 1e6:.2f} ± "
             f"{res.sd('young') / 1e6:.2f} | {res.mean('poisson'):.3f} |")
-        verdict = "holds" if res.holds else "**miss**: " + "; ".join(res.misses())
+        st = res.strength()
+        taus = "; ".join(f"{sg / 1e3:.3g}: {m / 1e3:.2f} ± {e / 1e3:.2f} vs {g / 1e3:.2f}"
+                         for sg, m, e, g in zip(st["sigma"], st["mean"], st["se"],
+                                                st["target"], strict=True))
+        lines.append(f"| {name} | τ̄ ± se vs τ* (kPa) at σ (kPa) | | {taus} | | | |")
+        m = res.misfits()
+        verdict = (f"misfit E {m['E']:.2f}, τ {m['strength']:.2f} tolerances: "
+                   + ("holds" if res.holds else "**miss**: " + "; ".join(res.misses())))
         lines.append(f"| {name} | verdict | | {verdict} | | | |")
     notes = []
     for config, cal, res, _ in results:
@@ -83,7 +99,8 @@ def table(results: list[tuple]) -> str:
                      f"{cal.bond:.4g} N (met: {cal.met}); σ3 = "
                      f"{', '.join(f'{m:g}' for m in s.pressures)} × γH/2 = "
                      f"{res.level / 1e3:.1f} kPa; specimens {s.width:.2f} × {s.height:.2f} m; "
-                     f"tolerance {s.tolerance:g} (φ: max(tolerance φ, {s.phi_tolerance:g}°))")
+                     f"prepared as the {s.prepared} (consolidated with μp "
+                     f"{cal.consolidated_friction:.4g}); tolerance {s.tolerance:g}")
     return "\n".join(lines + [""] + notes)
 
 
@@ -93,13 +110,15 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--pressures", type=float, nargs="+", default=None,
                     help="σ3 as multiples of γH/2 (default: RetestSettings')")
+    ap.add_argument("--prepared", choices=("slope", "calibration"), default="slope")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--markdown", type=Path, default=None)
     args = ap.parse_args()
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
-        results = list(pool.map(one, args.configs, [args.seeds] * len(args.configs),
-                                [args.pressures] * len(args.configs)))
+        n = len(args.configs)
+        results = list(pool.map(one, args.configs, [args.seeds] * n, [args.pressures] * n,
+                                [args.prepared] * n))
     commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
     out = (f"Calibration re-test, commit {commit}, seeds {args.seeds}; "

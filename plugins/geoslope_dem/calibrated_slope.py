@@ -36,6 +36,7 @@ def lab_settings(scene: geoslope.Scene, run: SlopeRun, params: CalibrationParams
     width = params.width * run.rmax
     return LabSettings(pressures=tuple(m * level for m in params.pressures), width=width,
                        height=params.height * width, seed=params.seed,
+                       specimens=params.specimens,
                        inertial_number=params.inertial_number, max_strain=params.max_strain,
                        tolerance=params.tolerance, phi_tolerance=params.phi_tolerance,
                        max_iterations=params.max_iterations, on_miss=params.on_miss,

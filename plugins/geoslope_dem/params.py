@@ -30,7 +30,10 @@ class CalibrationParams(geoslope.PluginParams):
         "multiples of the scene's γH/2 (at least 3)")
     width: float = Field(30.0, gt=0, description="specimen width in rmax")
     height: float = Field(2.0, gt=0, description="specimen height over width")
-    seed: int = Field(1, description="seed of the specimen packing")
+    seed: int = Field(1, description="seed of the (first) specimen packing")
+    specimens: int = Field(
+        1, ge=1, description="specimens (seeds seed, seed + 1, ...) each iterate is tested "
+        "on; their mean is calibrated, τ judged with the standard error of the mean")
     inertial_number: float = Field(1e-4, gt=0, le=1e-2,
                                    description="loading rate of each test as inertial number")
     max_strain: float = Field(0.05, gt=0, lt=0.5, description="axial strain of each test")

@@ -330,3 +330,33 @@ def test_a_calibrated_slope_settles_with_the_consolidation_friction_then_takes_i
     assert prov["friction"] == own.friction
     assert prov["settle_friction"] == own.consolidated_friction
     assert state.bonded.any()
+
+
+# --- the mean of several specimens --------------------------------------------------------
+
+def test_a_calibration_on_three_specimens_fits_their_mean_and_repeats_exactly(tmp_path):
+    """specimens = 3: each iterate is tested on seeds 1, 2, 3; the recorded c, E are the
+    specimens' means, tan φ the mean tan φ, τ's standard error that of the mean; run twice
+    from clean caches it tests and accepts the very same iterates (the grid holds)."""
+    lab = dataclasses.replace(TINY, specimens=3)
+    assert lab.seeds() == [1, 2, 3]
+    assert cal.cache_key(DemParams().run(), lab, TINY_TARGETS) != \
+        cal.cache_key(DemParams().run(), TINY, TINY_TARGETS)
+    run = DemParams(kn=4.1e7, friction=0.21).run()
+    a = cal.calibrate(run, TINY_TARGETS, lab, tmp_path / "a", start_bond=6000.0)
+    b = cal.calibrate(run, TINY_TARGETS, lab, tmp_path / "b", start_bond=6000.0)
+    assert a.history == b.history and (a.kn, a.friction, a.bond) == (b.kn, b.friction, b.bond)
+    sigma = lab.judged_stresses()
+    for h in a.history:
+        c, phi, e = (np.array(h[f"specimen_{k}"]) for k in ("cohesion", "friction_angle",
+                                                           "young"))
+        assert len(c) == 3 and len(set(c)) == 3  # three packings, not one copied
+        assert h["cohesion"] == pytest.approx(c.mean(), rel=1e-3)
+        assert h["young"] == pytest.approx(e.mean(), rel=1e-3)
+        tan = np.tan(np.radians(phi))
+        assert np.tan(np.radians(h["friction_angle"])) == pytest.approx(tan.mean(), rel=1e-3)
+        tau = c[:, None] + sigma * tan[:, None]
+        assert h["strength_se"] == pytest.approx(tau.std(axis=0, ddof=1) / np.sqrt(3),
+                                                 rel=1e-2, abs=1.0)
+    with pytest.raises(ValueError, match="specimens"):
+        dataclasses.replace(TINY, specimens=0)

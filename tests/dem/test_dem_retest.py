@@ -1,5 +1,8 @@
 """Re-test of calibrated micro parameters on fresh specimens (geoslope_dem.lab.retest)."""
 
+import dataclasses
+
+import numpy as np
 import pytest
 from geoslope_dem.lab import calibration as cal
 from geoslope_dem.lab.biaxial import biaxial
@@ -27,18 +30,19 @@ def calibrated_and_retested(tmp_path_factory):
     found = cal.calibrate(start, targets, LAB, tmp_path_factory.mktemp("calibration"),
                           start_bond=MICRO["bond"])
     settings = RetestSettings(width=LAB.width, height=LAB.height, pressures=(0.5, 1.0, 1.5),
-                              seeds=(LAB.seed, 6, 7), inertial_number=LAB.inertial_number,
-                              max_strain=LAB.max_strain, tolerance=LAB.tolerance)
-    # the calibration ends at its start up to rounding (exp(log x)); the re-test takes the
-    # start's own kn, μp, so that its specimen of seed 5 is consolidated as the calibration's
-    # was: a 1e-15 change of kn at consolidation moved this 100-disk specimen's c by 40 %
-    # (13.6 -> 8.0 kPa; the DEM is chaotic, docs/calibration.md)
-    return found, retest(start, start.physics.kn, start.physics.friction, MICRO["bond"],
-                         targets, settings, LEVEL)
+                              strength_at=(0.5, 1.0, 1.5), seeds=(LAB.seed, 6, 7),
+                              inertial_number=LAB.inertial_number,
+                              max_strain=LAB.max_strain, tolerance=LAB.tolerance,
+                              prepared="calibration")
+    # the calibration ends at its start up to rounding (exp(log x)); prepared as the
+    # calibration, the re-test consolidates with the start's own kn, μp, so that its
+    # specimen of seed 5 is the calibration's: a 1e-15 change of kn at consolidation moved
+    # this 100-disk specimen's c by 40 % (13.6 -> 8.0 kPa; the DEM is chaotic)
+    return start, found, retest(start, found, settings, LEVEL)
 
 
 def test_retest_of_the_calibration_seed_reproduces_the_calibration(calibrated_and_retested):
-    found, res = calibrated_and_retested
+    _, found, res = calibrated_and_retested
     assert [s.seed for s in res.seeds] == [LAB.seed, 6, 7]
     assert (found.kn, found.friction, found.bond) == pytest.approx(
         (MICRO["kn"], MICRO["friction"], MICRO["bond"]), rel=1e-9)
@@ -49,8 +53,8 @@ def test_retest_of_the_calibration_seed_reproduces_the_calibration(calibrated_an
     assert mine.n_particles == found.n_particles
 
 
-def test_retest_reports_every_seed_and_judges_mean_and_scatter(calibrated_and_retested):
-    _, res = calibrated_and_retested
+def test_retest_reports_every_seed_and_judges_the_means_by_tau(calibrated_and_retested):
+    start, found, res = calibrated_and_retested
     for s in res.seeds:
         assert s.cohesion > 0 and 0 < s.friction_angle < 90 and s.young > 0
         assert len(s.confining) == 3 and all(p > 0 for p in s.confining)
@@ -59,18 +63,31 @@ def test_retest_reports_every_seed_and_judges_mean_and_scatter(calibrated_and_re
         v = res.values(name)
         assert res.mean(name) == pytest.approx(v.mean())
         assert v.min() <= res.mean(name) <= v.max()
-    # the verdict follows its definition on the measured numbers
-    expected = any(abs(res.mean(n) - res.targets[n]) > res.allowed(n) or res.sd(n) >
-                   res.allowed(n) for n in ("cohesion", "friction_angle", "young"))
-    assert res.holds is not expected
-    # targets moved to the measured means: only the scatter can miss
-    centred = type(res)(res.seeds, {n: res.mean(n) for n in res.targets}, res.settings,
-                        res.level)
-    assert all("scatter" in m for m in centred.misses())
-    # targets twice the measured cohesion: a miss of the mean, named
-    doubled = type(res)(res.seeds, {**res.targets, "cohesion": 2 * res.mean("cohesion")},
-                        res.settings, res.level)
-    assert any(m.startswith("cohesion mean") for m in doubled.misses())
+    # τ̄ and its standard error from the seeds' own envelopes, at 0.5, 1, 1.5 × LEVEL
+    st = res.strength()
+    sigma = np.array([0.5, 1.0, 1.5]) * LEVEL
+    tau = res.values("cohesion")[:, None] + sigma * np.tan(np.radians(
+        res.values("friction_angle")))[:, None]
+    assert st["mean"] == pytest.approx(tau.mean(axis=0))
+    assert st["se"] == pytest.approx(tau.std(axis=0, ddof=1) / np.sqrt(3))
+    # the verdict follows the calibration's rule on the measured numbers
+    m = res.misfits()
+    assert res.holds is (m["E"] <= 1.0 and m["strength"] <= 1.0)
+    # targets at the measured means: holds
+    centred = type(res)(res.seeds, {"cohesion": res.mean("cohesion"), "friction_angle":
+                                    float(np.degrees(np.arctan(np.tan(np.radians(
+                                        res.values("friction_angle"))).mean()))),
+                                    "young": res.mean("young")}, res.settings, res.level)
+    assert centred.holds, centred.misses()
+    # targets twice the measured cohesion and E: misses, named
+    doubled = type(res)(res.seeds, {**centred.targets, "cohesion": 2 * res.mean("cohesion"),
+                                    "young": 2 * res.mean("young")}, res.settings, res.level)
+    assert any(x.startswith("E mean") for x in doubled.misses())
+    assert any(x.startswith("τ at σ") for x in doubled.misses())
+    # prepared as the slope: consolidated with the calibrated kn and consolidation μp
+    slope = retest(start, found, dataclasses.replace(res.settings, seeds=(6, 7, 8),
+                                                     prepared="slope"), LEVEL)
+    assert len(slope.seeds) == 3 and all(s.young > 0 for s in slope.seeds)
 
 
 def test_retest_refuses_bad_input_by_name():
@@ -78,7 +95,7 @@ def test_retest_refuses_bad_input_by_name():
         RetestSettings(width=1.0, height=1.0, seeds=(1, 2))
     with pytest.raises(ValueError, match="pressures"):
         RetestSettings(width=1.0, height=1.0, pressures=(0.5, -1.0))
-    settings = RetestSettings(width=1.0, height=1.0)
-    with pytest.raises(ValueError, match="young"):
-        retest(DemParams().run(), 2e7, 0.1, 1e3, {"cohesion": 1e3, "friction_angle": 10},
-               settings, 1e4)
+    with pytest.raises(ValueError, match="prepared"):
+        RetestSettings(width=1.0, height=1.0, prepared="oven")
+    with pytest.raises(ValueError, match="strength_at"):
+        RetestSettings(width=1.0, height=1.0, strength_at=(0.5,))

@@ -84,6 +84,9 @@ class LabSettings:
     tolerance : relative tolerance on E and on the peak strength τ(σ) at `strength_at`.
     phi_tolerance : the reported φ misfit's, max(tolerance φ, phi_tolerance) (degrees).
     max_iterations : cap.
+    specimens : how many specimens (seeds `seeds`) each iterate is tested on; their mean is
+        fitted (E and c the means, tan φ the mean of tan φ: τ̄(σ) the mean of the
+        specimens' τ(σ)), and τ's standard error is that of the mean (sample sd / sqrt(N)).
     reconsolidate : once the targets are met, consolidate the specimen again with the
         found kn, μp if they differ by > 10 % from the consolidation's, and go on.
     on_miss : after max_iterations without meeting the targets, "fail" (ValueError) or
@@ -103,6 +106,15 @@ class LabSettings:
     reconsolidate: bool = False
     on_miss: str = "fail"
     strength_at: tuple[float, ...] = ()
+    specimens: int = 1
+
+    def __post_init__(self) -> None:
+        if self.specimens < 1:
+            raise ValueError(f"calibration specimens: expected >= 1, got {self.specimens}")
+
+    def seeds(self) -> list[int]:
+        """The specimens' packing seeds: `seed`, `seed` + 1, … (`specimens` of them)."""
+        return [self.seed + k for k in range(self.specimens)]
 
     def judged_stresses(self) -> np.ndarray:
         """`strength_at`, or the pressures if it is empty (Pa)."""
@@ -199,6 +211,8 @@ def cache_key(run: SlopeRun, lab: LabSettings, targets: dict,
                  thickness=run.thickness, max_steps=run.max_steps)
     # on_miss changes what a miss does, not the iterations: a cached miss is refused later
     settings = {k: v for k, v in dataclasses.asdict(lab).items() if k != "on_miss"}
+    if lab.specimens == 1:  # one specimen is the calibration of CACHE_VERSION 5: its key
+        del settings["specimens"]
     bond = start_bond_default(run, targets) if start_bond is None else start_bond
     given = {} if start is None else {"start": [float(v) for v in start]}
     blob = json.dumps({"version": CACHE_VERSION, "micro": micro, "start_bond": on_grid(bond),
@@ -292,27 +306,23 @@ def _iterate(run: SlopeRun, targets: dict, lab: LabSettings, bond0: float, key: 
     # (ln kn, ·, ln μp) the specimens were consolidated with: the run's, not `start`'s
     with np.errstate(divide="ignore"):  # μp = 0: -inf
         packed_with = np.log([run.physics.kn, bond0, run.physics.friction])
-    if consolidated is None:
-        consolidated = specimens(run, list(lab.pressures), lab.width, lab.height, lab.seed)
-    best = None  # (misfit, kn, μp, S, biaxial result, packed_with) of the closest iterate
+    sets = _specimen_sets(run, lab, consolidated)
+    best = None  # (misfit, kn, μp, S, measured, packed_with) of the closest iterate
     for _ in range(lab.max_iterations):
         kn, bond, mu = (on_grid(v) for v in np.exp(x))
         x = np.log([kn, bond, mu])  # the point tested, on the grid
         trial = with_micro(run, kn, mu, bond)
-        res = biaxial(trial, bond, bond, list(lab.pressures), lab.width, lab.height,
-                      lab.seed, consolidated=consolidated,
-                      inertial_number=lab.inertial_number, max_strain=lab.max_strain)
-        young, cohesion, phi = (on_grid(v) for v in (res.young, res.peak.cohesion,
-                                                     res.peak.friction_angle))
-        _, se = peak_strength(*np.array([t.peak for t in res.tests]).T,
-                              lab.judged_stresses())
-        miss = misfits(young, cohesion, phi, [on_grid(v) for v in se], targets, lab)
+        res = measure(trial, bond, sets, lab)
+        young, cohesion, phi = (on_grid(v) for v in (res.young, res.cohesion,
+                                                     res.friction_angle))
+        se = [on_grid(v) for v in res.strength_se]
+        miss = misfits(young, cohesion, phi, se, targets, lab)
         history.append({"kn": kn, "bond": bond, "friction": mu,
                         "rolling_friction": trial.physics.rolling_friction, "young": young,
                         "cohesion": cohesion, "friction_angle": phi, "poisson": res.poisson,
                         "consolidated_kn": float(np.exp(packed_with[0])),
                         "consolidated_friction": float(np.exp(packed_with[2])),
-                        "strength_se": [on_grid(v) for v in se],
+                        "strength_se": se, **res.per_specimen(),
                         **{f"misfit_{k}": v for k, v in miss.items()}})
         score = max(miss["E"], miss["strength"])
         bar.set_postfix({"misfit": f"{score:.2f} tolerances", "τ": f"{miss['strength']:.2f}",
@@ -330,8 +340,7 @@ def _iterate(run: SlopeRun, targets: dict, lab: LabSettings, bond0: float, key: 
                 return result
             # the contact network depends on kn and μp at consolidation: redo it with these
             packed_with = x.copy()
-            consolidated = specimens(trial, list(lab.pressures), lab.width, lab.height,
-                                     lab.seed)
+            sets = _specimen_sets(trial, lab)
             xs, ys = [], []
             continue
         xs.append(x.copy())
@@ -340,6 +349,73 @@ def _iterate(run: SlopeRun, targets: dict, lab: LabSettings, bond0: float, key: 
         cap = np.log(4.0 if len(history) == 1 else 1.5)
         x = x + np.clip(step, -cap, cap)
     return _missed(run, targets, lab, history, best, t0, key, path)
+
+
+def _specimen_sets(run: SlopeRun, lab: LabSettings,
+                   consolidated: list | None = None) -> list[list]:
+    """Per seed of ``lab.seeds()`` the `specimens` of `run` at ``lab.pressures``;
+    `consolidated`, if given, is the first seed's."""
+    return [consolidated if k == 0 and consolidated is not None else
+            specimens(run, list(lab.pressures), lab.width, lab.height, seed)
+            for k, seed in enumerate(lab.seeds())]
+
+
+@dataclass(frozen=True)
+class Measured:
+    """An iterate's macro values on the calibration's specimens: E (Pa), c (Pa), φ (deg),
+    ν, the residual c (Pa) and φ (deg); with N > 1 specimens the means (c, E, ν: means;
+    tan φ: the mean of tan φ, so that τ̄(σ) is the specimens' mean τ(σ)).
+    strength_se: (J,) standard error of τ at ``lab.judged_stresses()`` (Pa): of the fit
+    (one specimen), of the mean (sample sd / sqrt(N)) else. tests: the specimens' `Biaxial`."""
+
+    young: float
+    cohesion: float
+    friction_angle: float
+    poisson: float
+    residual_cohesion: float
+    residual_friction_angle: float
+    strength_se: np.ndarray
+    tests: tuple[Biaxial, ...]
+
+    def per_specimen(self) -> dict[str, list[float]]:
+        """History entries of each specimen's c (Pa), φ (deg), E (Pa) when N > 1."""
+        if len(self.tests) == 1:
+            return {}
+        return {"specimen_cohesion": [on_grid(t.peak.cohesion) for t in self.tests],
+                "specimen_friction_angle": [on_grid(t.peak.friction_angle)
+                                            for t in self.tests],
+                "specimen_young": [on_grid(t.young) for t in self.tests]}
+
+
+def _mean_envelope(cohesion: np.ndarray, phi: np.ndarray) -> tuple[float, float]:
+    """(mean c, atan(mean tan φ) in degrees) of (N,) c and φ (deg)."""
+    return float(np.mean(cohesion)), float(np.degrees(np.arctan(np.mean(
+        np.tan(np.radians(phi))))))
+
+
+def measure(trial: SlopeRun, bond: float, sets: list[list], lab: LabSettings) -> Measured:
+    """Biaxial tests of `trial` (NBS = SBS = `bond`, N) on each specimen set of `sets`
+    (`_specimen_sets`), summarised as `Measured`."""
+    tests = tuple(biaxial(trial, bond, bond, list(lab.pressures), lab.width, lab.height, seed,
+                          consolidated=c, inertial_number=lab.inertial_number,
+                          max_strain=lab.max_strain)
+                  for seed, c in zip(lab.seeds(), sets, strict=True))
+    sigma = lab.judged_stresses()
+    if len(tests) == 1:
+        r = tests[0]
+        _, se = peak_strength(*np.array([t.peak for t in r.tests]).T, sigma)
+        return Measured(r.young, float(r.peak.cohesion), float(r.peak.friction_angle),
+                        r.poisson, float(r.residual.cohesion),
+                        float(r.residual.friction_angle), np.asarray(se), tests)
+    c = np.array([r.peak.cohesion for r in tests])
+    tan_phi = np.tan(np.radians([r.peak.friction_angle for r in tests]))
+    tau = c[:, None] + sigma * tan_phi[:, None]
+    cohesion, phi = _mean_envelope(c, np.array([r.peak.friction_angle for r in tests]))
+    residual = _mean_envelope(np.array([r.residual.cohesion for r in tests]),
+                              np.array([r.residual.friction_angle for r in tests]))
+    return Measured(float(np.mean([r.young for r in tests])), cohesion, phi,
+                    float(np.mean([r.poisson for r in tests])), *residual,
+                    tau.std(axis=0, ddof=1) / np.sqrt(len(tests)), tests)
 
 
 def _cached(path: Path, targets: dict, lab: LabSettings) -> Calibration:
@@ -363,7 +439,7 @@ def _cached(path: Path, targets: dict, lab: LabSettings) -> Calibration:
 def _missed(run: SlopeRun, targets: dict, lab: LabSettings, history: list[dict],
             best: tuple, t0: float, key: str, path: Path) -> Calibration:
     """After `lab.max_iterations` without meeting the targets: the `best` iterate
-    (misfit, kn, μp, S, biaxial result, the consolidation's ln (kn, ·, μp)), ``met = False``,
+    (misfit, kn, μp, S, `Measured`, the consolidation's ln (kn, ·, μp)), ``met = False``,
     cached at `path` and logged (``lab.on_miss = "closest"``), else ValueError naming the
     last iterate of `history`."""
     last = history[-1]
@@ -407,13 +483,15 @@ def misfits(young: float, cohesion: float, phi: float, strength_se: list[float],
                 lab.tolerance * targets["friction_angle"], lab.phi_tolerance)}
 
 
-def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targets: dict,
-            history: list[dict], seconds: float, key: str,
+def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Measured,
+            targets: dict, history: list[dict], seconds: float, key: str,
             consolidated_friction: float) -> Calibration:
-    """The `Calibration` of the accepted iterate kn, μp, S (`res` its tests) of a specimen
-    consolidated with `run`'s micro parameters at μp = `consolidated_friction`."""
+    """The `Calibration` of the accepted iterate kn, μp, S (`res` its tests; the curves and
+    σ3 those of the first specimen) of specimens consolidated with `run`'s micro parameters
+    at μp = `consolidated_friction`."""
+    first = res.tests[0]
     curves = {}
-    for k, t in enumerate(res.tests):
+    for k, t in enumerate(first.tests):
         every = max(1, -(-len(t.strain) // CURVE_POINTS))
         curves.update({f"strain_{k}": t.strain[::every], f"sigma1_{k}": t.sigma1[::every],
                        f"sigma3_{k}": t.sigma3[::every],
@@ -423,11 +501,10 @@ def _result(run: SlopeRun, kn: float, mu: float, bond: float, res: Biaxial, targ
     return Calibration(
         kn=float(kn), ks=float(tested.ks), friction=float(mu),
         rolling_friction=float(tested.rolling_friction),
-        bond=float(bond), cohesion=float(res.peak.cohesion),
-        friction_angle=float(res.peak.friction_angle), young=res.young, poisson=res.poisson,
-        residual_cohesion=float(res.residual.cohesion),
-        residual_friction_angle=float(res.residual.friction_angle),
-        confining=[t.confining for t in res.tests], n_particles=res.n_particles,
+        bond=float(bond), cohesion=res.cohesion, friction_angle=res.friction_angle,
+        young=res.young, poisson=res.poisson, residual_cohesion=res.residual_cohesion,
+        residual_friction_angle=res.residual_friction_angle,
+        confining=[t.confining for t in first.tests], n_particles=first.n_particles,
         targets=dict(targets), history=history, curves=curves, seconds=seconds, key=key,
         bond_friction=float(run.physics.bond_friction),
         consolidated_friction=float(packed.friction),
@@ -450,6 +527,7 @@ def extra_group(cal: Calibration, lab: LabSettings) -> geoslope.ExtraGroup:
              "sbs": cal.bond, "n_particles": cal.n_particles, "iterations": len(cal.history),
              "history": cal.history, "seconds": cal.seconds, "key": cal.key,
              "specimen": [lab.width, lab.height], "seed": lab.seed,
+             "specimens": lab.specimens,
              "inertial_number": lab.inertial_number}
     arrays = {"confining": np.asarray(cal.confining), **cal.curves}
     units = {k: "Pa" for k in arrays if k.startswith(("sigma", "confining"))}

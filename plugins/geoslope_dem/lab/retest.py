@@ -1,15 +1,18 @@
-"""Re-test of calibrated micro parameters on fresh specimens (docs/calibration.md, "How far
-the calibration can be trusted").
+"""Re-test of a calibration on fresh specimens (docs/calibration.md, "How far the calibration
+can be trusted").
 
-The calibration (`geoslope_dem.lab.calibration`) meets its targets on one specimen,
-consolidated with the *starting* micro parameters. A slope's packing is packed and
-consolidated with the *calibrated* ones and bonded afterwards; so each re-test specimen is
-packed afresh (its own seed) with the calibrated kn, μp (and μ_r), consolidated to each σ3,
-bonded with the calibrated NBS = SBS and sheared (`geoslope_dem.lab.biaxial.biaxial`). Per
-seed: the peak c, φ and E, ν; over the seeds: mean and sample standard deviation, and a
-verdict. A quantity misses when its mean is off the target by more than the calibration's
-tolerance (c, E: relative; φ: max(tolerance × φ, phi_tolerance) degrees) or when its
-scatter (standard deviation over the seeds) exceeds that same tolerance.
+The calibration (`geoslope_dem.lab.calibration`) meets its targets on its own specimens. A
+slope's packing (`geoslope_dem.calibrated_slope.slope_run`) is packed and settled with the
+calibrated kn and the μp, μ_r the calibration's specimens were consolidated with, bonded
+with the calibrated NBS = SBS, then switched to the calibrated μp, μ_r. Each re-test
+specimen is prepared the same way (``prepared = "slope"``), with its own seed, and sheared
+at σ3 = `pressures` × γH/2 (`geoslope_dem.lab.biaxial.biaxial`); ``prepared =
+"calibration"`` consolidates with the calibration's starting kn, μp instead (its own
+specimens' preparation). Per seed: the peak c, φ and E, ν; over the seeds: mean and sample
+standard deviation, and the calibration's own verdict on the means: E within `tolerance`
+of its target, and the mean peak strength τ̄(σ) = mean over the seeds of c + σ tan φ within
+max(`tolerance` × τ*(σ), the standard error of that mean) of the target's τ*(σ) at each
+σ of `strength_at` × γH/2.
 """
 
 from __future__ import annotations
@@ -18,14 +21,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geoslope_dem.lab.biaxial import biaxial
-from geoslope_dem.lab.calibration import with_micro
+from geoslope_dem.lab.biaxial import biaxial, specimens
+from geoslope_dem.lab.calibration import Calibration, on_grid, with_micro
 from geoslope_dem.slope import SlopeRun
 
 __all__ = ["RetestSettings", "SeedResult", "Retest", "retest"]
 
 QUANTITIES = ("cohesion", "friction_angle", "young")
 """The re-tested macro values (Pa, deg, Pa), the calibration's targets' names."""
+PREPARED = ("slope", "calibration")
 
 
 @dataclass(frozen=True)
@@ -34,27 +38,36 @@ class RetestSettings:
 
     pressures : σ3 as multiples of the slope's γH/2: from near zero (crest and face) to
         1.5 γH/2 (towards γH at the toe); the calibration tests only 0.25–1.5.
+    strength_at : normal stresses σ at which τ is judged, multiples of γH/2 (the
+        calibration's `strength_at`).
     seeds : specimen packings (at least 3). width, height : specimen (m).
-    inertial_number, max_strain : biaxial loading. tolerance, phi_tolerance : the
-    calibration's (`LabSettings`).
+    inertial_number, max_strain : biaxial loading. tolerance : the calibration's.
+    prepared : "slope" (consolidated as the slope is settled) or "calibration" (with the
+        calibration's starting kn, μp, as its own specimens).
     """
 
     width: float
     height: float
     pressures: tuple[float, ...] = (0.1, 0.25, 0.5, 1.0, 1.5)
+    strength_at: tuple[float, ...] = (0.1, 0.25, 0.5, 1.0, 1.5)
     seeds: tuple[int, ...] = (1, 2, 3)
     inertial_number: float = 1e-4
     max_strain: float = 0.05
     tolerance: float = 0.05
-    phi_tolerance: float = 0.5
+    prepared: str = "slope"
 
     def __post_init__(self) -> None:
         if len(set(self.seeds)) < 3:
             raise ValueError(f"retest seeds: expected at least 3 distinct seeds, got "
                              f"{list(self.seeds)}")
-        if len(self.pressures) < 2 or not all(p > 0 for p in self.pressures):
-            raise ValueError(f"retest pressures: expected at least 2 multiples of γH/2, all "
-                             f"> 0, got {list(self.pressures)}")
+        for name in ("pressures", "strength_at"):
+            v = getattr(self, name)
+            if len(v) < 2 or not all(p > 0 for p in v):
+                raise ValueError(f"retest {name}: expected at least 2 multiples of γH/2, "
+                                 f"all > 0, got {list(v)}")
+        if self.prepared not in PREPARED:
+            raise ValueError(f"retest prepared: expected one of {PREPARED}, got "
+                             f"{self.prepared!r}")
 
 
 @dataclass(frozen=True)
@@ -73,7 +86,8 @@ class SeedResult:
 
 @dataclass(frozen=True)
 class Retest:
-    """The re-test: per-seed results, the targets (c Pa, φ deg, E Pa) and the settings."""
+    """The re-test: per-seed results, the targets (c Pa, φ deg, E Pa), the settings and
+    γH/2 `level` (Pa)."""
 
     seeds: tuple[SeedResult, ...]
     targets: dict
@@ -91,23 +105,36 @@ class Retest:
         """Sample standard deviation over the seeds."""
         return float(self.values(name).std(ddof=1))
 
-    def allowed(self, name: str) -> float:
-        """The calibration's tolerance on `name` in its units (Pa or deg)."""
-        t, s = self.targets[name], self.settings
-        if name == "friction_angle":
-            return max(s.tolerance * t, s.phi_tolerance)
-        return s.tolerance * t
+    def strength(self) -> dict[str, np.ndarray]:
+        """At the judged σ (J,) (Pa): "mean" τ̄ over the seeds, "se" its standard error
+        (sample sd / sqrt(S)), "target" τ*, "allowed" max(tolerance τ*, se) (all Pa)."""
+        sigma = np.asarray(self.settings.strength_at, float) * self.level
+        tau = self.values("cohesion")[:, None] + sigma * np.tan(
+            np.radians(self.values("friction_angle")))[:, None]
+        se = tau.std(axis=0, ddof=1) / np.sqrt(len(self.seeds))
+        goal = self.targets["cohesion"] + sigma * np.tan(
+            np.radians(self.targets["friction_angle"]))
+        return {"sigma": sigma, "mean": tau.mean(axis=0), "se": se, "target": goal,
+                "allowed": np.maximum(self.settings.tolerance * goal, se)}
+
+    def misfits(self) -> dict[str, float]:
+        """The calibration's misfits of the means in tolerances: "E" |Ē/E* − 1| /
+        tolerance, "strength" the largest |τ̄ − τ*| / allowed over the judged σ."""
+        s = self.strength()
+        return {"E": abs(self.mean("young") / self.targets["young"] - 1.0)
+                / self.settings.tolerance,
+                "strength": float(np.max(np.abs(s["mean"] - s["target"]) / s["allowed"]))}
 
     def misses(self) -> list[str]:
-        """What misses, one phrase per quantity (empty: the calibration holds)."""
-        out = []
-        for name in QUANTITIES:
-            off, spread, tol = self.mean(name) - self.targets[name], self.sd(name), \
-                self.allowed(name)
-            if abs(off) > tol:
-                out.append(f"{name} mean off by {off:+.4g} (tolerance {tol:.4g})")
-            if spread > tol:
-                out.append(f"{name} scatter sd {spread:.4g} > tolerance {tol:.4g}")
+        """What misses, one phrase each (empty: the calibration holds)."""
+        out, m, s = [], self.misfits(), self.strength()
+        if m["E"] > 1.0:
+            out.append(f"E mean off by {self.mean('young') / self.targets['young'] - 1:+.1%}"
+                       f" (tolerance {self.settings.tolerance:.0%})")
+        for k in np.flatnonzero(np.abs(s["mean"] - s["target"]) > s["allowed"]):
+            out.append(f"τ at σ {s['sigma'][k] / 1e3:.3g} kPa off by "
+                       f"{s['mean'][k] / s['target'][k] - 1:+.1%} (allowed "
+                       f"{s['allowed'][k] / s['target'][k]:.1%})")
         return out
 
     @property
@@ -115,23 +142,28 @@ class Retest:
         return not self.misses()
 
 
-def retest(run: SlopeRun, kn: float, friction: float, bond: float, targets: dict,
-           settings: RetestSettings, level: float) -> Retest:
-    """Re-test the micro parameters kn (N/m), μp `friction` and NBS = SBS = `bond` (N) of
-    `run` (its ks / kn and μ_r / μp kept, `with_micro`) on one fresh specimen per seed,
-    consolidated with them, at σ3 = ``settings.pressures`` × `level` (Pa, the slope's
-    γH/2). ``targets = {"cohesion": Pa, "friction_angle": deg, "young": Pa}``."""
-    missing = [k for k in QUANTITIES if not targets.get(k, 0.0) > 0.0]
+def retest(run: SlopeRun, cal: Calibration, settings: RetestSettings,
+           level: float) -> Retest:
+    """Re-test calibration `cal`, started from `run` (its ks / kn, μ_r / μp and bond
+    friction, `with_micro`), on one fresh specimen per seed, prepared as ``settings.prepared``
+    says, at σ3 = ``settings.pressures`` × `level` (Pa, the slope's γH/2)."""
+    missing = [k for k in QUANTITIES if not cal.targets.get(k, 0.0) > 0.0]
     if missing:
         raise ValueError(f"retest targets: expected {missing[0]} > 0, got "
-                         f"{targets.get(missing[0])}")
+                         f"{cal.targets.get(missing[0])}")
     if not level > 0.0:
         raise ValueError(f"retest level (γH/2): expected > 0 Pa, got {level}")
-    micro = with_micro(run, kn, friction, bond)
+    if settings.prepared == "slope":
+        packed = with_micro(run, cal.kn, cal.consolidated_friction, cal.bond)
+    else:  # as `calibrate` consolidates its specimens
+        packed = with_micro(run, on_grid(run.physics.kn), on_grid(run.physics.friction), 0.0)
+    sheared = with_micro(run, cal.kn, cal.friction, cal.bond)
     pressures = [m * level for m in settings.pressures]
     rows = []
     for seed in settings.seeds:
-        res = biaxial(micro, bond, bond, pressures, settings.width, settings.height, seed,
+        consolidated = specimens(packed, pressures, settings.width, settings.height, seed)
+        res = biaxial(sheared, cal.bond, cal.bond, pressures, settings.width, settings.height,
+                      seed, consolidated=consolidated,
                       inertial_number=settings.inertial_number,
                       max_strain=settings.max_strain)
         rows.append(SeedResult(seed=seed, cohesion=float(res.peak.cohesion),
@@ -139,4 +171,5 @@ def retest(run: SlopeRun, kn: float, friction: float, bond: float, targets: dict
                                young=res.young, poisson=res.poisson,
                                n_particles=res.n_particles,
                                confining=tuple(float(t.peak[0]) for t in res.tests)))
-    return Retest(seeds=tuple(rows), targets=dict(targets), settings=settings, level=level)
+    return Retest(seeds=tuple(rows), targets=dict(cal.targets), settings=settings,
+                  level=level)
