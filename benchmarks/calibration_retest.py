@@ -2,8 +2,8 @@
 docs/calibration.md, "How far the calibration can be trusted").
 
     python benchmarks/calibration_retest.py [--configs STUDY.yaml ...] [--seeds 1 2 3]
-        [--pressures 0.1 0.25 0.5 1.0 1.5] [--prepared slope|calibration] [--workers N]
-        [--markdown PATH]
+        [--pressures 0.1 0.25 0.5 1.0 1.5] [--prepared slope|calibration]
+        [--calibration KEY=VALUE ...] [--workers N] [--markdown PATH]
 
 For each study (default: the paper case and the suite materials frictional-45 and
 griffiths-lane-1) its calibration (`geoslope_dem.calibrated_slope.material_calibration`:
@@ -26,14 +26,17 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import yaml
+
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ("configs/paper-case.yaml", "configs/accuracy/frictional-45.yaml",
            "configs/accuracy/griffiths-lane-1.yaml")
 
 
 def one(config: str, seeds: list[int], pressures: list[float] | None,
-        prepared: str) -> tuple:
-    """(config, calibration, retest, the calibration specimen's seed) of one study."""
+        prepared: str, overrides: dict) -> tuple:
+    """(config, calibration, retest, the calibration specimens' seeds) of one study, its
+    calibration settings updated by `overrides` (CalibrationParams keys)."""
     import dataclasses
 
     from geoslope_dem.calibrated_slope import lab_settings, material_calibration
@@ -46,12 +49,13 @@ def one(config: str, seeds: list[int], pressures: list[float] | None,
     scene, p = study.scene, study.source.params
     run = dataclasses.replace(p.run(scene), layers=())
     given = frozenset(GIVEN) & p.model_fields_set
-    cal = material_calibration(scene, run, p.calibration, given)
-    lab = lab_settings(scene, run, p.calibration)
+    params = p.calibration.model_validate({**p.calibration.model_dump(), **overrides})
+    cal = material_calibration(scene, run, params, given)
+    lab = lab_settings(scene, run, params)
     start = table_start(run, cal.targets, lab, given)
     extra = {} if pressures is None else {"pressures": tuple(pressures)}
     settings = RetestSettings(width=lab.width, height=lab.height, seeds=tuple(seeds),
-                              strength_at=tuple(p.calibration.strength_at),
+                              strength_at=tuple(params.strength_at),
                               inertial_number=lab.inertial_number, max_strain=lab.max_strain,
                               tolerance=lab.tolerance, prepared=prepared, **extra)
     level = 0.5 * scene.material.unit_weight * scene.height
@@ -59,20 +63,21 @@ def one(config: str, seeds: list[int], pressures: list[float] | None,
     res = retest(start.run, cal, settings, level)
     print(f"{config}: re-test {time.perf_counter() - t0:.0f} s wall, "
           f"{time.process_time() - c0:.0f} s CPU", file=sys.stderr, flush=True)
-    return config, cal, res, lab.seed
+    return config, cal, res, lab.seeds()
 
 
 def table(results: list[tuple]) -> str:
     """The markdown table of the module docstring."""
     lines = ["| material | specimen | disks | c (kPa) | φ (°) | E (MPa) | ν |",
              "|---|---|---|---|---|---|---|"]
-    for config, cal, res, seed in results:
+    for config, cal, res, own in results:
         name = Path(config).stem
         t = res.targets
         lines.append(f"| {name} | target | | {t['cohesion'] / 1e3:.2f} | "
                      f"{t['friction_angle']:.2f} | {t['young'] / 1e6:.2f} | |")
-        lines.append(f"| {name} | calibration (seed {seed}, consolidated "
-                     f"with the start) | {cal.n_particles} | {cal.cohesion / 1e3:.2f} | "
+        lines.append(f"| {name} | calibration (its own specimens, seeds "
+                     f"{', '.join(map(str, own))}) | {cal.n_particles} | "
+                     f"{cal.cohesion / 1e3:.2f} | "
                      f"{cal.friction_angle:.2f} | {cal.young / 1e6:.2f} | {cal.poisson:.3f} |")
         for s in res.seeds:
             lines.append(f"| {name} | seed {s.seed} | {s.n_particles} | {s.cohesion / 1e3:.2f} "
@@ -111,17 +116,23 @@ def main() -> None:
     ap.add_argument("--pressures", type=float, nargs="+", default=None,
                     help="σ3 as multiples of γH/2 (default: RetestSettings')")
     ap.add_argument("--prepared", choices=("slope", "calibration"), default="slope")
+    ap.add_argument("--calibration", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="calibration settings over the study's (YAML values), e.g. "
+                         "specimens=3 reconsolidate=true cache_dir=/tmp/c")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--markdown", type=Path, default=None)
     args = ap.parse_args()
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
         n = len(args.configs)
+        overrides = {k: yaml.safe_load(v) for k, v in (a.split("=", 1)
+                                                       for a in args.calibration)}
         results = list(pool.map(one, args.configs, [args.seeds] * n, [args.pressures] * n,
-                                [args.prepared] * n))
+                                [args.prepared] * n, [overrides] * n))
     commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
-    out = (f"Calibration re-test, commit {commit}, seeds {args.seeds}; "
+    out = (f"Calibration re-test, commit {commit}, seeds {args.seeds}, calibration "
+           f"{' '.join(args.calibration) or 'as the study'}; "
            f"{time.perf_counter() - t0:.0f} s wall, load {os.getloadavg()[0]:.1f}\n\n"
            + table(results))
     print(out)
