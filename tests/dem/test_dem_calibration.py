@@ -335,9 +335,10 @@ def test_a_calibrated_slope_settles_with_the_consolidation_friction_then_takes_i
 # --- the mean of several specimens --------------------------------------------------------
 
 def test_a_calibration_on_three_specimens_fits_their_mean_and_repeats_exactly(tmp_path):
-    """specimens = 3: each iterate is tested on seeds 1, 2, 3; the recorded c, E are the
-    specimens' means, tan φ the mean tan φ, τ's standard error that of the mean; run twice
-    from clean caches it tests and accepts the very same iterates (the grid holds)."""
+    """specimens = 3: after the one-specimen calibration, each iterate is tested on seeds
+    1, 2, 3; the recorded c, E are the specimens' means, tan φ the mean tan φ, τ's
+    standard error that of the mean; run twice from clean caches it tests and accepts the
+    very same iterates (the grid holds)."""
     lab = dataclasses.replace(TINY, specimens=3)
     assert lab.seeds() == [1, 2, 3]
     assert cal.cache_key(DemParams().run(), lab, TINY_TARGETS) != \
@@ -346,6 +347,15 @@ def test_a_calibration_on_three_specimens_fits_their_mean_and_repeats_exactly(tm
     a = cal.calibrate(run, TINY_TARGETS, lab, tmp_path / "a", start_bond=6000.0)
     b = cal.calibrate(run, TINY_TARGETS, lab, tmp_path / "b", start_bond=6000.0)
     assert a.history == b.history and (a.kn, a.friction, a.bond) == (b.kn, b.friction, b.bond)
+    # it went on from the one-specimen calibration (cached beside it by the first stage), on
+    # specimens consolidated with its kn and consolidation μp, as its slope would be settled
+    one = cal.calibrate(run, TINY_TARGETS, TINY, tmp_path / "a", start_bond=6000.0)
+    first = a.history[0]
+    assert (first["kn"], first["bond"], first["friction"]) == pytest.approx(
+        (one.kn, one.bond, one.friction), rel=1e-12)  # exp(ln x) of the grid's values
+    assert (first["consolidated_kn"], first["consolidated_friction"]) == pytest.approx(
+        (one.kn, one.consolidated_friction), rel=1e-12)
+    assert a.consolidated_friction == pytest.approx(one.consolidated_friction, rel=1e-12)
     sigma = lab.judged_stresses()
     for h in a.history:
         c, phi, e = (np.array(h[f"specimen_{k}"]) for k in ("cohesion", "friction_angle",

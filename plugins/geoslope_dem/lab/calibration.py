@@ -26,6 +26,14 @@ the targets, marked ``met = False`` and logged as a warning (``"closest"``). The
 friction μ_r, if any, follows μp at the run's ratio μ_r / μp (`with_micro`): disks need it above
 φ ≈ 22° (docs/calibration.md).
 
+With `LabSettings.specimens` = N > 1 the one-specimen calibration is found first (or read),
+then the iteration goes on from its iterate on N specimens (seeds `seed` … `seed` + N − 1)
+packed and consolidated with its kn and consolidation μp — as a slope of it is settled —
+and the Newton step and the verdict take their mean (c and E the means, tan φ the mean
+tan φ) with τ's standard error that of the mean: the calibration is then of the material as
+the slope prepares it, not of one specimen's packing (docs/calibration.md, "How far the
+calibration can be trusted"); each of these iterations costs N times the DEM work.
+
 Machine independence: before each biaxial test the iterate kn, S, μp is rounded to
 `SIGNIFICANT` significant decimal digits (a grid of relative size 1e-4–1e-3, far below the
 tolerance), and so are the measured c, φ, E before the misfit and the Newton step; a
@@ -272,7 +280,8 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
     `start_bond_default` (`geoslope_dem.lab.calibration_table` picks both from the table).
     `start` (kn N/m, S N, μp) replaces that first iterate (the specimen is still
     consolidated with the run's); `consolidated`: the specimens `specimens` gives for `run`
-    and `lab`, if already built.
+    and `lab` (of ``lab.seed``), if already built. ``lab.specimens`` > 1: continued from the
+    one-specimen calibration on that many specimens (module docstring).
     """
     for name in ("cohesion", "friction_angle", "young"):
         if not targets.get(name, 0.0) > 0.0:
@@ -283,6 +292,13 @@ def calibrate(run: SlopeRun, targets: dict, lab: LabSettings, cache_dir: Path | 
         if found.is_file():
             return _cached(found, targets, lab)
     bond0 = start_bond_default(run, targets) if start_bond is None else start_bond
+    if lab.specimens > 1:
+        # from the one-specimen calibration (cached or shipped), on N specimens consolidated
+        # with its kn and consolidation μp: as a slope of it is settled (`calibrated_slope`)
+        one = calibrate(run, targets, dataclasses.replace(lab, specimens=1), cache_dir,
+                        start_bond, start, consolidated)
+        run = with_micro(run, one.kn, one.consolidated_friction, 0.0)
+        start, consolidated = (one.kn, one.bond, one.friction), None
     with geoslope.progress_bar(total=lab.max_iterations, desc="calibration",
                                unit="iteration") as bar:
         return _iterate(run, targets, lab, bond0, key, path, bar, start, consolidated)
