@@ -123,22 +123,23 @@ def main() -> None:
     ap.add_argument("--markdown", type=Path, default=None)
     args = ap.parse_args()
     t0 = time.perf_counter()
-    with ProcessPoolExecutor(args.workers) as pool:
-        n = len(args.configs)
-        overrides = {k: yaml.safe_load(v) for k, v in (a.split("=", 1)
-                                                       for a in args.calibration)}
-        results = list(pool.map(one, args.configs, [args.seeds] * n, [args.pressures] * n,
-                                [args.prepared] * n, [overrides] * n))
     commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
-    out = (f"Calibration re-test, commit {commit}, seeds {args.seeds}, calibration "
-           f"{' '.join(args.calibration) or 'as the study'}; "
-           f"{time.perf_counter() - t0:.0f} s wall, load {os.getloadavg()[0]:.1f}\n\n"
-           + table(results))
-    print(out)
-    if args.markdown is not None:
-        args.markdown.write_text(out + "\n")
-
+    head = (f"Calibration re-test, commit {commit}, seeds {args.seeds}, calibration "
+            f"{' '.join(args.calibration) or 'as the study'}")
+    overrides = {k: yaml.safe_load(v) for k, v in (a.split("=", 1) for a in args.calibration)}
+    n = len(args.configs)
+    results = []
+    with ProcessPoolExecutor(args.workers) as pool:
+        # each study's table as soon as it is done: a long run keeps what it measured
+        for res in pool.map(one, args.configs, [args.seeds] * n, [args.pressures] * n,
+                            [args.prepared] * n, [overrides] * n):
+            results.append(res)
+            out = (f"{head}; {time.perf_counter() - t0:.0f} s wall, load "
+                   f"{os.getloadavg()[0]:.1f}\n\n" + table(results))
+            print(table([res]), flush=True)
+            if args.markdown is not None:
+                args.markdown.write_text(out + "\n")
 
 if __name__ == "__main__":
     main()
