@@ -22,17 +22,19 @@ c = 0 has an FS that does not depend on gravity (FS = tan φ / tan β): the grav
 runs only its trial at ``max_factor`` there.
 
 The known FS of each case (`KNOWN`):
-- ``cohesionless-25``: tan φ_m / tan β, φ_m the secant peak friction angle (c = 0) of
-  biaxial tests of the same unbonded micro parameters at 0.1–1.5 × γH/2, three specimen
-  seeds (`cohesionless_phi`), beside the tilt test's tan(β + δ) / tan β (the slope tilted
-  until it slides: its own φ);
+- ``cohesionless-25``: tan φ_m / tan β, φ_m the mean secant peak friction angle (c = 0)
+  at full friction of the friction maps' specimens (`cohesionless_phi`: the macro
+  variant's ``map_seeds`` at each size, σ3 = 0.1–1.5 × γH/2), pooled over the sizes (in 2D
+  the specimen does not depend on the radii), beside the tilt test's tan(β + δ) / tan β
+  (the slope tilted until it slides: its own φ);
 - ``vertical-cut-90``: the log-spiral upper bound (Chen 1975; `geoslope_lem.logspiral`)
   for the c, φ its calibration reached (no φ = 0 calibration: docs/validation.md);
 - ``griffiths-lane-1``: 1.40, the finite-element strength reduction of Griffiths & Lane
   (1999), example 1 (charts: 1.38; log-spiral 1.368).
 
 One markdown table (stdout, and `--markdown`): per case, size, variant: FS per seed, mean,
-error against the known FS, seed CV, the size-to-size difference (size against the first
+error against the known FS, seed CV ± its standard error (CV / √(2 (n − 1)) for n seeds),
+the size-to-size difference (size against the first
 size's mean); then the gravity increase and the tilt test alike. A second: per case, size
 and variant, the F of each failure criterion on the same trials (`criteria_table`).
 """
@@ -57,7 +59,6 @@ BASE_SIZE = 20.0
 """H / r̄ of the studies in configs/known/ as written."""
 GRIFFITHS_LANE_FE = 1.40
 """Griffiths & Lane (1999), Géotechnique 49(3), example 1: FE strength reduction FS."""
-PHI_SEEDS = (1, 2, 3)
 DEFAULT_VARIANTS = ("macro:reduce=macro", "micro:reduce=micro")
 """The strength reductions run by default: of the macro strength, and of the micro one."""
 CALIBRATED_FROM = {"vertical-cut-90": "configs/paper-case.yaml"}
@@ -86,41 +87,42 @@ def load(case: str, size: float, seed: int, sets: list[str] = ()):
     return load_study(path, [*items, *sets])
 
 
-def cohesionless_phi(case: str) -> dict:
-    """Secant peak φ (deg, c = 0) of biaxial tests of the case's unbonded micro parameters
-    at the friction map's confinement (``map_confinement`` × γH/2) on `PHI_SEEDS`, and the
-    c-free fit (c Pa, φ deg) per seed."""
-    from geoslope_dem.lab.biaxial import biaxial
+def cohesionless_phi(case: str, sizes: list[float], keys: dict) -> dict:
+    """{size: {s: [φ(s) deg per specimen seed]}}: the friction maps of the case's unbonded
+    packing (seed 1) at each H / r̄ of `sizes`, with the `dem-strength-reduction`
+    parameters `keys` of the macro variant (their ``map_seeds``, ``map_confinement``,
+    ``friction_scales``); built here once per size and cached, so that the strength
+    reductions run the maps of the very specimens the known FS comes from."""
+    from geoslope_dem.lab.friction_map import packing_run, specimen_angles
     from geoslope_dem.params import ReductionParams
 
-    pressures = ReductionParams().map_confinement  # the friction map's σ3, × γH/2
-    study = load(case, BASE_SIZE, 1)
-    scene, run = study.scene, study.source.params.run(study.scene)
-    level = 0.5 * scene.material.unit_weight * scene.height
-    width = 30 * run.rmax
-    secant, fits = [], []
-    for seed in PHI_SEEDS:
-        res = biaxial(run, 0.0, 0.0, [m * level for m in pressures], width, 2 * width,
-                      seed)
-        s3, s1 = np.array([t.peak for t in res.tests]).T
-        secant.append(float(np.degrees(np.arcsin((s1 - s3) / (s1 + s3))).mean()))
-        fits.append((res.peak.cohesion, res.peak.friction_angle, res.n_particles))
-    return {"secant": secant, "fits": fits}
+    params = ReductionParams(**{**keys, "reduce": "macro"})
+    out = {}
+    for size in sizes:
+        study = load(case, size, 1)
+        scene, state = study.scene, study.source.load(study.scene, 1)
+        level = 0.5 * scene.material.unit_weight * scene.height
+        run = packing_run(state, params.reduction("strength", state, scene).physics)
+        out[size] = specimen_angles(run, tuple(m * level for m in params.map_confinement),
+                                    tuple(params.friction_scales), tuple(params.map_seeds))
+    return out
 
 
-def known_fs(case: str) -> tuple[float, str]:
-    """(known FS, where it comes from) of `case`."""
+def known_fs(case: str, sizes: list[float], keys: dict) -> tuple[float, str]:
+    """(known FS, where it comes from) of `case`; `sizes`, `keys`: `cohesionless_phi`'s."""
     study = load(case, BASE_SIZE, 1)
     scene = study.scene
     m = scene.material
     if case == "cohesionless-25":
-        phi = cohesionless_phi(case)
-        mean = float(np.mean(phi["secant"]))
+        phi = {size: angles[1.0] for size, angles in cohesionless_phi(case, sizes, keys).items()}
+        pooled = [a for size in sizes for a in phi[size]]
+        mean = float(np.mean(pooled))
         fs = np.tan(np.radians(mean)) / np.tan(np.radians(scene_angle(study)))
-        fits = "; ".join(f"seed {s}: fit c {c / 1e3:.1f} kPa φ {p:.1f}° ({n} disks)"
-                         for s, (c, p, n) in zip(PHI_SEEDS, phi["fits"], strict=True))
-        return fs, (f"tan φ_m / tan β, φ_m = {mean:.2f}° (secant, seeds "
-                    f"{', '.join(f'{v:.2f}' for v in phi['secant'])}; {fits})")
+        each = "; ".join(f"H / r̄ {size:g}: {np.mean(phi[size]):.2f}° ± {sem(phi[size]):.2f}° "
+                         f"({', '.join(f'{a:.2f}' for a in phi[size])})" for size in sizes)
+        return fs, (f"tan φ_m / tan β, φ_m = {mean:.2f}° ± {sem(pooled):.2f}° (standard "
+                    f"error), the mean φ(1) of the friction maps' {len(pooled)} specimens "
+                    f"(secant, c = 0; {each})")
     if case == "vertical-cut-90":
         from geoslope_lem.logspiral import log_spiral_fs
 
@@ -134,6 +136,12 @@ def known_fs(case: str) -> tuple[float, str]:
     if case == "griffiths-lane-1":
         return GRIFFITHS_LANE_FE, "Griffiths & Lane (1999) ex. 1, FE strength reduction"
     raise ValueError(f"--cases: unknown case {case!r}; expected one of {', '.join(CASES)}")
+
+
+def sem(values: list[float]) -> float:
+    """Standard error of the mean of `values` (NaN below two)."""
+    v = np.asarray(values, float)
+    return float(v.std(ddof=1) / np.sqrt(len(v))) if len(v) > 1 else float("nan")
 
 
 def scene_angle(study) -> float:
@@ -278,6 +286,13 @@ def stats(values: list[float]) -> tuple[float, float]:
     return float(v.mean()), float(v.std(ddof=1) / v.mean()) if len(v) > 1 else np.nan
 
 
+def cv_cell(cv: float, values: list[float]) -> str:
+    """'CV ± its standard error %' of the finite `values` (≈ CV / √(2 (n − 1)))."""
+    n = int(np.isfinite(values).sum())
+    return (f"{100 * cv:.1f} ± {100 * cv / np.sqrt(2 * (n - 1)):.1f} %" if n > 1
+            else "nan %")
+
+
 def _cell(row: dict, fs: float, method: str) -> str:
     """One seed's FS, or why there is none: collapsed, or stood at every F tried (gravity;
     a strength reduction whose every criterion says stood up to its largest F)."""
@@ -315,7 +330,7 @@ def table(rows: list[dict], known: dict, variants: list[str], sizes: list[float]
                 lines.append(
                     f"| {case} | {size:g} | {int(np.mean([r['n'] for r in sel]))} | {name} | "
                     f"{cells} | {mean:.3f} | {k:.3f} | {100 * (mean / k - 1):+.1f} % | "
-                    f"{100 * cv:.1f} % | {100 * (mean / first - 1):+.1f} % |")
+                    f"{cv_cell(cv, fs)} | {100 * (mean / first - 1):+.1f} % |")
     lines += ["", criteria_table(rows, known, variants, sizes)]
     notes = [f"- {case}: known FS {v[0]:.3f} = {v[1]}" for case, v in known.items()]
     errors = {(label, msg) for r in rows for label, msg in r.get("errors", {}).items()}
@@ -397,7 +412,9 @@ def run_all(args: argparse.Namespace, variants: list[tuple[str, dict]]
     with ProcessPoolExecutor(args.workers) as pool:
         given = {} if args.known_from is None else json.loads(args.known_from.read_text())["known"]
         known = {c: tuple(given[c]) for c in args.cases if c in given}
-        pending = {pool.submit(known_fs, c): c for c in args.cases if c not in known}
+        macro = next((k for _, k in variants if k.get("reduce") == "macro"), {})
+        pending = {pool.submit(known_fs, c, args.sizes, macro): c for c in args.cases
+                   if c not in known}
         pending.update({pool.submit(one, *j): None for j in jobs})
         for f in as_completed(pending):
             if pending[f] is not None:

@@ -243,6 +243,10 @@ class ReductionParams(geoslope.PluginParams):
     map_confinement: list[float] = Field(
         [0.1, 0.25, 0.5, 1.0, 1.5], min_length=2, description="reduce macro of an unbonded "
         "packing: the friction map's confining pressures σ3, × γH/2 of the scene (> 0)")
+    map_seeds: list[int] = Field(
+        [1, 2, 3], min_length=1, description="reduce macro of an unbonded packing: the "
+        "specimen seeds whose friction maps φ(s) are averaged (distinct; one 360-disk "
+        "specimen scatters by ±2°, docs/calibration.md \"Friction map\")")
     criterion: Literal["displacement", "ratio", "energy", "displacement-or-ratio"] = Field(
         "displacement-or-ratio", description="when a trial has slid "
         "(geoslope_dem.reference.criteria): mean displacement above the toe > "
@@ -289,6 +293,9 @@ class ReductionParams(geoslope.PluginParams):
         if min(self.map_confinement) <= 0.0:
             raise ValueError(f"map_confinement: expected factors of γH/2 > 0, got "
                              f"{self.map_confinement}")
+        if len(set(self.map_seeds)) != len(self.map_seeds):
+            raise ValueError(f"map_seeds: expected distinct specimen seeds, got "
+                             f"{self.map_seeds}")
         return self
 
     def physics(self, provenance: dict) -> Physics:

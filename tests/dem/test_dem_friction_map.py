@@ -44,30 +44,43 @@ def test_a_map_without_bonds_scales_friction_only():
 
 @pytest.mark.parametrize("bad", [{"friction_scales": [0.5, 0.2]},
                                  {"friction_scales": [1.0, 0.0]},
-                                 {"map_confinement": [0.0, 1.0]}])
+                                 {"map_confinement": [0.0, 1.0]},
+                                 {"map_seeds": [1, 1]}, {"map_seeds": []}])
 def test_bad_map_keys_are_refused_by_name(bad):
     with pytest.raises(ValidationError, match=next(iter(bad))):
         ReductionParams(**bad)
 
 
-def test_the_friction_map_weakens_with_friction_and_is_cached(tmp_path, monkeypatch):
+def test_the_friction_map_is_the_mean_of_its_specimens_and_is_cached(tmp_path, monkeypatch):
     monkeypatch.setattr(fm, "SPECIMEN_WIDTH", 8.0)
     run = DemParams(friction=0.5, rolling_friction=0.5, bond_rule="none").run()
-    smap = fm.friction_map(run, (20e3, 40e3), (1.0, 0.2), seed=3, cache_dir=tmp_path)
+    args = (run, (20e3, 40e3), (1.0, 0.2))
+    smap = fm.friction_map(*args, seeds=(3, 4), cache_dir=tmp_path)
+    angles = fm.specimen_angles(*args, seeds=(3, 4), cache_dir=tmp_path)
     one, weak = smap.points
     assert (one.factor, one.friction, one.rolling_friction) == (1.0, 0.5, 0.5)
     assert weak.friction == pytest.approx(0.1) and weak.rolling_friction == pytest.approx(0.1)
-    assert weak.friction_angle < one.friction_angle and weak.met
+    # the map is the specimens' mean, not one specimen's; each specimen weakens too
+    assert len(angles[1.0]) == len(angles[0.2]) == 2 and angles[1.0][0] != angles[1.0][1]
+    assert one.friction_angle == pytest.approx(np.mean(angles[1.0]))
+    assert weak.friction_angle == pytest.approx(np.mean(angles[0.2]))
+    assert all(w < s for w, s in zip(angles[0.2], angles[1.0], strict=True)) and weak.met
     assert weak.factor == pytest.approx(np.tan(np.radians(one.friction_angle))
                                         / np.tan(np.radians(weak.friction_angle)))
     assert smap.scales(weak.factor) == pytest.approx((1.0, 0.2, 1.0))
+    # one seed of the two is that specimen alone
+    alone = fm.friction_map(*args, seeds=(4,), cache_dir=tmp_path)
+    assert alone.points[0].friction_angle == pytest.approx(angles[1.0][1])
+    assert alone.key != smap.key
 
     def no_dem(*a, **k):
         raise AssertionError("the cached map ran the DEM")
 
     monkeypatch.setattr(fm, "biaxial", no_dem)
     monkeypatch.setattr(fm, "specimens", no_dem)
-    again = fm.friction_map(run, (20e3, 40e3), (1.0, 0.2), seed=3, cache_dir=tmp_path)
+    again = fm.friction_map(*args, seeds=(4, 3), cache_dir=tmp_path)
     assert (again.points, again.key) == (smap.points, smap.key)
     with pytest.raises(ValueError, match="friction_scales"):
         fm.friction_map(run, (20e3, 40e3), (0.5, 0.2), cache_dir=tmp_path)
+    with pytest.raises(ValueError, match="map_seeds"):
+        fm.friction_map(*args, seeds=(3, 3), cache_dir=tmp_path)

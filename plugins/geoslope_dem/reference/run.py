@@ -86,7 +86,7 @@ def _strength_map(name: str, mode: str, p: ReductionParams, state: geoslope.Part
         level = 0.5 * scene.material.unit_weight * scene.height
         return friction_map(packing_run(state, p.reduction(mode, state, scene).physics),
                             tuple(m * level for m in p.map_confinement),
-                            tuple(p.friction_scales))
+                            tuple(p.friction_scales), tuple(p.map_seeds))
     if prov.get("bond_rule") != "calibrated":
         raise ValueError(f"{name}: reduce: macro needs a calibrated packing (numba-dem with "
                          "calibrate: true, its calibration's strength map) or an unbonded one "
