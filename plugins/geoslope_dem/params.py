@@ -256,7 +256,13 @@ class ReductionParams(geoslope.PluginParams):
     step: float = Field(0.25, gt=0, description="bracketing step of F")
     max_factor: float = Field(4.0, gt=0, description="largest F tried")
     precision: float = Field(0.01, gt=0, description="bisection stops at this bracket width")
-    steps: int = Field(20_000, gt=0, description="DEM steps per trial")
+    steps: int | None = Field(None, gt=0, description="DEM steps per trial; None: "
+                              "transit_times transit times of the slope")
+    transit_times: float = Field(
+        24.0, gt=0, description="trial length when steps is None: this many transit times "
+        "√(H / g) / dt of the scene's height H and the restart's time step dt "
+        "(geoslope_dem.reference.reduction.trial_steps; 24: the 20,000 steps of "
+        "cohesionless-25 at H / r̄ 20, docs/validation.md \"Known cases\")")
     slide_displacement: float = Field(
         0.1, gt=0, description="slid when the mean displacement above the toe exceeds (m)")
     tolerance: float = Field(1e-4, gt=0, description="stands when the ratio falls below")
@@ -314,11 +320,16 @@ class ReductionParams(geoslope.PluginParams):
     def reduction(self, mode: str, state: geoslope.ParticleState, scene: geoslope.Scene,
                   strength_map: StrengthMap | None = None) -> Reduction:
         """One trial's settings of `mode` ("strength", "gravity" or "tilt") on `state` in
-        `scene`; `strength_map`: reduce the macro strength by it (None: the micro strengths)."""
-        from geoslope_dem.reference.reduction import Reduction
+        `scene`; `strength_map`: reduce the macro strength by it (None: the micro strengths).
+        Its length: `steps`, else `transit_times` transit times (`trial_steps`) of the
+        restart at full strength and gravity."""
+        from geoslope_dem.reference.reduction import Reduction, trial_steps
 
+        physics = self.physics(state.provenance)
+        steps = self.steps or trial_steps(float(state.mass.min()), physics, scene.height,
+                                          float(np.hypot(*state.gravity)), self.transit_times)
         dx, dy = scene.crest - scene.toe
-        return Reduction(mode=mode, physics=self.physics(state.provenance), steps=self.steps,
+        return Reduction(mode=mode, physics=physics, steps=steps,
                          slide_displacement=self.slide_displacement, tolerance=self.tolerance,
                          toe_level=float(scene.toe[1]), stop_when_slid=self.stop_when_slid,
                          criterion=self.criterion, strength_map=strength_map,

@@ -118,6 +118,20 @@ def trial(state: geoslope.ParticleState, red: Reduction, factor: float,
     return replace(done, scales=scales)
 
 
+def trial_steps(mass: float, physics: Physics, height: float, gravity: float,
+                transit_times: float) -> int:
+    """DEM steps of `transit_times` transit times √(H / g) / dt of a slope of height H =
+    `height` (m) under `gravity` g (m/s²), dt the time step of `physics` with smallest
+    particle mass `mass` (kg) (`DemModel`'s: dt_safety √(m_min / k_max)); rounded up to a
+    multiple of `RECORD_EVERY`. dt ∝ r̄ at one H, so a finer packing runs more steps: the
+    same physical time, not the same count (docs/validation.md, "Known cases")."""
+    from geoslope_dem.engine.integrate import critical_dt
+
+    dt = physics.dt_safety * critical_dt(np.array([mass]), physics.vector(1.0, np.zeros(2)))
+    n = transit_times * np.sqrt(height / gravity) / dt
+    return int(np.ceil(n / RECORD_EVERY)) * RECORD_EVERY
+
+
 def tilted(gravity: np.ndarray, beta: float, downslope: float, factor: float) -> np.ndarray:
     """(2,) `gravity` (m/s²) rotated by δ = atan(F tan β) − β (β deg, 0 < β < 90) towards
     the x sign `downslope`, magnitude kept."""
