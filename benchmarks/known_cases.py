@@ -12,8 +12,9 @@ Each study of configs/known/ is built at each particle size H / r̄ (its radii s
 the study's own H / r̄ 20 and, where the bonds are given, NBS = SBS with them: in 2D a disk
 packing scaled by λ with bonds ∝ λ has the same c, φ, E, docs/calibration.md "Graded
 packings") and each seed; on each packing run the DEM strength reduction once per
-`--variant` (LABEL, then `dem-strength-reduction` parameters; default `DEFAULT_VARIANTS`:
-``macro`` and ``micro``) and the DEM gravity increase once (its defaults). A macro variant
+`--variant` (LABEL, then `dem-strength-reduction` parameters over the study's own, e.g. its
+``transit_times``; default `DEFAULT_VARIANTS`: ``macro`` and ``micro``) and the DEM gravity
+increase once (the study's parameters). A macro variant
 of a case whose given micro parameters are a calibration's (vertical-cut-90) runs that
 calibration's strength map (`calibration_map`); of an unbonded case, the packing's friction
 map (docs/calibration.md, "Friction map"). On a c = 0 case the tilt test too (gravity
@@ -96,10 +97,11 @@ def cohesionless_phi(case: str, sizes: list[float], keys: dict) -> dict:
     from geoslope_dem.lab.friction_map import packing_run, specimen_angles
     from geoslope_dem.params import ReductionParams
 
-    params = ReductionParams(**{**keys, "reduce": "macro"})
     out = {}
     for size in sizes:
         study = load(case, size, 1)
+        params = ReductionParams(**{**study_params(study)["dem-strength-reduction"], **keys,
+                                    "reduce": "macro"})
         scene, state = study.scene, study.source.load(study.scene, 1)
         level = 0.5 * scene.material.unit_weight * scene.height
         run = packing_run(state, params.reduction("strength", state, scene).physics)
@@ -209,6 +211,7 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
 
     study = load(case, size, seed)
     scene = study.scene
+    own = study_params(study)
     t0 = time.perf_counter()
     state = study.source.load(scene, seed)
     out = {"case": case, "size": size, "seed": seed, "n": state.n_particles,
@@ -221,7 +224,8 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
         try:
             smap = (calibration_map(case, keys.get("map_factors", CALIBRATION_MAP_FACTORS))
                     if keys.get("reduce") == "macro" and case in CALIBRATED_FROM else None)
-            res = run_reference("dem-strength-reduction", "strength", ReductionParams(**keys),
+            res = run_reference("dem-strength-reduction", "strength",
+                                ReductionParams(**{**own["dem-strength-reduction"], **keys}),
                                 scene, state, 0, smap)
         except ValueError as err:  # a variant this packing cannot run: said in the table
             out.setdefault("errors", {})[label] = str(err)
@@ -236,7 +240,7 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
                                                strict=True)]
     if scene.material.cohesion == 0.0:  # the slope's own φ: tilt it until it slides
         t = time.perf_counter()
-        params = ReductionParams()
+        params = ReductionParams(**own["dem-strength-reduction"])
         red = params.reduction("tilt", state, scene)
         fs, trials = reduction_factor(state, red, params.start, params.step,
                                       params.max_factor, params.precision)
@@ -246,9 +250,10 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
                                 for c in CRITERIA}
         out["seconds"]["tilt"] = time.perf_counter() - t
     t = time.perf_counter()
-    params = ReductionParams()
+    params = ReductionParams(**own["dem-gravity-increase"])
     if scene.material.cohesion == 0.0:  # FS independent of γ: one trial at max_factor
-        params = ReductionParams(start=params.max_factor, step=params.max_factor)
+        params = params.model_copy(update={"start": params.max_factor,
+                                           "step": params.max_factor})
     res = run_reference("dem-gravity-increase", "gravity", params, scene, state, 0)
     out["gravity"] = res.fs_min
     out["gravity_trials"] = [[float(f), bool(d)] for f, d in
@@ -256,6 +261,16 @@ def one(case: str, size: float, seed: int, variants: list[tuple[str, dict]]) -> 
     out["gravity_note"] = res.notes
     out["seconds"]["gravity"] = time.perf_counter() - t
     return out
+
+
+def study_params(study) -> dict[str, dict]:
+    """{"dem-strength-reduction": {...}, "dem-gravity-increase": {...}}: the parameters the
+    study's own reference entries give (its `transit_times`, ...), which a variant's keys
+    override; the tilt test takes the strength reduction's."""
+    given = {r["plugin"]: {k: v for k, v in r.items() if k != "plugin"}
+             for r in study.config.references}
+    return {name: given.get(name, {}) for name in ("dem-strength-reduction",
+                                                   "dem-gravity-increase")}
 
 
 def criteria_brackets(arrays: dict) -> dict[str, list[float]]:

@@ -30,7 +30,7 @@ sequences: {band: 3.0}
 
 references:
   - {plugin: log-spiral}
-  - {plugin: dem-strength-reduction}
-  - {plugin: dem-gravity-increase}
+  - {plugin: dem-strength-reduction, transit_times: 24}   # docs/validation.md "Known cases"
+  - {plugin: dem-gravity-increase, transit_times: 24}
 
 outputs: {dir: results/known/cohesionless-25, figures: false}

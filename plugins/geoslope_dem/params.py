@@ -256,13 +256,14 @@ class ReductionParams(geoslope.PluginParams):
     step: float = Field(0.25, gt=0, description="bracketing step of F")
     max_factor: float = Field(4.0, gt=0, description="largest F tried")
     precision: float = Field(0.01, gt=0, description="bisection stops at this bracket width")
-    steps: int | None = Field(None, gt=0, description="DEM steps per trial; None: "
-                              "transit_times transit times of the slope")
-    transit_times: float = Field(
-        24.0, gt=0, description="trial length when steps is None: this many transit times "
-        "√(H / g) / dt of the scene's height H and the restart's time step dt "
-        "(geoslope_dem.reference.reduction.trial_steps; 24: the 20,000 steps of "
-        "cohesionless-25 at H / r̄ 20, docs/validation.md \"Known cases\")")
+    steps: int = Field(20_000, gt=0, description="DEM steps per trial (unless transit_times "
+                       "is given)")
+    transit_times: float | None = Field(
+        None, gt=0, description="trial length in transit times √(H / g) / dt of the scene's "
+        "height H and the restart's time step dt instead of `steps`, so that a finer packing "
+        "runs the same physical time (geoslope_dem.reference.reduction.trial_steps; 24 is "
+        "cohesionless-25's 20,000 steps at H / r̄ 20; the paper case's 20,000 steps are 2.9: "
+        "docs/validation.md \"Known cases\")")
     slide_displacement: float = Field(
         0.1, gt=0, description="slid when the mean displacement above the toe exceeds (m)")
     tolerance: float = Field(1e-4, gt=0, description="stands when the ratio falls below")
@@ -321,13 +322,14 @@ class ReductionParams(geoslope.PluginParams):
                   strength_map: StrengthMap | None = None) -> Reduction:
         """One trial's settings of `mode` ("strength", "gravity" or "tilt") on `state` in
         `scene`; `strength_map`: reduce the macro strength by it (None: the micro strengths).
-        Its length: `steps`, else `transit_times` transit times (`trial_steps`) of the
-        restart at full strength and gravity."""
+        Its length: `steps`, or `transit_times` transit times (`trial_steps`) of the restart
+        at full strength and gravity."""
         from geoslope_dem.reference.reduction import Reduction, trial_steps
 
         physics = self.physics(state.provenance)
-        steps = self.steps or trial_steps(float(state.mass.min()), physics, scene.height,
-                                          float(np.hypot(*state.gravity)), self.transit_times)
+        steps = self.steps if self.transit_times is None else trial_steps(
+            float(state.mass.min()), physics, scene.height, float(np.hypot(*state.gravity)),
+            self.transit_times)
         dx, dy = scene.crest - scene.toe
         return Reduction(mode=mode, physics=physics, steps=steps,
                          slide_displacement=self.slide_displacement, tolerance=self.tolerance,

@@ -84,3 +84,24 @@ def test_the_friction_map_is_the_mean_of_its_specimens_and_is_cached(tmp_path, m
         fm.friction_map(run, (20e3, 40e3), (0.5, 0.2), cache_dir=tmp_path)
     with pytest.raises(ValueError, match="map_seeds"):
         fm.friction_map(*args, seeds=(3, 3), cache_dir=tmp_path)
+
+
+def test_a_trial_lasts_a_number_of_transit_times_not_of_steps(small_scene, bonded):
+    from geoslope_dem.reference.reduction import trial_steps
+
+    params = ReductionParams()
+    ph = params.physics({"kn": 2e7, "ks": 0.4e7})
+    dt = ph.dt_safety * np.sqrt(124.5 / 2e7)
+    n = trial_steps(124.5, ph, 4.0, 9.81, 24.0)
+    assert n % 200 == 0 and 0 <= n - 24.0 * np.sqrt(4.0 / 9.81) / dt < 200
+    # radii × 2/3 (H / r̄ 20 -> 30): masses × 4/9, dt × 2/3, 1.5 × the steps, same time
+    finer = trial_steps(124.5 * 4 / 9, ph, 4.0, 9.81, 24.0)
+    assert finer * dt * 2 / 3 == pytest.approx(n * dt, rel=0.02)
+    assert trial_steps(124.5, ph, 16.0, 9.81, 24.0) == pytest.approx(2 * n, rel=0.02)
+    timed = ReductionParams(transit_times=24.0, steps=3000)
+    red = timed.reduction("strength", bonded, small_scene)
+    assert red.steps == trial_steps(float(bonded.mass.min()), params.physics(
+        bonded.provenance), small_scene.height, 9.81, 24.0) != 3000
+    assert ReductionParams(steps=3000).reduction("strength", bonded, small_scene).steps == 3000
+    with pytest.raises(ValidationError, match="transit_times"):
+        ReductionParams(transit_times=0)

@@ -44,7 +44,8 @@ def run_reference(name: str, mode: str, params: ReductionParams, scene: geoslope
     arrays["micro"] = base * arrays["scales"][:, [0, 1, 1, 2]]
     notes = (f"{name}: slid by criterion {p.criterion} (mean displacement above the toe "
              f"> {p.slide_displacement} m; ratio >= {p.tolerance} after {red.steps} steps"
-             + ("" if p.steps else f", {p.transit_times:g} transit times √(H / g) / dt")
+             + ("" if p.transit_times is None else
+                f", {p.transit_times:g} transit times √(H / g) / dt")
              + "; "
              "kinetic energy not decaying); "
              + ("" if mode != "strength" else _reduce_notes(smap))
