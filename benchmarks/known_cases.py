@@ -117,13 +117,15 @@ def known_fs(case: str, sizes: list[float], keys: dict) -> tuple[float, str]:
     m = scene.material
     if case == "cohesionless-25":
         phi = {size: angles[1.0] for size, angles in cohesionless_phi(case, sizes, keys).items()}
-        pooled = [a for size in sizes for a in phi[size]]
+        # distinct specimens: radii × 1/2 give the very same specimen (scale-free 2D packing)
+        pooled = [a for size in sizes if phi[size] not in
+                  [phi[other] for other in sizes[:sizes.index(size)]] for a in phi[size]]
         mean = float(np.mean(pooled))
         fs = np.tan(np.radians(mean)) / np.tan(np.radians(scene_angle(study)))
         each = "; ".join(f"H / r̄ {size:g}: {np.mean(phi[size]):.2f}° ± {sem(phi[size]):.2f}° "
                          f"({', '.join(f'{a:.2f}' for a in phi[size])})" for size in sizes)
         return fs, (f"tan φ_m / tan β, φ_m = {mean:.2f}° ± {sem(pooled):.2f}° (standard "
-                    f"error), the mean φ(1) of the friction maps' {len(pooled)} specimens "
+                    f"error), the mean φ(1) of the friction maps' {len(pooled)} distinct specimens "
                     f"(secant, c = 0; {each})")
     if case == "vertical-cut-90":
         from geoslope_lem.logspiral import log_spiral_fs
