@@ -2,9 +2,11 @@
 # along the face, the infinite slope's). No bonds; μp = μ_r = 0.5 so that the disks stand
 # at 25° (docs/calibration.md, "Rolling resistance"). The known FS uses the φ that biaxial
 # tests of these same unbonded micro parameters measure at the slope's stresses (secant,
-# c = 0), not scene.material's φ: benchmarks/known_cases.py measures it (docs/validation.md,
-# "Known cases"). scene.material.friction_angle (35°) is only what the slice methods use.
-# H / r̄ = 20 as written (r̄ = 0.2 m); benchmarks/known_cases.py also runs H / r̄ 30.
+# c = 0; the friction map's specimens), not scene.material's φ: benchmarks/known_cases.py
+# measures it (docs/validation.md, "Known cases"). scene.material.friction_angle (35°) is
+# only what the slice methods use. H / r̄ = 20 as written (r̄ = 0.2 m); H / r̄ 20 is too
+# coarse for the DEM references (docs/validation.md): compare H / r̄ 30 and 40
+# (benchmarks/known_cases.py --sizes 30 40).
 title: "known: cohesionless-25 (H 4 m, 25°, c 0, unbonded disks μp = μ_r = 0.5)"
 seed: 1
 
