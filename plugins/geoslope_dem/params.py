@@ -246,6 +246,10 @@ class ReductionParams(geoslope.PluginParams):
     map_confinement: list[float] = Field(
         [0.1, 0.25, 0.5, 1.0, 1.5], min_length=2, description="reduce macro of an unbonded "
         "packing: the friction map's confining pressures σ3, × γH/2 of the scene (> 0)")
+    map_seeds: list[int] = Field(
+        [1, 2, 3], min_length=1, description="reduce macro of an unbonded packing: the "
+        "specimen seeds whose friction maps φ(s) are averaged (distinct; one 360-disk "
+        "specimen scatters by ±2°, docs/calibration.md \"Friction map\")")
     criterion: Literal["displacement", "ratio", "energy", "displacement-or-ratio"] = Field(
         "displacement-or-ratio", description="when a trial has slid "
         "(geoslope_dem.reference.criteria): mean displacement above the toe > "
@@ -255,7 +259,14 @@ class ReductionParams(geoslope.PluginParams):
     step: float = Field(0.25, gt=0, description="bracketing step of F")
     max_factor: float = Field(4.0, gt=0, description="largest F tried")
     precision: float = Field(0.01, gt=0, description="bisection stops at this bracket width")
-    steps: int = Field(20_000, gt=0, description="DEM steps per trial")
+    steps: int = Field(20_000, gt=0, description="DEM steps per trial (unless transit_times "
+                       "is given)")
+    transit_times: float | None = Field(
+        None, gt=0, description="trial length in transit times √(H / g) / dt of the scene's "
+        "height H and the restart's time step dt instead of `steps`, so that a finer packing "
+        "runs the same physical time (geoslope_dem.reference.reduction.trial_steps; 24 is "
+        "cohesionless-25's 20,000 steps at H / r̄ 20; the paper case's 20,000 steps are 2.9: "
+        "docs/validation.md \"Known cases\")")
     slide_displacement: float = Field(
         0.1, gt=0, description="slid when the mean displacement above the toe exceeds (m)")
     tolerance: float = Field(1e-4, gt=0, description="stands when the ratio falls below")
@@ -292,6 +303,9 @@ class ReductionParams(geoslope.PluginParams):
         if min(self.map_confinement) <= 0.0:
             raise ValueError(f"map_confinement: expected factors of γH/2 > 0, got "
                              f"{self.map_confinement}")
+        if len(set(self.map_seeds)) != len(self.map_seeds):
+            raise ValueError(f"map_seeds: expected distinct specimen seeds, got "
+                             f"{self.map_seeds}")
         return self
 
     def physics(self, provenance: dict) -> Physics:
@@ -310,11 +324,17 @@ class ReductionParams(geoslope.PluginParams):
     def reduction(self, mode: str, state: geoslope.ParticleState, scene: geoslope.Scene,
                   strength_map: StrengthMap | None = None) -> Reduction:
         """One trial's settings of `mode` ("strength", "gravity" or "tilt") on `state` in
-        `scene`; `strength_map`: reduce the macro strength by it (None: the micro strengths)."""
-        from geoslope_dem.reference.reduction import Reduction
+        `scene`; `strength_map`: reduce the macro strength by it (None: the micro strengths).
+        Its length: `steps`, or `transit_times` transit times (`trial_steps`) of the restart
+        at full strength and gravity."""
+        from geoslope_dem.reference.reduction import Reduction, trial_steps
 
+        physics = self.physics(state.provenance)
+        steps = self.steps if self.transit_times is None else trial_steps(
+            float(state.mass.min()), physics, scene.height, float(np.hypot(*state.gravity)),
+            self.transit_times)
         dx, dy = scene.crest - scene.toe
-        return Reduction(mode=mode, physics=self.physics(state.provenance), steps=self.steps,
+        return Reduction(mode=mode, physics=physics, steps=steps,
                          slide_displacement=self.slide_displacement, tolerance=self.tolerance,
                          toe_level=float(scene.toe[1]), stop_when_slid=self.stop_when_slid,
                          criterion=self.criterion, strength_map=strength_map,

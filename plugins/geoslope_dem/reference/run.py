@@ -43,7 +43,10 @@ def run_reference(name: str, mode: str, params: ReductionParams, scene: geoslope
     base = np.array([state.nbs.max(initial=0.0), ph.friction, ph.rolling_friction, ph.kn])
     arrays["micro"] = base * arrays["scales"][:, [0, 1, 1, 2]]
     notes = (f"{name}: slid by criterion {p.criterion} (mean displacement above the toe "
-             f"> {p.slide_displacement} m; ratio >= {p.tolerance} after {p.steps} steps; "
+             f"> {p.slide_displacement} m; ratio >= {p.tolerance} after {red.steps} steps"
+             + ("" if p.transit_times is None else
+                f", {p.transit_times:g} transit times √(H / g) / dt")
+             + "; "
              "kinetic energy not decaying); "
              + ("" if mode != "strength" else _reduce_notes(smap))
              + f"{len(trials)} trials ({sum(t.steps for t in trials)} steps"
@@ -86,7 +89,7 @@ def _strength_map(name: str, mode: str, p: ReductionParams, state: geoslope.Part
         level = 0.5 * scene.material.unit_weight * scene.height
         return friction_map(packing_run(state, p.reduction(mode, state, scene).physics),
                             tuple(m * level for m in p.map_confinement),
-                            tuple(p.friction_scales))
+                            tuple(p.friction_scales), tuple(p.map_seeds))
     if prov.get("bond_rule") != "calibrated":
         raise ValueError(f"{name}: reduce: macro needs a calibrated packing (numba-dem with "
                          "calibrate: true, its calibration's strength map) or an unbonded one "
