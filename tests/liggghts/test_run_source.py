@@ -75,7 +75,10 @@ def test_provenance_records_the_run(state):
 
 
 RUNNER = """
+import signal
 import sys
+# a shell's background job inherits SIGINT ignored; a user's terminal does not
+signal.signal(signal.SIGINT, signal.default_int_handler)
 sys.path[:0] = {path!r}
 from tests.liggghts.run_helpers import small_scene, source
 source(workdir={folder!r}, ke_tolerance=1e-12, max_chunks=1000).load(small_scene(), 1)
