@@ -1,0 +1,174 @@
+"""In-situ specimens: the slope's own material sheared in the biaxial test (issue 29; docs/
+validation.md, "The slope's own material: in-situ specimens").
+
+    python benchmarks/in_situ.py --study configs/paper-case.yaml --states A/state.h5 ...
+        [--blocks 3] [--size 2 4] [--depth 0.5] [--margin 0.4] [--cut X0,X1,Y0,Y1 ...]
+        [--pressures 0.25 0.5 1.0 1.5] [--control-seeds 1 2 3] [--out DIR]
+
+From each settled packing (`state.h5` of a `numba-dem` run of the study) `--blocks` blocks
+of `--size` m are cut side by side behind the crest, their tops `--depth` m below it
+(`geoslope_dem.lab.in_situ.crest_cuts`; `--cut` adds rectangles of its own), and each is
+sheared at σ3 = the pressures × γH/2 with its own bonds and the micro parameters the DEM
+references restart the packing with (`in_situ_biaxial`). `--control-seeds`: fresh lab
+specimens of the same size and the packing's recorded calibration, prepared as the slope
+(`geoslope_dem.lab.retest`), the lab's value at that size. Every block's result is kept in
+`--out` as JSON (a rerun reads it back), then one markdown table: per block its in-situ
+σxx, σyy (× γH/2), c, φ, E, ν; the mean ± sd per packing and over all; the lab control;
+the calibration's own; and Bishop's critical FS (own circle search) with each mean c, φ.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from geoslope_dem.calibrated_slope import recorded_calibration
+from geoslope_dem.lab.in_situ import Cut, crest_cuts, in_situ_biaxial
+from geoslope_dem.lab.retest import RetestSettings, retest
+from geoslope_dem.params import ReductionParams
+from geoslope_lem.methods import Solver, circle_search
+
+import geoslope
+from geoslope.study.config import load_study
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def block_row(state_path: Path, cut: Cut, pressures: list[float], level: float,
+              out: Path) -> dict:
+    """One block's result (cached as JSON in `out`): c (Pa), φ (deg), E (Pa), ν, in-situ
+    σxx, σyy (Pa), particles, bonds, seconds."""
+    key = out / f"{state_path.parent.name}-{cut.x0:.2f}-{cut.y0:.2f}.json"
+    if key.exists():
+        return json.loads(key.read_text())
+    state = geoslope.ParticleState.load(state_path)
+    physics = ReductionParams().physics(state.provenance)
+    t0, c0 = time.perf_counter(), time.process_time()
+    res = in_situ_biaxial(state, physics, cut, [m * level for m in pressures])
+    b = res.biaxial
+    row = {"packing": str(state_path), "seed": state.provenance.get("seed"),
+           "cut": dataclasses.asdict(cut), "stress": res.stress, "particles": res.particles,
+           "bonds": res.bonds, "c": b.peak.cohesion, "phi": b.peak.friction_angle,
+           "E": b.young, "nu": b.poisson,
+           "peaks": [t.peak for t in b.tests], "broken": [t.broken for t in b.tests],
+           "wall": time.perf_counter() - t0, "cpu": time.process_time() - c0}
+    key.write_text(json.dumps(row, default=float))
+    print(f"{key.name}: c {row['c'] / 1e3:.2f} kPa, φ {row['phi']:.2f}°, E "
+          f"{row['E'] / 1e6:.2f} MPa, {row['wall']:.0f} s wall, {row['cpu']:.0f} s CPU",
+          file=sys.stderr, flush=True)
+    return row
+
+
+def control(state_path: Path, seeds: list[int], size: tuple[float, float],
+            pressures: list[float], level: float, out: Path) -> list[dict]:
+    """Fresh lab specimens of `size` (m) of the packing's recorded calibration, one per seed
+    (`retest`, prepared as the slope), cached in `out`."""
+    key = out / f"control-{size[0]:g}x{size[1]:g}-{'-'.join(map(str, seeds))}.json"
+    if key.exists():
+        return json.loads(key.read_text())
+    run, _, cal, _ = recorded_calibration(geoslope.ParticleState.load(state_path))
+    res = retest(run, cal, RetestSettings(width=size[0], height=size[1],
+                                          pressures=tuple(pressures), seeds=tuple(seeds)),
+                 level)
+    rows = [{"seed": s.seed, "particles": s.n_particles, "c": s.cohesion,
+             "phi": s.friction_angle, "E": s.young, "nu": s.poisson} for s in res.seeds]
+    key.write_text(json.dumps(rows))
+    return rows
+
+
+def mean_sd(rows: list[dict], name: str) -> tuple[float, float]:
+    v = np.array([r[name] for r in rows], float)
+    return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else float("nan")
+
+
+def bishop(scene: geoslope.Scene, cohesion: float, phi: float) -> float:
+    """Bishop's critical FS (own circle search) of `scene` with c (Pa), φ (deg) for all."""
+    layers = [dataclasses.replace(lay, material=lay.material.model_copy(
+        update={"cohesion": cohesion, "friction_angle": phi})) for lay in scene.layers]
+    return float(circle_search(dataclasses.replace(scene, layers=layers),
+                               Solver("bishop")).fs)
+
+
+def summary(label: str, rows: list[dict], scene: geoslope.Scene) -> str:
+    """A mean ± sd row (c, E: means; φ from the mean tan φ) with Bishop of the means."""
+    c, c_sd = mean_sd(rows, "c")
+    phi = float(np.degrees(np.arctan(np.mean(np.tan(np.radians([r["phi"] for r in rows]))))))
+    _, phi_sd = mean_sd(rows, "phi")
+    e, e_sd = mean_sd(rows, "E")
+    return (f"| {label} | {len(rows)} | | | {c / 1e3:.2f} ± {c_sd / 1e3:.2f} | {phi:.2f} ± "
+            f"{phi_sd:.2f} | {e / 1e6:.2f} ± {e_sd / 1e6:.2f} | | "
+            f"**{bishop(scene, c, phi):.3f}** |")
+
+
+def table(rows: list[dict], controls: list[dict], scene: geoslope.Scene, level: float,
+          own: dict) -> str:
+    lines = ["| specimen | disks | σxx, σyy in situ (× γH/2) | cut (m) | c (kPa) | φ (°) | "
+             "E (MPa) | ν | Bishop |", "|---|---|---|---|---|---|---|---|---|"]
+    m = scene.material
+    lines.append(f"| scene (target) | | | | {m.cohesion / 1e3:.2f} | {m.friction_angle:.2f} | "
+                 f"{m.young / 1e6:.2f} | | {bishop(scene, m.cohesion, m.friction_angle):.3f} |")
+    lines.append(f"| calibration's own specimen | {own['n_particles']} | | | "
+                 f"{own['c'] / 1e3:.2f} | {own['phi']:.2f} | {own['E'] / 1e6:.2f} | "
+                 f"{own['nu']:.3f} | {bishop(scene, own['c'], own['phi']):.3f} |")
+    for r in rows:
+        cut = r["cut"]
+        lines.append(f"| in situ, seed {r['seed']} | {r['particles']} | "
+                     f"{r['stress'][0] / level:.2f}, {r['stress'][1] / level:.2f} | "
+                     f"[{cut['x0']:.2f}, {cut['x1']:.2f}] × [{cut['y0']:.2f}, {cut['y1']:.2f}] "
+                     f"| {r['c'] / 1e3:.2f} | {r['phi']:.2f} | {r['E'] / 1e6:.2f} | "
+                     f"{r['nu']:.3f} | |")
+    for seed in sorted({r["seed"] for r in rows}):
+        lines.append(summary(f"in situ, seed {seed}: mean ± sd", [r for r in rows
+                                                                  if r["seed"] == seed], scene))
+    lines.append(summary("**in situ, all blocks: mean ± sd**", rows, scene))
+    for r in controls:
+        lines.append(f"| lab specimen of the block's size, seed {r['seed']} | "
+                     f"{r['particles']} | | | {r['c'] / 1e3:.2f} | {r['phi']:.2f} | "
+                     f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | |")
+    if controls:
+        lines.append(summary("**lab, block's size: mean ± sd**", controls, scene))
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--study", type=Path, default=ROOT / "configs/paper-case.yaml")
+    ap.add_argument("--states", type=Path, nargs="+", required=True)
+    ap.add_argument("--blocks", type=int, default=3)
+    ap.add_argument("--size", type=float, nargs=2, default=(2.0, 4.0), metavar=("W", "H"))
+    ap.add_argument("--depth", type=float, default=0.5)
+    ap.add_argument("--margin", type=float, default=0.4)
+    ap.add_argument("--cut", nargs="*", default=[], metavar="X0,X1,Y0,Y1")
+    ap.add_argument("--pressures", type=float, nargs="+", default=[0.25, 0.5, 1.0, 1.5])
+    ap.add_argument("--control-seeds", type=int, nargs="*", default=[])
+    ap.add_argument("--out", type=Path, default=Path("in_situ"))
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    scene = load_study(args.study).scene
+    level = 0.5 * scene.material.unit_weight * scene.height
+    cuts = crest_cuts(scene, *args.size, args.blocks, args.depth, args.margin) + [
+        Cut(*map(float, c.split(","))) for c in args.cut]
+    t0, c0 = time.perf_counter(), time.process_time()
+    rows = [block_row(p, cut, args.pressures, level, args.out)
+            for p in args.states for cut in cuts]
+    controls = control(args.states[0], args.control_seeds, tuple(args.size), args.pressures,
+                       level, args.out) if args.control_seeds else []
+    own = geoslope.ParticleState.load(args.states[0]).provenance["calibration"]
+    commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip()
+    print(f"In-situ specimens of {args.study.name}, commit {commit}, σ3 "
+          f"{', '.join(f'{p:g}' for p in args.pressures)} × γH/2 = {level / 1e3:.1f} kPa; "
+          f"{time.perf_counter() - t0:.0f} s wall, {time.process_time() - c0:.0f} s CPU, "
+          f"load {os.getloadavg()[0]:.1f}\n")
+    print(table(rows, controls, scene, level, own))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,152 @@
+"""In-situ specimens: blocks cut out of a settled slope packing and sheared in the biaxial
+test (docs/validation.md, "The slope's own material: in-situ specimens").
+
+A calibration measures c, φ, E on lab specimens, each consolidated isotropically and bonded
+at its σ3 (`geoslope_dem.lab.biaxial`); the slope's packing is settled under gravity and
+bonded at rest, with another fabric and density. An in-situ block keeps what the slope
+has: the particles whose centres lie in a rectangle `Cut` (m) of the state, with their
+masses, every pair's shear force, rolling moment and bond (NBS, SBS) as the state has them
+and no bond added. The lab's servo walls (`lab.box`, frictionless, as stiff as the
+particles) are put on it touching its outermost particles, gravity is off, and each copy is
+consolidated to σ3 and sheared as the calibration's biaxial test does (`biaxial_test` with
+no new bonds). Compression positive, stresses Pa.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import geoslope
+from geoslope_dem.engine.model import DemModel, Physics
+from geoslope_dem.lab.biaxial import Biaxial, biaxial
+from geoslope_dem.lab.box import BOX_WALLS, box_segments, lab_physics
+from geoslope_dem.slope import SlopeRun
+
+__all__ = ["Cut", "InSitu", "crest_cuts", "cut_block", "block_stress", "in_situ_biaxial"]
+
+MIN_PARTICLES = 30
+"""Fewer particles in a cut than this is no specimen (a biaxial test needs a packing)."""
+
+
+@dataclass(frozen=True)
+class Cut:
+    """The rectangle [x0, x1] × [y0, y1] (m) of a packing that a block is cut along."""
+
+    x0: float
+    x1: float
+    y0: float
+    y1: float
+
+    def __post_init__(self) -> None:
+        if not (self.x1 > self.x0 and self.y1 > self.y0):
+            raise ValueError(f"in-situ cut: expected x0 < x1 and y0 < y1 (m), got "
+                             f"[{self.x0}, {self.x1}] × [{self.y0}, {self.y1}]")
+
+    @property
+    def area(self) -> float:
+        """(m²)."""
+        return (self.x1 - self.x0) * (self.y1 - self.y0)
+
+    def inside(self, xy: np.ndarray) -> np.ndarray:
+        """(N,) bool: the points `xy` ((N, 2) m) inside the rectangle (edges included)."""
+        x, y = np.asarray(xy, float).T
+        return (x >= self.x0) & (x <= self.x1) & (y >= self.y0) & (y <= self.y1)
+
+
+@dataclass(frozen=True)
+class InSitu:
+    """The biaxial tests of one in-situ block.
+
+    cut : where it was cut. stress : (σxx, σyy) (Pa) it carried in the slope
+    (`block_stress`). particles, bonds : disks and intact bonds in the block.
+    biaxial : its tests at each σ3 and their Mohr–Coulomb fit (peak c Pa, φ deg; E Pa).
+    """
+
+    cut: Cut
+    stress: tuple[float, float]
+    particles: int
+    bonds: int
+    biaxial: Biaxial
+
+
+def crest_cuts(scene: geoslope.Scene, width: float, height: float, count: int,
+               depth: float, margin: float) -> list[Cut]:
+    """`count` cuts of `width` × `height` m side by side in the body behind the crest, their
+    tops `depth` m below the crest level, the first `margin` m behind the crest and the last
+    at least `margin` m from the domain's far side (ValueError if they do not fit)."""
+    top = float(scene.crest[1]) - depth
+    away = 1.0 if scene.crest[0] > scene.toe[0] else -1.0  # from the crest into the body
+    far = (scene.xmax if away > 0 else scene.xmin) - away * margin
+    room = away * (far - float(scene.crest[0])) - margin
+    if count < 1 or count * width > room or top - height < scene.base:
+        raise ValueError(f"in-situ cuts: {count} of {width} × {height} m, {depth} m deep, "
+                         f"do not fit behind the crest ({room:.2f} m of room, base "
+                         f"{scene.base} m)")
+    gap = (room - count * width) / max(count - 1, 1)
+    starts = [float(scene.crest[0]) + away * (margin + k * (width + gap)) for k in range(count)]
+    return [Cut(min(s, s + away * width), max(s, s + away * width), top - height, top)
+            for s in starts]
+
+
+def cut_block(state: geoslope.ParticleState, physics: Physics, cut: Cut) -> DemModel:
+    """The particles of `state` whose centres lie in `cut`, as a lab specimen: masses,
+    shear forces, rolling moments (``extras["rolling"]``), bonds and their NBS, SBS as in
+    the state, no bond added; velocities zero, no gravity; the walls ``BOX_WALLS`` touching
+    the outermost particles, `physics` with the lab's walls (`lab.lab_physics`).
+    ValueError for a packing whose particles carry their own friction (layers), a fixed
+    particle in the cut, or fewer than `MIN_PARTICLES` in it."""
+    if "particle_friction" in state.extras:
+        raise ValueError("in-situ block: the packing's particles carry their own friction "
+                         "(extras['particle_friction'], layers); a block of one material "
+                         "is needed")
+    keep = cut.inside(state.xy)
+    if keep.sum() < MIN_PARTICLES:
+        raise ValueError(f"in-situ cut {cut}: {int(keep.sum())} particles, expected at "
+                         f"least {MIN_PARTICLES}")
+    if np.any(state.fixed[keep]):
+        raise ValueError(f"in-situ cut {cut}: holds fixed particles; cut elsewhere")
+    xy, r = state.xy[keep], state.radius[keep]
+    lo, hi = (xy - r[:, None]).min(axis=0), (xy + r[:, None]).max(axis=0)
+    walls = box_segments(lo[0], hi[0], lo[1], hi[1], 0.25 * float(np.min(hi - lo)))
+    model = DemModel(xy, r, lab_physics(physics), walls, BOX_WALLS, (0.0, 0.0),
+                     state.thickness)
+    model.set_mass(state.mass[keep])
+    index = np.cumsum(keep) - 1
+    both = keep[state.i] & keep[state.j]
+    moment = state.extras["rolling"].arrays["moment"] if "rolling" in state.extras \
+        else np.zeros(state.n_contacts)
+    model.set_pairs(index[state.i[both]], index[state.j[both]], state.fs[both],
+                    moment[both], state.bonded[both], state.nbs[both], state.sbs[both])
+    return model
+
+
+def block_stress(state: geoslope.ParticleState, cut: Cut) -> tuple[float, float]:
+    """(σxx, σyy) (Pa, compression > 0) the packing carries in `cut`: the Love–Weber mean
+    Σ f ⊗ l / (area × thickness) over the contacts whose points lie in it, f the contact
+    force on j, l = x_j − x_i."""
+    c = cut.inside(state.point)
+    n = state.normal[c]
+    t = np.column_stack([-n[:, 1], n[:, 0]])
+    f = state.fn[c][:, None] * n + state.fs[c][:, None] * t
+    arm = state.xy[state.j[c]] - state.xy[state.i[c]]
+    sigma = np.einsum("ka,kb->ab", f, arm) / (cut.area * state.thickness)
+    return float(sigma[0, 0]), float(sigma[1, 1])
+
+
+def in_situ_biaxial(state: geoslope.ParticleState, physics: Physics, cut: Cut,
+                    pressures: list[float], max_steps: int = 200_000, **kw) -> InSitu:
+    """Biaxial tests of the block `cut_block` cuts out of `state` at each σ3 of
+    `pressures` (Pa, at least 2): each copy consolidated to σ3 with its own bonds only,
+    then sheared (`lab.biaxial.biaxial_test`: `physics` — the micro parameters the slope
+    has, e.g. those the DEM references restart it with —, at most `max_steps` to
+    consolidate; keyword arguments go to it)."""
+    block = cut_block(state, physics, cut)
+    x0, x1, y0, y1 = (float(v) for v in (block.seg[3, 0, 0], block.seg[1, 0, 0],
+                                          block.seg[0, 0, 1], block.seg[2, 0, 1]))
+    tests = biaxial(SlopeRun(physics=physics, max_steps=max_steps), 0.0, 0.0,
+                    list(pressures), x1 - x0, y1 - y0, 0,
+                    consolidated=[block] * len(pressures), **kw)
+    return InSitu(cut=cut, stress=block_stress(state, cut), particles=len(block.x),
+                  bonds=int(block.bonded.sum()), biaxial=tests)
