@@ -30,9 +30,19 @@ from pathlib import Path
 
 import numpy as np
 from geoslope_dem.calibrated_slope import recorded_calibration
-from geoslope_dem.lab.in_situ import Cut, crest_cuts, in_situ_biaxial
+from geoslope_dem.lab.biaxial import biaxial, specimens
+from geoslope_dem.lab.box import box_size
+from geoslope_dem.lab.calibration import with_micro
+from geoslope_dem.lab.in_situ import (
+    Cut,
+    crest_cuts,
+    cut_block,
+    in_situ_biaxial,
+    stress_matched_cuts,
+)
 from geoslope_dem.lab.retest import RetestSettings, retest
 from geoslope_dem.params import ReductionParams
+from geoslope_dem.slope import SlopeRun
 from geoslope_lem.methods import Solver, circle_search
 
 import geoslope
@@ -41,22 +51,24 @@ from geoslope.study.config import load_study
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def block_row(state_path: Path, cut: Cut, pressures: list[float], level: float,
+def block_row(state_path: Path, cuts: list[Cut], pressures: list[float], level: float,
               out: Path) -> dict:
-    """One block's result (cached as JSON in `out`): c (Pa), φ (deg), E (Pa), ν, in-situ
-    σxx, σyy (Pa), particles, bonds, seconds."""
-    key = out / f"{state_path.parent.name}-{cut.x0:.2f}-{cut.y0:.2f}.json"
+    """One test series' result (cached as JSON in `out`): one cut's block at every σ3, or
+    each cut's at its own (`in_situ_biaxial`); c (Pa), φ (deg), E (Pa), ν, the in-situ
+    σxx, σyy (Pa), particles, bonds of each cut, seconds."""
+    tag = "" if len(cuts) == 1 else "depth-"
+    key = out / f"{tag}{state_path.parent.name}-{cuts[0].x0:.2f}-{cuts[0].y0:.2f}.json"
     if key.exists():
         return json.loads(key.read_text())
     state = geoslope.ParticleState.load(state_path)
     physics = ReductionParams().physics(state.provenance)
     t0, c0 = time.perf_counter(), time.process_time()
-    res = in_situ_biaxial(state, physics, cut, [m * level for m in pressures])
+    res = in_situ_biaxial(state, physics, cuts, [m * level for m in pressures])
     b = res.biaxial
     row = {"packing": str(state_path), "seed": state.provenance.get("seed"),
-           "cut": dataclasses.asdict(cut), "stress": res.stress, "particles": res.particles,
-           "bonds": res.bonds, "c": b.peak.cohesion, "phi": b.peak.friction_angle,
-           "E": b.young, "nu": b.poisson,
+           "cuts": [dataclasses.asdict(c) for c in cuts], "stress": res.stress,
+           "particles": res.particles, "bonds": res.bonds, "c": b.peak.cohesion,
+           "phi": b.peak.friction_angle, "E": b.young, "nu": b.poisson,
            "peaks": [t.peak for t in b.tests], "broken": [t.broken for t in b.tests],
            "wall": time.perf_counter() - t0, "cpu": time.process_time() - c0}
     key.write_text(json.dumps(row, default=float))
@@ -83,6 +95,40 @@ def control(state_path: Path, seeds: list[int], size: tuple[float, float],
     return rows
 
 
+def lab_cut(state_path: Path, seed: int, size: tuple[float, float], bonded_at: float | None,
+            pressures: list[float], level: float, out: Path) -> dict:
+    """The cut's control (cached in `out`): blocks of `size` (m) cut from the middle of lab
+    specimens of the packing's recorded calibration (its size, prepared as the slope:
+    consolidated with the calibrated kn and the consolidation μp at `bonded_at` × γH/2, or
+    None: each at its test's σ3, then bonded with its NBS = SBS) and tested as in-situ
+    blocks are (the slope's micro parameters): what cutting does to a lab material."""
+    tag = "own" if bonded_at is None else f"{bonded_at:g}"
+    key = out / f"labcut-{seed}-{size[0]:g}x{size[1]:g}-{tag}.json"
+    if key.exists():
+        return json.loads(key.read_text())
+    state = geoslope.ParticleState.load(state_path)
+    run, lab, cal, _ = recorded_calibration(state)
+    packed = with_micro(run, cal.kn, cal.consolidated_friction, cal.bond)
+    at = pressures if bonded_at is None else [bonded_at]
+    physics = ReductionParams().physics(state.provenance)
+    blocks = []
+    for spec in specimens(packed, [m * level for m in at], lab.width, lab.height, seed):
+        spec.bond_touching(cal.bond, cal.bond)
+        (w, h), x0, y0 = box_size(spec), float(spec.seg[3, 0, 0]), float(spec.seg[0, 0, 1])
+        cx, cy = x0 + 0.5 * w, y0 + 0.5 * h
+        cut = Cut(cx - 0.5 * size[0], cx + 0.5 * size[0], cy - 0.5 * size[1],
+                  cy + 0.5 * size[1])
+        blocks.append(cut_block(spec.to_state({"source": "lab"}), physics, cut))
+    blocks = blocks * len(pressures) if len(blocks) == 1 else blocks
+    b = biaxial(SlopeRun(physics=physics), 0.0, 0.0, [m * level for m in pressures], 0.0,
+                0.0, 0, consolidated=blocks)
+    row = {"seed": seed, "particles": len(blocks[0].x), "bonded_at": tag,
+           "c": b.peak.cohesion, "phi": b.peak.friction_angle, "E": b.young, "nu": b.poisson,
+           "peaks": [t.peak for t in b.tests], "whole": len(spec.x)}
+    key.write_text(json.dumps(row, default=float))
+    return row
+
+
 def mean_sd(rows: list[dict], name: str) -> tuple[float, float]:
     v = np.array([r[name] for r in rows], float)
     return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else float("nan")
@@ -90,8 +136,8 @@ def mean_sd(rows: list[dict], name: str) -> tuple[float, float]:
 
 def bishop(scene: geoslope.Scene, cohesion: float, phi: float) -> float:
     """Bishop's critical FS (own circle search) of `scene` with c (Pa), φ (deg) for all."""
-    layers = [dataclasses.replace(lay, material=lay.material.model_copy(
-        update={"cohesion": cohesion, "friction_angle": phi})) for lay in scene.layers]
+    layers = [dataclasses.replace(lay, material=dataclasses.replace(
+        lay.material, cohesion=cohesion, friction_angle=phi)) for lay in scene.layers]
     return float(circle_search(dataclasses.replace(scene, layers=layers),
                                Solver("bishop")).fs)
 
@@ -107,8 +153,8 @@ def summary(label: str, rows: list[dict], scene: geoslope.Scene) -> str:
             f"**{bishop(scene, c, phi):.3f}** |")
 
 
-def table(rows: list[dict], controls: list[dict], scene: geoslope.Scene, level: float,
-          own: dict) -> str:
+def table(rows: list[dict], controls: list[dict], cuts: list[dict], scene: geoslope.Scene,
+          level: float, own: dict) -> str:
     lines = ["| specimen | disks | σxx, σyy in situ (× γH/2) | cut (m) | c (kPa) | φ (°) | "
              "E (MPa) | ν | Bishop |", "|---|---|---|---|---|---|---|---|---|"]
     m = scene.material
@@ -118,12 +164,13 @@ def table(rows: list[dict], controls: list[dict], scene: geoslope.Scene, level: 
                  f"{own['c'] / 1e3:.2f} | {own['phi']:.2f} | {own['E'] / 1e6:.2f} | "
                  f"{own['nu']:.3f} | {bishop(scene, own['c'], own['phi']):.3f} |")
     for r in rows:
-        cut = r["cut"]
-        lines.append(f"| in situ, seed {r['seed']} | {r['particles']} | "
-                     f"{r['stress'][0] / level:.2f}, {r['stress'][1] / level:.2f} | "
-                     f"[{cut['x0']:.2f}, {cut['x1']:.2f}] × [{cut['y0']:.2f}, {cut['y1']:.2f}] "
-                     f"| {r['c'] / 1e3:.2f} | {r['phi']:.2f} | {r['E'] / 1e6:.2f} | "
-                     f"{r['nu']:.3f} | |")
+        cuts = r["cuts"]
+        where = (f"[{cuts[0]['x0']:.2f}, {cuts[0]['x1']:.2f}] × " + ", ".join(
+            f"[{c['y0']:.2f}, {c['y1']:.2f}]" for c in cuts))
+        stress = "; ".join(f"{sx / level:.2f}, {sy / level:.2f}" for sx, sy in r["stress"])
+        lines.append(f"| in situ, seed {r['seed']} | {'/'.join(map(str, r['particles']))} | "
+                     f"{stress} | {where} | {r['c'] / 1e3:.2f} | {r['phi']:.2f} | "
+                     f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | |")
     for seed in sorted({r["seed"] for r in rows}):
         lines.append(summary(f"in situ, seed {seed}: mean ± sd", [r for r in rows
                                                                   if r["seed"] == seed], scene))
@@ -134,6 +181,13 @@ def table(rows: list[dict], controls: list[dict], scene: geoslope.Scene, level: 
                      f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | |")
     if controls:
         lines.append(summary("**lab, block's size: mean ± sd**", controls, scene))
+    for r in cuts:
+        lines.append(f"| blocks cut from lab specimens ({r['whole']} disks, bonded at "
+                     f"{r['bonded_at']}), seed {r['seed']} "
+                     f"| {r['particles']} | | | {r['c'] / 1e3:.2f} | {r['phi']:.2f} | "
+                     f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | |")
+    if cuts:
+        lines.append(summary("**blocks cut from lab specimens: mean ± sd**", cuts, scene))
     return "\n".join(lines)
 
 
@@ -148,6 +202,15 @@ def main() -> None:
     ap.add_argument("--cut", nargs="*", default=[], metavar="X0,X1,Y0,Y1")
     ap.add_argument("--pressures", type=float, nargs="+", default=[0.25, 0.5, 1.0, 1.5])
     ap.add_argument("--control-seeds", type=int, nargs="*", default=[])
+    ap.add_argument("--cut-control-seeds", type=int, nargs="*", default=[],
+                    help="lab specimens to cut a block out of (`lab_cut`)")
+    ap.add_argument("--bonded-at", type=float, default=None,
+                    help="the lab specimens' bonding pressure, × γH/2 (default: each "
+                         "test's σ3)")
+    ap.add_argument("--stress-matched", action="store_true",
+                    help="per column one block per σ3, from the depth whose in-situ mean "
+                         "stress is that σ3 (`stress_matched_cuts`), instead of one block "
+                         "at every σ3")
     ap.add_argument("--out", type=Path, default=Path("in_situ"))
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
@@ -156,10 +219,19 @@ def main() -> None:
     cuts = crest_cuts(scene, *args.size, args.blocks, args.depth, args.margin) + [
         Cut(*map(float, c.split(","))) for c in args.cut]
     t0, c0 = time.perf_counter(), time.process_time()
-    rows = [block_row(p, cut, args.pressures, level, args.out)
-            for p in args.states for cut in cuts]
+    rows = []
+    for p in args.states:
+        if args.stress_matched:
+            state = geoslope.ParticleState.load(p)
+            series = [stress_matched_cuts(state, scene, c.x0, *args.size,
+                                          [m * level for m in args.pressures]) for c in cuts]
+        else:
+            series = [[c] for c in cuts]
+        rows += [block_row(p, s, args.pressures, level, args.out) for s in series]
     controls = control(args.states[0], args.control_seeds, tuple(args.size), args.pressures,
                        level, args.out) if args.control_seeds else []
+    cut_rows = [lab_cut(args.states[0], seed, tuple(args.size), args.bonded_at,
+                        args.pressures, level, args.out) for seed in args.cut_control_seeds]
     own = geoslope.ParticleState.load(args.states[0]).provenance["calibration"]
     commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
@@ -167,7 +239,7 @@ def main() -> None:
           f"{', '.join(f'{p:g}' for p in args.pressures)} × γH/2 = {level / 1e3:.1f} kPa; "
           f"{time.perf_counter() - t0:.0f} s wall, {time.process_time() - c0:.0f} s CPU, "
           f"load {os.getloadavg()[0]:.1f}\n")
-    print(table(rows, controls, scene, level, own))
+    print(table(rows, controls, cut_rows, scene, level, own))
 
 
 if __name__ == "__main__":

@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 from geoslope_dem.lab.biaxial import biaxial_test, specimens
 from geoslope_dem.lab.box import box_size, box_stresses
-from geoslope_dem.lab.in_situ import Cut, block_stress, crest_cuts, cut_block, in_situ_biaxial
+from geoslope_dem.lab.in_situ import (
+    Cut,
+    block_stress,
+    crest_cuts,
+    cut_block,
+    depth_cuts,
+    in_situ_biaxial,
+)
 from geoslope_dem.params import DemParams
 
 import geoslope
@@ -72,12 +79,12 @@ def test_block_cut_along_the_walls_tests_as_the_specimen(bonded):
     w, h = box_size(spec)
     x0, y0 = spec.seg[3, 0, 0], spec.seg[0, 0, 1]
     lab = biaxial_test(spec, PRESSURE, run.physics, BOND, BOND, max_strain=0.03)
-    cut = in_situ_biaxial(state, run.physics, Cut(x0, x0 + w, y0, y0 + h),
+    cut = in_situ_biaxial(state, run.physics, [Cut(x0, x0 + w, y0, y0 + h)],
                           [PRESSURE, 2 * PRESSURE], max_strain=0.03)
     first = cut.biaxial.tests[0]
-    assert cut.bonds == lab.bonds and first.bonds == 0  # its own bonds, none added
+    assert cut.bonds == (lab.bonds,) and first.bonds == 0  # its own bonds, none added
     assert first.peak[1] == pytest.approx(lab.peak[1], rel=0.05)
-    assert 0 < first.broken <= cut.bonds
+    assert 0 < first.broken <= lab.bonds
 
 
 def test_crest_cuts_lie_in_the_body_below_the_ground():
@@ -99,3 +106,7 @@ def test_bad_cuts_are_refused(bonded):
         Cut(1.0, 0.5, 0.0, 1.0)
     with pytest.raises(ValueError, match="particles, expected at least"):
         cut_block(state, run.physics, Cut(0.0, 0.2, 0.0, 0.2))
+    with pytest.raises(ValueError, match="1 or one per pressure"):
+        in_situ_biaxial(state, run.physics, [Cut(0, 1, 0, 1)] * 2, [1e4, 2e4, 3e4])
+    with pytest.raises(ValueError, match="leaves the ground"):
+        depth_cuts(geoslope.slope_scene(), 8.0, 2.0, 2.0, [0.5])

@@ -24,7 +24,9 @@ from geoslope_dem.lab.biaxial import Biaxial, biaxial
 from geoslope_dem.lab.box import BOX_WALLS, box_segments, lab_physics
 from geoslope_dem.slope import SlopeRun
 
-__all__ = ["Cut", "InSitu", "crest_cuts", "cut_block", "block_stress", "in_situ_biaxial"]
+__all__ = ["Cut", "InSitu", "crest_cuts", "depth_cuts", "stress_matched_cuts",
+           "cut_block", "block_stress",
+           "in_situ_biaxial"]
 
 MIN_PARTICLES = 30
 """Fewer particles in a cut than this is no specimen (a biaxial test needs a packing)."""
@@ -57,17 +59,18 @@ class Cut:
 
 @dataclass(frozen=True)
 class InSitu:
-    """The biaxial tests of one in-situ block.
+    """The biaxial tests of in-situ blocks.
 
-    cut : where it was cut. stress : (σxx, σyy) (Pa) it carried in the slope
-    (`block_stress`). particles, bonds : disks and intact bonds in the block.
-    biaxial : its tests at each σ3 and their Mohr–Coulomb fit (peak c Pa, φ deg; E Pa).
+    cuts : where each test's block was cut (one per test, or one for all). stress : per
+    cut, (σxx, σyy) (Pa) it carried in the slope (`block_stress`). particles, bonds : per
+    cut, disks and intact bonds in its block. biaxial : the tests at each σ3 and their
+    Mohr–Coulomb fit (peak c Pa, φ deg; E Pa).
     """
 
-    cut: Cut
-    stress: tuple[float, float]
-    particles: int
-    bonds: int
+    cuts: tuple[Cut, ...]
+    stress: tuple[tuple[float, float], ...]
+    particles: tuple[int, ...]
+    bonds: tuple[int, ...]
     biaxial: Biaxial
 
 
@@ -88,6 +91,37 @@ def crest_cuts(scene: geoslope.Scene, width: float, height: float, count: int,
     starts = [float(scene.crest[0]) + away * (margin + k * (width + gap)) for k in range(count)]
     return [Cut(min(s, s + away * width), max(s, s + away * width), top - height, top)
             for s in starts]
+
+
+def depth_cuts(scene: geoslope.Scene, x0: float, width: float, height: float,
+               depths: list[float]) -> list[Cut]:
+    """Cuts of `width` × `height` m starting at x = `x0`, centred at `depths` (m) below the
+    ground at their middle (`Scene.ground_y`); ValueError if one leaves the ground or
+    reaches below the base."""
+    ground = float(scene.ground_y(x0 + 0.5 * width))
+    cuts = [Cut(x0, x0 + width, ground - d - 0.5 * height, ground - d + 0.5 * height)
+            for d in depths]
+    for c in cuts:
+        top = float(np.min(scene.ground_y(np.array([c.x0, c.x1]))))
+        if c.y1 > top or c.y0 < scene.base:
+            raise ValueError(f"in-situ cut {c}: leaves the ground (top {top:.2f} m) or "
+                             f"reaches below the base {scene.base} m")
+    return cuts
+
+
+def stress_matched_cuts(state: geoslope.ParticleState, scene: geoslope.Scene, x0: float,
+                        width: float, height: float, pressures: list[float],
+                        step: float = 0.1) -> list[Cut]:
+    """One `depth_cuts` cut per pressure (Pa): the one whose in-situ mean stress
+    (σxx + σyy) / 2 (`block_stress`) is nearest to it, over centre depths from half the
+    height down in `step`s (m)."""
+    ground = float(scene.ground_y(x0 + 0.5 * width))
+    depths = np.arange(0.5 * height, ground - scene.base - 0.5 * height - 1e-9, step)
+    if not len(depths):
+        raise ValueError(f"in-situ cuts: {height} m does not fit between ground and base")
+    cuts = depth_cuts(scene, x0, width, height, list(depths))
+    mean = np.array([0.5 * sum(block_stress(state, c)) for c in cuts])
+    return [cuts[int(np.argmin(np.abs(mean - p)))] for p in pressures]
 
 
 def cut_block(state: geoslope.ParticleState, physics: Physics, cut: Cut) -> DemModel:
@@ -135,18 +169,23 @@ def block_stress(state: geoslope.ParticleState, cut: Cut) -> tuple[float, float]
     return float(sigma[0, 0]), float(sigma[1, 1])
 
 
-def in_situ_biaxial(state: geoslope.ParticleState, physics: Physics, cut: Cut,
+def in_situ_biaxial(state: geoslope.ParticleState, physics: Physics, cuts: list[Cut],
                     pressures: list[float], max_steps: int = 200_000, **kw) -> InSitu:
-    """Biaxial tests of the block `cut_block` cuts out of `state` at each σ3 of
-    `pressures` (Pa, at least 2): each copy consolidated to σ3 with its own bonds only,
-    then sheared (`lab.biaxial.biaxial_test`: `physics` — the micro parameters the slope
-    has, e.g. those the DEM references restart it with —, at most `max_steps` to
-    consolidate; keyword arguments go to it)."""
-    block = cut_block(state, physics, cut)
-    x0, x1, y0, y1 = (float(v) for v in (block.seg[3, 0, 0], block.seg[1, 0, 0],
-                                          block.seg[0, 0, 1], block.seg[2, 0, 1]))
+    """Biaxial tests of blocks `cut_block` cuts out of `state` at each σ3 of `pressures`
+    (Pa, at least 2): one cut's block at every σ3, or (as many cuts as pressures) each
+    cut's block at its own σ3 — blocks from the depths whose stress is that σ3, as a lab
+    specimen is bonded at its σ3. Each is consolidated to σ3 with its own bonds only, then
+    sheared (`lab.biaxial.biaxial_test`: `physics` — the micro parameters the slope has,
+    e.g. those the DEM references restart it with —, at most `max_steps` to consolidate;
+    keyword arguments go to it)."""
+    if len(cuts) not in (1, len(pressures)):
+        raise ValueError(f"in-situ cuts: expected 1 or one per pressure ({len(pressures)}), "
+                         f"got {len(cuts)}")
+    blocks = [cut_block(state, physics, c) for c in cuts]
+    blocks = blocks * len(pressures) if len(blocks) == 1 else blocks
     tests = biaxial(SlopeRun(physics=physics, max_steps=max_steps), 0.0, 0.0,
-                    list(pressures), x1 - x0, y1 - y0, 0,
-                    consolidated=[block] * len(pressures), **kw)
-    return InSitu(cut=cut, stress=block_stress(state, cut), particles=len(block.x),
-                  bonds=int(block.bonded.sum()), biaxial=tests)
+                    list(pressures), 0.0, 0.0, 0, consolidated=blocks, **kw)
+    return InSitu(cuts=tuple(cuts), stress=tuple(block_stress(state, c) for c in cuts),
+                  particles=tuple(len(b.x) for b in blocks[:len(cuts)]),
+                  bonds=tuple(int(b.bonded.sum()) for b in blocks[:len(cuts)]),
+                  biaxial=tests)
