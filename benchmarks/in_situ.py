@@ -56,14 +56,15 @@ def block_row(state_path: Path, cuts: list[Cut], pressures: list[float], level: 
     """One test series' result (cached as JSON in `out`): one cut's block at every σ3, or
     each cut's at its own (`in_situ_biaxial`); c (Pa), φ (deg), E (Pa), ν, the in-situ
     σxx, σyy (Pa), particles, bonds of each cut, seconds."""
-    tag = "" if len(cuts) == 1 else "depth-"
+    tag = "" if len(cuts) == 1 else "depth-" if pressures else "rest-"
     key = out / f"{tag}{state_path.parent.name}-{cuts[0].x0:.2f}-{cuts[0].y0:.2f}.json"
     if key.exists():
         return json.loads(key.read_text())
     state = geoslope.ParticleState.load(state_path)
     physics = ReductionParams().physics(state.provenance)
     t0, c0 = time.perf_counter(), time.process_time()
-    res = in_situ_biaxial(state, physics, cuts, [m * level for m in pressures])
+    res = in_situ_biaxial(state, physics, cuts,
+                          [m * level for m in pressures] if pressures else None)
     b = res.biaxial
     row = {"packing": str(state_path), "seed": state.provenance.get("seed"),
            "cuts": [dataclasses.asdict(c) for c in cuts], "stress": res.stress,
@@ -153,7 +154,7 @@ def summary(label: str, rows: list[dict], scene: geoslope.Scene) -> str:
             f"**{bishop(scene, c, phi):.3f}** |")
 
 
-def table(rows: list[dict], controls: list[dict], cuts: list[dict], scene: geoslope.Scene,
+def table(rows: list[dict], controls: list[dict], lab_cuts: list[dict], scene: geoslope.Scene,
           level: float, own: dict) -> str:
     lines = ["| specimen | disks | σxx, σyy in situ (× γH/2) | cut (m) | c (kPa) | φ (°) | "
              "E (MPa) | ν | Bishop |", "|---|---|---|---|---|---|---|---|---|"]
@@ -181,12 +182,12 @@ def table(rows: list[dict], controls: list[dict], cuts: list[dict], scene: geosl
                      f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | |")
     if controls:
         lines.append(summary("**lab, block's size: mean ± sd**", controls, scene))
-    for r in cuts:
+    for r in lab_cuts:
         lines.append(f"| blocks cut from lab specimens ({r['whole']} disks, bonded at "
                      f"{r['bonded_at']}), seed {r['seed']} "
                      f"| {r['particles']} | | | {r['c'] / 1e3:.2f} | {r['phi']:.2f} | "
                      f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | |")
-    if cuts:
+    if lab_cuts:
         lines.append(summary("**blocks cut from lab specimens: mean ± sd**", cuts, scene))
     return "\n".join(lines)
 
@@ -202,6 +203,9 @@ def main() -> None:
     ap.add_argument("--cut", nargs="*", default=[], metavar="X0,X1,Y0,Y1")
     ap.add_argument("--pressures", type=float, nargs="+", default=[0.25, 0.5, 1.0, 1.5])
     ap.add_argument("--control-seeds", type=int, nargs="*", default=[])
+    ap.add_argument("--at-rest", action="store_true",
+                    help="with --stress-matched: each block re-consolidated to its in-situ "
+                         "σxx, σyy and sheared at σ3 = σxx (`in_situ_biaxial` at rest)")
     ap.add_argument("--cut-control-seeds", type=int, nargs="*", default=[],
                     help="lab specimens to cut a block out of (`lab_cut`)")
     ap.add_argument("--bonded-at", type=float, default=None,
@@ -227,7 +231,8 @@ def main() -> None:
                                           [m * level for m in args.pressures]) for c in cuts]
         else:
             series = [[c] for c in cuts]
-        rows += [block_row(p, s, args.pressures, level, args.out) for s in series]
+        rows += [block_row(p, s, [] if args.at_rest else args.pressures, level, args.out)
+                 for s in series]
     controls = control(args.states[0], args.control_seeds, tuple(args.size), args.pressures,
                        level, args.out) if args.control_seeds else []
     cut_rows = [lab_cut(args.states[0], seed, tuple(args.size), args.bonded_at,

@@ -26,7 +26,7 @@ BOND = 3000.0  # N
 
 
 @pytest.fixture(scope="module")
-def bonded():
+def specimen():
     """(run, consolidated unbonded specimen, its bonded state) at `PRESSURE`."""
     run = DemParams(friction=0.3).run()
     (spec,) = specimens(run, [PRESSURE], *SIZE, seed=3)
@@ -39,8 +39,8 @@ def _pairs(i, j, n):
     return set((np.minimum(i, j).astype(np.int64) * n + np.maximum(i, j)).tolist())
 
 
-def test_cut_keeps_exactly_the_particles_and_bonds_inside(bonded):
-    run, _, state = bonded
+def test_cut_keeps_exactly_the_particles_and_bonds_inside(specimen):
+    run, _, state = specimen
     cut = Cut(0.3, 1.2, 0.5, 2.4)
     block = cut_block(state, run.physics, cut)
     inside = cut.inside(state.xy)
@@ -62,8 +62,8 @@ def test_cut_keeps_exactly_the_particles_and_bonds_inside(bonded):
     assert np.min(y0 + h - block.x[:, 1] - block.rad) == pytest.approx(0.0, abs=1e-12)
 
 
-def test_block_stress_is_the_walls_stress(bonded):
-    _, spec, state = bonded
+def test_block_stress_is_the_walls_stress(specimen):
+    _, spec, state = specimen
     w, h = box_size(spec)
     x0, y0, inset = spec.seg[3, 0, 0], spec.seg[0, 0, 1], 0.2
     sxx, syy = block_stress(state, Cut(x0 + inset, x0 + w - inset, y0 + inset,
@@ -74,8 +74,8 @@ def test_block_stress_is_the_walls_stress(bonded):
     assert 0.5 * (sxx + syy) == pytest.approx(0.5 * sum(walls), rel=0.1)
 
 
-def test_block_cut_along_the_walls_tests_as_the_specimen(bonded):
-    run, spec, state = bonded
+def test_block_cut_along_the_walls_tests_as_the_specimen(specimen):
+    run, spec, state = specimen
     w, h = box_size(spec)
     x0, y0 = spec.seg[3, 0, 0], spec.seg[0, 0, 1]
     lab = biaxial_test(spec, PRESSURE, run.physics, BOND, BOND, max_strain=0.03)
@@ -85,6 +85,20 @@ def test_block_cut_along_the_walls_tests_as_the_specimen(bonded):
     assert cut.bonds == (lab.bonds,) and first.bonds == 0  # its own bonds, none added
     assert first.peak[1] == pytest.approx(lab.peak[1], rel=0.05)
     assert 0 < first.broken <= lab.bonds
+
+
+def test_at_rest_needs_two_compressed_blocks(bonded):
+    """On the shared small bonded slope (conftest): the in-situ stress of a block behind the
+    crest grows with depth; at rest needs two cuts, in compression (near the crest σxx is
+    tensile)."""
+    physics = DemParams().physics()
+    deep, shallow = Cut(3.0, 4.8, 0.1, 0.8), Cut(2.6, 4.4, 1.5, 2.2)
+    (sxx1, syy1), (sxx0, syy0) = block_stress(bonded, deep), block_stress(bonded, shallow)
+    assert syy1 > syy0 > 0.0 and sxx1 > sxx0
+    with pytest.raises(ValueError, match="at least 2 cuts"):
+        in_situ_biaxial(bonded, physics, [deep], None)
+    with pytest.raises(ValueError, match="in compression"):
+        in_situ_biaxial(bonded, physics, [deep, shallow], None)
 
 
 def test_crest_cuts_lie_in_the_body_below_the_ground():
@@ -100,8 +114,8 @@ def test_crest_cuts_lie_in_the_body_below_the_ground():
         crest_cuts(scene, 3.0, 4.0, 4, 0.5, 0.4)
 
 
-def test_bad_cuts_are_refused(bonded):
-    run, _, state = bonded
+def test_bad_cuts_are_refused(specimen):
+    run, _, state = specimen
     with pytest.raises(ValueError, match="x0 < x1"):
         Cut(1.0, 0.5, 0.0, 1.0)
     with pytest.raises(ValueError, match="particles, expected at least"):

@@ -213,10 +213,11 @@ def biaxial_test(specimen: DemModel, confining: float, physics: Physics, nbs: fl
 
 def biaxial(run: SlopeRun, nbs: float, sbs: float, pressures: list[float], width: float,
             height: float, seed: int, consolidated: list[DemModel] | None = None,
-            **kw) -> Biaxial:
+            axial: list[float] | None = None, **kw) -> Biaxial:
     """`biaxial_test` at each of `pressures` (Pa, at least 2) with the micro parameters of
     `run`, on `consolidated` specimens (default: `specimens` of `run`, `width`, `height`,
-    `seed`); keyword arguments go to `biaxial_test`."""
+    `seed`), each re-consolidated to σyy = its `axial` (Pa; None: isotropically);
+    keyword arguments go to `biaxial_test`."""
     if len(pressures) < 2:
         raise ValueError(f"biaxial pressures: need at least 2, got {len(pressures)}")
     if consolidated is None:
@@ -224,8 +225,10 @@ def biaxial(run: SlopeRun, nbs: float, sbs: float, pressures: list[float], width
     if len(consolidated) != len(pressures):
         raise ValueError(f"biaxial consolidated: {len(consolidated)} specimens for "
                          f"{len(pressures)} pressures")
-    tests = tuple(biaxial_test(spec, p, run.physics, nbs, sbs, max_steps=run.max_steps, **kw)
-                  for p, spec in zip(pressures, consolidated, strict=True))
+    axial = [None] * len(pressures) if axial is None else axial
+    tests = tuple(biaxial_test(spec, p, run.physics, nbs, sbs, max_steps=run.max_steps,
+                               axial=a, **kw)
+                  for p, spec, a in zip(pressures, consolidated, axial, strict=True))
     peak, res = np.array([t.peak for t in tests]).T, np.array([t.residual for t in tests]).T
     return Biaxial(tests=tests, peak=fit_principal(*peak), residual=fit_principal(*res),
                    young=float(np.mean([t.young for t in tests])),

@@ -170,22 +170,34 @@ def block_stress(state: geoslope.ParticleState, cut: Cut) -> tuple[float, float]
 
 
 def in_situ_biaxial(state: geoslope.ParticleState, physics: Physics, cuts: list[Cut],
-                    pressures: list[float], max_steps: int = 200_000, **kw) -> InSitu:
+                    pressures: list[float] | None, max_steps: int = 200_000,
+                    **kw) -> InSitu:
     """Biaxial tests of blocks `cut_block` cuts out of `state` at each σ3 of `pressures`
     (Pa, at least 2): one cut's block at every σ3, or (as many cuts as pressures) each
     cut's block at its own σ3 — blocks from the depths whose stress is that σ3, as a lab
-    specimen is bonded at its σ3. Each is consolidated to σ3 with its own bonds only, then
-    sheared (`lab.biaxial.biaxial_test`: `physics` — the micro parameters the slope has,
-    e.g. those the DEM references restart it with —, at most `max_steps` to consolidate;
-    keyword arguments go to it)."""
+    specimen is bonded at its σ3 —, each consolidated isotropically to σ3. `pressures`
+    None (at rest, at least 2 cuts): each block re-consolidated to the (σxx, σyy) it
+    carried in the slope (`block_stress`) and sheared at σ3 = that σxx, so that no stress
+    path but the test's own goes through its bonds. Only the block's own bonds; sheared
+    as `lab.biaxial.biaxial_test` does with `physics` (the micro parameters the slope has,
+    e.g. those the DEM references restart it with), at most `max_steps` to consolidate;
+    keyword arguments go to it."""
+    stress = [block_stress(state, c) for c in cuts]
+    if pressures is None:
+        if len(cuts) < 2 or min(min(s) for s in stress) <= 0.0:
+            raise ValueError(f"in-situ at rest: expected at least 2 cuts in compression, "
+                             f"got (σxx, σyy) {stress} Pa")
+        pressures, axial = [s[0] for s in stress], [s[1] for s in stress]
+    else:
+        axial = None
     if len(cuts) not in (1, len(pressures)):
         raise ValueError(f"in-situ cuts: expected 1 or one per pressure ({len(pressures)}), "
                          f"got {len(cuts)}")
     blocks = [cut_block(state, physics, c) for c in cuts]
     blocks = blocks * len(pressures) if len(blocks) == 1 else blocks
     tests = biaxial(SlopeRun(physics=physics, max_steps=max_steps), 0.0, 0.0,
-                    list(pressures), 0.0, 0.0, 0, consolidated=blocks, **kw)
-    return InSitu(cuts=tuple(cuts), stress=tuple(block_stress(state, c) for c in cuts),
+                    list(pressures), 0.0, 0.0, 0, consolidated=blocks, axial=axial, **kw)
+    return InSitu(cuts=tuple(cuts), stress=tuple(stress),
                   particles=tuple(len(b.x) for b in blocks[:len(cuts)]),
                   bonds=tuple(int(b.bonded.sum()) for b in blocks[:len(cuts)]),
                   biaxial=tests)
