@@ -130,6 +130,17 @@ def lab_cut(state_path: Path, seed: int, size: tuple[float, float], bonded_at: f
     return row
 
 
+def strength_ratio(row: dict, scene: geoslope.Scene) -> float:
+    """Mean over a row's tests of the peak deviator over the scene material's (its c, φ) at
+    the σ3 the test held: q / q*(σ3) (NaN without the peaks)."""
+    if "peaks" not in row:
+        return float("nan")
+    m = scene.material
+    n = np.tan(np.radians(45.0 + 0.5 * m.friction_angle)) ** 2
+    s3, s1 = np.array(row["peaks"], float).T
+    return float(np.mean((s1 - s3) / (s3 * (n - 1.0) + 2.0 * m.cohesion * np.sqrt(n))))
+
+
 def mean_sd(rows: list[dict], name: str) -> tuple[float, float]:
     v = np.array([r[name] for r in rows], float)
     return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else float("nan")
@@ -149,21 +160,23 @@ def summary(label: str, rows: list[dict], scene: geoslope.Scene) -> str:
     phi = float(np.degrees(np.arctan(np.mean(np.tan(np.radians([r["phi"] for r in rows]))))))
     _, phi_sd = mean_sd(rows, "phi")
     e, e_sd = mean_sd(rows, "E")
+    q = np.array([strength_ratio(r, scene) for r in rows])
+    ratio = "" if np.all(np.isnan(q)) else f"{q.mean():.2f} ± {q.std(ddof=1):.2f}"
     return (f"| {label} | {len(rows)} | | | {c / 1e3:.2f} ± {c_sd / 1e3:.2f} | {phi:.2f} ± "
-            f"{phi_sd:.2f} | {e / 1e6:.2f} ± {e_sd / 1e6:.2f} | | "
+            f"{phi_sd:.2f} | {e / 1e6:.2f} ± {e_sd / 1e6:.2f} | | {ratio} | "
             f"**{bishop(scene, c, phi):.3f}** |")
 
 
 def table(rows: list[dict], controls: list[dict], lab_cuts: list[dict], scene: geoslope.Scene,
           level: float, own: dict) -> str:
     lines = ["| specimen | disks | σxx, σyy in situ (× γH/2) | cut (m) | c (kPa) | φ (°) | "
-             "E (MPa) | ν | Bishop |", "|---|---|---|---|---|---|---|---|---|"]
+             "E (MPa) | ν | q / q\\* | Bishop |", "|---|---|---|---|---|---|---|---|---|---|"]
     m = scene.material
     lines.append(f"| scene (target) | | | | {m.cohesion / 1e3:.2f} | {m.friction_angle:.2f} | "
-                 f"{m.young / 1e6:.2f} | | {bishop(scene, m.cohesion, m.friction_angle):.3f} |")
+                 f"{m.young / 1e6:.2f} | | 1 | {bishop(scene, m.cohesion, m.friction_angle):.3f} |")
     lines.append(f"| calibration's own specimen | {own['n_particles']} | | | "
                  f"{own['c'] / 1e3:.2f} | {own['phi']:.2f} | {own['E'] / 1e6:.2f} | "
-                 f"{own['nu']:.3f} | {bishop(scene, own['c'], own['phi']):.3f} |")
+                 f"{own['nu']:.3f} | | {bishop(scene, own['c'], own['phi']):.3f} |")
     for r in rows:
         cuts = r["cuts"]
         where = (f"[{cuts[0]['x0']:.2f}, {cuts[0]['x1']:.2f}] × " + ", ".join(
@@ -171,7 +184,8 @@ def table(rows: list[dict], controls: list[dict], lab_cuts: list[dict], scene: g
         stress = "; ".join(f"{sx / level:.2f}, {sy / level:.2f}" for sx, sy in r["stress"])
         lines.append(f"| in situ, seed {r['seed']} | {'/'.join(map(str, r['particles']))} | "
                      f"{stress} | {where} | {r['c'] / 1e3:.2f} | {r['phi']:.2f} | "
-                     f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | |")
+                     f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | "
+                     f"{strength_ratio(r, scene):.2f} | |")
     for seed in sorted({r["seed"] for r in rows}):
         lines.append(summary(f"in situ, seed {seed}: mean ± sd", [r for r in rows
                                                                   if r["seed"] == seed], scene))
@@ -179,16 +193,17 @@ def table(rows: list[dict], controls: list[dict], lab_cuts: list[dict], scene: g
     for r in controls:
         lines.append(f"| lab specimen of the block's size, seed {r['seed']} | "
                      f"{r['particles']} | | | {r['c'] / 1e3:.2f} | {r['phi']:.2f} | "
-                     f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | |")
+                     f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | | |")
     if controls:
         lines.append(summary("**lab, block's size: mean ± sd**", controls, scene))
     for r in lab_cuts:
         lines.append(f"| blocks cut from lab specimens ({r['whole']} disks, bonded at "
                      f"{r['bonded_at']}), seed {r['seed']} "
                      f"| {r['particles']} | | | {r['c'] / 1e3:.2f} | {r['phi']:.2f} | "
-                     f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | |")
+                     f"{r['E'] / 1e6:.2f} | {r['nu']:.3f} | {strength_ratio(r, scene):.2f} | |")
     if lab_cuts:
-        lines.append(summary("**blocks cut from lab specimens: mean ± sd**", cuts, scene))
+        lines.append(summary("**blocks cut from lab specimens: mean ± sd**", lab_cuts,
+                             scene))
     return "\n".join(lines)
 
 
