@@ -3,18 +3,24 @@ validation.md, "The slope's own material: in-situ specimens").
 
     python benchmarks/in_situ.py --study configs/paper-case.yaml --states A/state.h5 ...
         [--blocks 3] [--size 2 4] [--depth 0.5] [--margin 0.4] [--cut X0,X1,Y0,Y1 ...]
-        [--pressures 0.25 0.5 1.0 1.5] [--control-seeds 1 2 3] [--out DIR]
+        [--pressures 0.25 0.5 1.0 1.5] [--stress-matched [--at-rest]]
+        [--control-seeds 1 2 3] [--cut-control-seeds 1 2 3 [--bonded-at M]] [--out DIR]
 
 From each settled packing (`state.h5` of a `numba-dem` run of the study) `--blocks` blocks
 of `--size` m are cut side by side behind the crest, their tops `--depth` m below it
 (`geoslope_dem.lab.in_situ.crest_cuts`; `--cut` adds rectangles of its own), and each is
 sheared at σ3 = the pressures × γH/2 with its own bonds and the micro parameters the DEM
-references restart the packing with (`in_situ_biaxial`). `--control-seeds`: fresh lab
-specimens of the same size and the packing's recorded calibration, prepared as the slope
-(`geoslope_dem.lab.retest`), the lab's value at that size. Every block's result is kept in
+references restart the packing with (`in_situ_biaxial`). `--stress-matched`: per such
+column one block per σ3, from the depth whose in-situ mean stress is that σ3
+(`stress_matched_cuts`); with `--at-rest` each sheared from the σxx, σyy it carried.
+`--control-seeds`: fresh lab specimens of the same size and the packing's recorded
+calibration, prepared as the slope (`geoslope_dem.lab.retest`), the lab's value at that
+size. `--cut-control-seeds`: blocks cut the same way out of lab specimens (`lab_cut`),
+what the cut itself costs. Every block's result is kept in
 `--out` as JSON (a rerun reads it back), then one markdown table: per block its in-situ
-σxx, σyy (× γH/2), c, φ, E, ν; the mean ± sd per packing and over all; the lab control;
-the calibration's own; and Bishop's critical FS (own circle search) with each mean c, φ.
+σxx, σyy (× γH/2), c, φ, E, ν, q / q* (`strength_ratio`); the mean ± sd per packing and
+over all; the controls; the calibration's own; and Bishop's critical FS (own circle
+search) with each mean c, φ (tan φ averaged).
 """
 
 from __future__ import annotations

@@ -9,7 +9,10 @@ masses, every pair's shear force, rolling moment and bond (NBS, SBS) as the stat
 and no bond added. The lab's servo walls (`lab.box`, frictionless, as stiff as the
 particles) are put on it touching its outermost particles, gravity is off, and each copy is
 consolidated to σ3 and sheared as the calibration's biaxial test does (`biaxial_test` with
-no new bonds). Compression positive, stresses Pa.
+no new bonds), or sheared from the stress it carried (at rest). Compression positive,
+stresses Pa. The cut costs strength of its own — the rim lost its bonds to the outside
+and is rough against a flat wall (on the paper case about 40 % of q at ≈ 185 disks) —, so
+an in-situ block is compared with a block cut the same way from a lab specimen.
 """
 
 from __future__ import annotations
