@@ -11,8 +11,9 @@ particles) are put on it touching its outermost particles, gravity is off, and e
 consolidated to σ3 and sheared as the calibration's biaxial test does (`biaxial_test` with
 no new bonds), or sheared from the stress it carried (at rest). Compression positive,
 stresses Pa. The cut costs strength of its own — the rim lost its bonds to the outside
-and is rough against a flat wall (on the paper case about 40 % of q at ≈ 185 disks) —, so
-an in-situ block is compared with a block cut the same way from a lab specimen.
+and is rough against a flat wall (on the paper case about half the peak deviator at ≈ 185
+disks) —, so an in-situ block is compared with a block cut the same way from a lab
+specimen.
 """
 
 from __future__ import annotations
