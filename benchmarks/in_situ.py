@@ -256,8 +256,13 @@ def main() -> None:
                  for s in series]
     controls = control(args.states[0], args.control_seeds, tuple(args.size), args.pressures,
                        level, args.out) if args.control_seeds else []
-    cut_rows = [lab_cut(args.states[0], seed, tuple(args.size), args.bonded_at,
-                        args.pressures, level, args.out) for seed in args.cut_control_seeds]
+    cut_rows = []
+    for seed in args.cut_control_seeds:
+        try:
+            cut_rows.append(lab_cut(args.states[0], seed, tuple(args.size), args.bonded_at,
+                                    args.pressures, level, args.out))
+        except ValueError as err:  # a block that does not consolidate: said, not kept
+            print(f"lab cut, seed {seed}: {err}", file=sys.stderr, flush=True)
     own = geoslope.ParticleState.load(args.states[0]).provenance["calibration"]
     commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
