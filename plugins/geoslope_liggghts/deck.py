@@ -28,8 +28,10 @@ import numpy as np
 
 import geoslope
 
+from .fill import FILL_DATA, data_file, dense_fill
+
 __all__ = ["DeckInputs", "FILES", "PAIR_COMPUTE", "prime_at_least", "lattice_spacing",
-           "fill_top", "write_deck"]
+           "fill_top", "write_fill", "write_deck"]
 
 FILES = {"atoms": "atoms.dump", "pairs": "pairs.dump", "cut": "cut.dump"}
 """Files the deck writes in its working folder."""
@@ -49,6 +51,8 @@ class DeckInputs:
     `settle_softening` f > 1: the first settling (no cohesion) runs with the stiffness (kn,
     kt or `young`) / f at dt × sqrt(f); the deck's stiffness and dt are restored for the
     cohesion stage, which settles at them before the cut; 1: one stiffness throughout.
+    `fill` "lattice": the falling jittered lattice; "dense": disks placed at packing fraction
+    `fill_fraction` (`write_fill`, read by ``read_data``).
     """
 
     rmin: float
@@ -70,6 +74,8 @@ class DeckInputs:
     max_chunks: int
     gravity: float = 9.81
     settle_softening: float = 1.0
+    fill: str = "lattice"
+    fill_fraction: float = 0.8
 
 
 def prime_at_least(n: int) -> int:
@@ -85,13 +91,16 @@ def lattice_spacing(rmax: float) -> float:
     return 2.1 * rmax
 
 
-def fill_top(scene: geoslope.Scene, rmin: float, rmax: float) -> float:
-    """Highest fill row (m): the lattice holds, as settled disks at packing fraction 1,
-    the soil up to the highest ground point + 3 rmax (≈ 15 % margin at the real one)."""
-    a = lattice_spacing(rmax)
-    r2 = (rmin * rmin + rmin * rmax + rmax * rmax) / 3.0
+def fill_top(scene: geoslope.Scene, rmin: float, rmax: float,
+             fraction: float | None = None) -> float:
+    """Top of the fill (m): it holds, as settled disks at packing fraction 1, the soil up
+    to the highest ground point + 3 rmax (≈ 15 % margin at the real one); at packing
+    fraction `fraction` (the dense fill) or, None, the lattice's (π E[r²] / spacing²)."""
     column = float(scene.ground[:, 1].max()) - scene.base + 3.0 * rmax
-    return scene.base + column * a * a / (math.pi * r2)
+    if fraction is None:
+        a = lattice_spacing(rmax)
+        fraction = math.pi * (rmin * rmin + rmin * rmax + rmax * rmax) / 3.0 / (a * a)
+    return scene.base + column / fraction
 
 
 def _materials(d: DeckInputs) -> tuple[list[str], str]:
@@ -183,39 +192,61 @@ def _restored(d: DeckInputs) -> list[str]:
     return [*_materials(d)[0], f"timestep {d.dt:.6g}"]
 
 
+def _lattice_atoms(d: DeckInputs, box: tuple[float, ...], fill: float, seed: int) -> list[str]:
+    """The jittered square lattice of random radii, up to `fill` (m)."""
+    x0, x1, base = box
+    a = lattice_spacing(d.rmax)
+    seeds = [prime_at_least(15485863 + 1000 * seed), prime_at_least(32452843 + 1000 * seed)]
+    jitter = 0.2 * (a - 2 * d.rmax)
+    return [f"lattice sq {a:.10g} origin 0.5 0.5 0.0",
+            f"region fill block {x0 + a:.10g} {x1 - a:.10g} {base + a:.10g} {fill:.10g} "
+            "-0.01 0.01 units box",
+            "create_atoms 1 region fill",
+            f"variable d atom 2.0*({d.rmin:.10g}+{d.rmax - d.rmin:.10g}*random(0,1,{seeds[0]}))",
+            "set group all diameter v_d", f"set group all density {d.density:.10g}",
+            f"displace_atoms all random {jitter:.6g} {jitter:.6g} 0 {seeds[1]} units box"]
+
+
+def write_fill(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str | None:
+    """The data file of the dense fill (`geoslope_liggghts.fill`), None for the lattice.
+
+    The disks fill the box between the side walls from the base up to `fill_top` at packing
+    fraction `fill_fraction`; the data file's box is the deck's domain."""
+    if d.fill == "lattice":
+        return None
+    fill = fill_top(scene, d.rmin, d.rmax, d.fill_fraction)
+    lo, hi = (scene.xmin, scene.base), (scene.xmax, fill)
+    xy, radius = dense_fill(lo, hi, d.rmin, d.rmax, d.fill_fraction,
+                            np.random.default_rng(seed))
+    return data_file(xy, radius, d.density, lo, (scene.xmax, fill + 2.0 * lattice_spacing(d.rmax)))
+
+
 def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str:
     """The input deck (text) for `scene`; `seed` (>= 0) draws the radii and the jitter.
 
     Columns of the thermo lines: step, atoms, kinetic energy (J), KE / (W r̄), CPU (s).
     """
     x0, x1, base = scene.xmin, scene.xmax, scene.base
-    a = lattice_spacing(d.rmax)
-    fill = fill_top(scene, d.rmin, d.rmax)
-    top = fill + 2.0 * a
+    fill = fill_top(scene, d.rmin, d.rmax, d.fill_fraction if d.fill == "dense" else None)
+    top = fill + 2.0 * lattice_spacing(d.rmax)
     mean_r = 0.5 * (d.rmin + d.rmax)
-    seeds = [prime_at_least(15485863 + 1000 * seed), prime_at_least(32452843 + 1000 * seed)]
     soft = _soft(d)
     materials, normal = _materials(soft)
     wall = f"wall/gran model {normal} tangential history"
-    jitter = 0.2 * (a - 2 * d.rmax)
     lines = [
         f"# geoslope liggghts-run deck: domain x {x0:g}..{x1:g} m, base {base:g} m, "
         f"radii {d.rmin:g}-{d.rmax:g} m, seed {seed}",
         "atom_style granular", "atom_modify map array", "dimension 2", "boundary f f p",
         "newton off", "communicate single vel yes", "processors * 1 1", "units si",
-        f"region domain block {x0:.10g} {x1:.10g} {base:.10g} {top:.10g} -0.5 0.5 units box",
-        "create_box 1 domain", f"neighbor {0.2 * d.rmax:.6g} bin", "neigh_modify delay 0",
+        *([f"region domain block {x0:.10g} {x1:.10g} {base:.10g} {top:.10g} -0.5 0.5 "
+           "units box", "create_box 1 domain"] if d.fill == "lattice"
+          else [f"read_data {FILL_DATA}"]),
+        f"neighbor {0.2 * d.rmax:.6g} bin", "neigh_modify delay 0",
         *materials, *_pair_style(d, normal, cohesion=False), f"timestep {soft.dt:.6g}",
         f"fix wb all {wall} primitive type 1 yplane {base:.10g}",
         f"fix wl all {wall} primitive type 1 xplane {x0:.10g}",
         f"fix wr all {wall} primitive type 1 xplane {x1:.10g}",
-        f"lattice sq {a:.10g} origin 0.5 0.5 0.0",
-        f"region fill block {x0 + a:.10g} {x1 - a:.10g} {base + a:.10g} {fill:.10g} "
-        "-0.01 0.01 units box",
-        "create_atoms 1 region fill",
-        f"variable d atom 2.0*({d.rmin:.10g}+{d.rmax - d.rmin:.10g}*random(0,1,{seeds[0]}))",
-        "set group all diameter v_d", f"set group all density {d.density:.10g}",
-        f"displace_atoms all random {jitter:.6g} {jitter:.6g} 0 {seeds[1]} units box",
+        *(_lattice_atoms(d, (x0, x1, base), fill, seed) if d.fill == "lattice" else []),
         f"fix gravi all gravity {d.gravity:.8g} vector 0.0 -1.0 0.0",
         "fix integr all nve/sphere", "fix e2d all enforce2d",
         f"fix drag all viscous {_drag(d):.8g}",

@@ -27,8 +27,9 @@ from pydantic import Field, model_validator
 import geoslope
 
 from .convert import atoms_from_frame
-from .deck import FILES, DeckInputs, fill_top, lattice_spacing, write_deck
+from .deck import FILES, DeckInputs, fill_top, lattice_spacing, write_deck, write_fill
 from .dump import read_dump_frame
+from .fill import FILL_DATA
 from .importer import Liggghts, LiggghtsParams
 from .mpi import LiggghtsError, available_cores, mpi_env, mpirun_command, run_logged, version_of
 
@@ -76,6 +77,11 @@ class LiggghtsRunParams(geoslope.PluginParams):
                                     "cohesion) runs with the stiffness / this at dt × its "
                                     "square root; restored for the cohesion stage before the "
                                     "cut; 1: one stiffness throughout")
+    fill: Literal["lattice", "dense"] = Field("lattice", description="the fill before "
+                                              "settling: a falling jittered lattice, or "
+                                              "disks placed at fill_fraction (a data file)")
+    fill_fraction: float = Field(0.8, gt=0.3, lt=0.84, description="packing fraction "
+                                 "(Σπr² / box area) of the dense fill")
     max_chunks: int = Field(60, ge=1, description="rest checks per stage before giving up")
     bonds: Literal["cohesion", "none"] = Field("cohesion", description="bond rule at import: "
                                                "every contact, NBS = SBS = c·thickness·ℓ")
@@ -168,6 +174,11 @@ class LiggghtsRun(geoslope.ParticleSource):
         p, ranks = self.params, self.ranks()
         deck = write_deck(scene, self.deck_inputs(), seed)
         (folder / "in.deck").write_text(deck)
+        t_fill = time.process_time()
+        data = write_fill(scene, self.deck_inputs(), seed)
+        if data is not None:
+            (folder / FILL_DATA).write_text(data)
+        t_fill = time.process_time() - t_fill
         cmd = mpirun_command(ranks, p.liggghts, Path("in.deck"), p.mpirun, p.mpirun_args,
                              p.hostfile)
         follow = _Follow(self.deck_inputs().dt)
@@ -185,7 +196,7 @@ class LiggghtsRun(geoslope.ParticleSource):
                              f"{' '.join(cmd)}") from None
         c1 = os.times()
         (folder / "log.liggghts").write_text("\n".join(lines) + "\n")
-        run_info = {"wall_s": time.perf_counter() - t0,
+        run_info = {"fill_cpu_s": t_fill, "wall_s": time.perf_counter() - t0,
                     "cpu_s": (c1.children_user + c1.children_system
                               - c0.children_user - c0.children_system)}
         return self._import(folder, scene, seed, deck, cmd, lines, follow, run_info)
