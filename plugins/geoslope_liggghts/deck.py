@@ -74,8 +74,8 @@ class DeckInputs:
     max_chunks: int
     gravity: float = 9.81
     settle_softening: float = 1.0
-    fill: str = "lattice"
-    fill_fraction: float = 0.8
+    fill: str = "dense"
+    fill_fraction: float = 0.7
 
 
 def prime_at_least(n: int) -> int:

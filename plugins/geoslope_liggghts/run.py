@@ -77,11 +77,13 @@ class LiggghtsRunParams(geoslope.PluginParams):
                                     "cohesion) runs with the stiffness / this at dt × its "
                                     "square root; restored for the cohesion stage before the "
                                     "cut; 1: one stiffness throughout")
-    fill: Literal["lattice", "dense"] = Field("lattice", description="the fill before "
-                                              "settling: a falling jittered lattice, or "
-                                              "disks placed at fill_fraction (a data file)")
-    fill_fraction: float = Field(0.8, gt=0.3, lt=0.84, description="packing fraction "
-                                 "(Σπr² / box area) of the dense fill")
+    fill: Literal["dense", "lattice"] = Field("dense", description="the fill before "
+                                              "settling: disks placed at fill_fraction (a "
+                                              "data file), or the falling jittered lattice "
+                                              "(the deck before 24 Dec 2026)")
+    fill_fraction: float = Field(0.7, gt=0.3, lt=0.8, description="packing fraction "
+                                 "(Σπr² / box area) of the dense fill; 0.8 packed denser "
+                                 "than the lattice (docs/liggghts.md)")
     max_chunks: int = Field(60, ge=1, description="rest checks per stage before giving up")
     bonds: Literal["cohesion", "none"] = Field("cohesion", description="bond rule at import: "
                                                "every contact, NBS = SBS = c·thickness·ℓ")
