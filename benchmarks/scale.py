@@ -261,7 +261,8 @@ def liggghts_cost(size: int, steps: int, work: Path) -> dict:
     peak, and the atom-steps of a full run (`_atom_steps`)."""
     import re
 
-    from geoslope_liggghts.deck import FILES, write_deck
+    from geoslope_liggghts.deck import FILES, write_deck, write_fill
+    from geoslope_liggghts.fill import FILL_DATA
     from geoslope_liggghts.importer import Liggghts, LiggghtsParams
     from geoslope_liggghts.mpi import mpi_env, mpirun_command, run_logged
     from geoslope_liggghts.run import LiggghtsRun, LiggghtsRunParams
@@ -278,6 +279,9 @@ def liggghts_cost(size: int, steps: int, work: Path) -> dict:
     scene = load_study(folder / "study.yaml").scene
     src = LiggghtsRun(LiggghtsRunParams(ranks=2, chunk=steps, max_chunks=1))
     (folder / "in.deck").write_text(write_deck(scene, src.deck_inputs(), 1))
+    fill = write_fill(scene, src.deck_inputs(), 1)
+    if fill is not None:
+        (folder / FILL_DATA).write_text(fill)
     t0, ru0 = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
     lines = run_logged(mpirun_command(2, "liggghts", Path("in.deck"),
                                       mpirun_args=src.params.mpirun_args), folder,

@@ -1,10 +1,12 @@
 """The LIGGGHTS input deck of a scene: 2-D disks settled in the domain box, cut to the
 ground line, settled again to rest (docs/liggghts.md, "What the deck does").
 
-Grid, then settle: disks of radius `rmin`–`rmax` (uniform, `seed`) on a jittered square
-lattice (spacing 2.1 rmax) fill the box between the base (``yplane``) and the two side
-walls (``xplane``) high enough that, settled, they reach above the highest ground point;
-they fall under gravity against a viscous drag (at most `terminal_velocity`), without
+Fill, then settle: disks of radius `rmin`–`rmax` (uniform, `seed`) fill the box between
+the base (``yplane``) and the two side walls (``xplane``) high enough that, settled, they
+reach above the highest ground point: placed at packing fraction `fill_fraction` by
+geoslope (``fill: dense``, `geoslope_liggghts.fill`, a data file read by ``read_data``) or
+on a jittered square lattice of spacing 2.1 rmax (``fill: lattice``, packing fraction
+0.42); they fall under gravity against a viscous drag (at most `terminal_velocity`), without
 cohesion (cohesive disks that fall stick where they land: a loose, open fill), and settle
 until KE < 100 × `ke_tolerance` × (W r̄) (W the total weight, r̄ the mean radius). Then
 the ``sjkr`` cohesion is switched on and the box settles again to that test (the cohesion

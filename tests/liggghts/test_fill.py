@@ -84,3 +84,18 @@ def test_liggghts_reads_the_data_file_back(tmp_path):
     np.testing.assert_allclose(frame.column("y")[order], xy[:, 1], atol=1e-5)
     # 2-D disks of unit thickness: m = ρ π r² (LIGGGHTS' 2-D granular mass)
     np.testing.assert_allclose(frame.column("mass")[order], 2170.0 * np.pi * r ** 2, rtol=1e-5)
+
+
+def test_every_stage_ends_on_the_rest_criterion_with_a_cap():
+    """Each settling stage runs `chunk` steps at a time until KE / (W r̄) is below its
+    tolerance (100 × before the cut), at most `max_chunks` times, whatever the fill."""
+    from geoslope_liggghts.deck import write_deck
+
+    for fill in ("dense", "lattice"):
+        d = source(fill=fill, chunk=500, max_chunks=7, ke_tolerance=2e-6).deck_inputs()
+        lines = write_deck(small_scene(), d, 1).splitlines()
+        for stage, tol in (("settle", 2e-4), ("cohesion", 2e-4), ("equilibrium", 2e-6)):
+            k = lines.index(f'print "geoslope-stage {stage}"')
+            assert lines[k + 1:k + 6] == [
+                "variable k loop 7", f"label {stage}", "run 500",
+                f'if "${{ratio}} < {tol:.6g}" then "jump SELF {stage}_done"', "next k"]
