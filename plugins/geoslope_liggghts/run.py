@@ -70,8 +70,10 @@ class LiggghtsRunParams(geoslope.PluginParams):
                              "(hertz)")
     ke_tolerance: float = Field(1e-6, gt=0, description="rest: KE < this × (weight × mean "
                                 "radius); the settling before the cut stops at 100 ×")
-    terminal_velocity: float = Field(4.0, gt=0, description="viscous drag: the largest "
-                                     "fall speed of a mean disk (m/s); none at rest")
+    terminal_velocity: float = Field(2.0, gt=0, description="viscous drag: the largest "
+                                     "fall speed of a mean disk (m/s); none at rest. It "
+                                     "sets how fast every stage comes to rest: KE decays "
+                                     "at ≈ g / this (docs/liggghts.md); 4 before 24 Dec 2026")
     chunk: int = Field(2000, ge=1, description="steps between rest checks")
     settle_softening: float = Field(1.0, ge=1.0, description="the first settling (no "
                                     "cohesion) runs with the stiffness / this at dt × its "
@@ -80,7 +82,8 @@ class LiggghtsRunParams(geoslope.PluginParams):
     fill: Literal["dense", "lattice"] = Field("dense", description="the fill before "
                                               "settling: disks placed at fill_fraction (a "
                                               "data file), or the falling jittered lattice "
-                                              "(the deck before 24 Dec 2026)")
+                                              "(with terminal_velocity 4: the deck before "
+                                              "24 Dec 2026)")
     fill_fraction: float = Field(0.7, gt=0.3, lt=0.8, description="packing fraction "
                                  "(Σπr² / box area) of the dense fill; 0.8 packed denser "
                                  "than the lattice (docs/liggghts.md)")
