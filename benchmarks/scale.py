@@ -29,8 +29,8 @@ each stage is the least-squares fit of log(CPU) (and of log(wall)) on log(partic
 scaled slope, its own gravity) and runs N steps of each of its stages on 2 MPI ranks (the
 fill, the cohesion stage, the cut, the equilibrium: far from rest), then imports the dumps:
 seconds per step before and after the cut, LIGGGHTS' memory, the import's time and peak,
-and the full run extrapolated from the paper case's measured step counts (`LIGGGHTS_STEPS_5K`
-× sqrt(N / 5112)) at the measured cost per step.
+and the full run extrapolated from the paper case's measured step counts (`LIGGGHTS_STEPS_5K`:
+the settling × sqrt(N / 4976), the rest as at 5k) at the measured cost per step.
 """
 
 from __future__ import annotations
@@ -241,17 +241,20 @@ def one_size(size: int, paper_path: Path, work: Path) -> dict:
             "rows": rows}
 
 
-LIGGGHTS_STEPS_5K = (48_000, 16_000)
-"""Steps of the paper case's full liggghts-run (seed 1, 5112 particles, 7844 in the fill;
-its log, docs/liggghts.md "At the full size"): before the cut (fill and cohesion stages),
-after it. A full run of the scene scaled by s is extrapolated as these × s (dt ∝ r, the
-heights ∝ s), the fill's atoms and the slope's 5112 s² particles."""
+LIGGGHTS_STEPS_5K = (10_000, 10_000, 11_000)
+"""Steps of the paper case's full liggghts-run with the default deck (dense fill, v_t 2;
+seeds 1-3, 5211-5281 particles, 8087-8144 in the fill; docs/performance.md, "Where the steps
+go"): the settling of the fill, the cohesion stage, after the cut. Measured again on the
+scene scaled by s = 2 (20k: 20,000 / 10,000 / 12,000): the settling, a fall of a fifth of
+the fill's height, grows ∝ s; the other two decay at the drag's rate and stay. A full run of
+the scene scaled by s is extrapolated so, the fill's atoms before the cut, the slope's 5240 s²
+particles after it."""
 
 
 def _atom_steps(s: float, fill_atoms: int) -> float:
     """Atom-steps of a full liggghts-run of the scene scaled by `s` (`LIGGGHTS_STEPS_5K`)."""
-    before, after = LIGGGHTS_STEPS_5K
-    return s * (before * fill_atoms + after * 5112 * s * s)
+    settle, cohesion, after = LIGGGHTS_STEPS_5K
+    return (settle * s + cohesion) * fill_atoms + after * 5240 * s * s
 
 
 def liggghts_cost(size: int, steps: int, work: Path) -> dict:
