@@ -74,10 +74,10 @@ class DeckInputs:
     terminal_velocity: float
     chunk: int
     max_chunks: int
+    fill: str
+    fill_fraction: float
     gravity: float = 9.81
     settle_softening: float = 1.0
-    fill: str = "dense"
-    fill_fraction: float = 0.7
 
 
 def prime_at_least(n: int) -> int:

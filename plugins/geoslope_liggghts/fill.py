@@ -1,10 +1,12 @@
 """The deck's dense fill: disks placed near their final density and written as a LIGGGHTS
-data file (``read_data``), instead of a falling lattice (docs/liggghts.md, "The fill").
+data file (``read_data``), instead of a falling lattice (docs/liggghts.md, "What the deck
+does").
 
 Random centres in the box, radii uniform in [rmin, rmax], as many as fill the box to the
 packing fraction `fraction` (Σπr² / box area); their overlaps are removed geometrically
-(each overlapping pair pushed apart along its line of centres by half its overlap, the
-disks kept inside the box; the force-biased scheme of Mościński & Bargieł 1989), so no
+(each disk of an overlapping pair moved away from the other along their line of centres,
+over-relaxed, the disks kept inside the box; the force-biased scheme of Mościński &
+Bargieł 1989), sweep after sweep until no overlap exceeds 1 % of rmin: so no
 dynamics, no gravity: O(N log N) a sweep, independent of the box's height. The fill then
 settles under gravity in LIGGGHTS from a small fall instead of one of half its height.
 """
@@ -18,9 +20,9 @@ from scipy.spatial import cKDTree
 
 __all__ = ["FILL_DATA", "dense_fill", "data_file"]
 
-RELAX = 0.9
-"""Share of a pair's overlap pushed out of each disk a sweep (0.5 would separate a lone
-pair exactly; 0.9 converged 4× faster at fraction 0.8 on the paper case's box, measured)."""
+_RELAX = 0.9
+"""How far each disk of an overlapping pair moves a sweep, × the overlap (0.5 would separate
+a lone pair exactly; 0.9 converged 4× faster at fraction 0.8 on the paper case's box)."""
 FILL_DATA = "fill.data"
 """The data file's name in the working folder."""
 
@@ -56,7 +58,7 @@ def dense_fill(lo: tuple[float, float], hi: tuple[float, float], rmin: float, rm
         if not hit.any() or overlap[hit].max() < tolerance * rmin:
             return xy, radius
         i, j, d, dist, overlap = i[hit], j[hit], d[hit], dist[hit], overlap[hit]
-        push = (RELAX * overlap / np.maximum(dist, 1e-12 * rmin))[:, None] * d
+        push = (_RELAX * overlap / np.maximum(dist, 1e-12 * rmin))[:, None] * d
         move = np.zeros_like(xy)
         np.add.at(move, j, push)
         np.add.at(move, i, -push)
