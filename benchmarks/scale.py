@@ -29,8 +29,8 @@ each stage is the least-squares fit of log(CPU) (and of log(wall)) on log(partic
 scaled slope, its own gravity) and runs N steps of each of its stages on 2 MPI ranks (the
 fill, the cohesion stage, the cut, the equilibrium: far from rest), then imports the dumps:
 seconds per step before and after the cut, LIGGGHTS' memory, the import's time and peak,
-and the full run extrapolated from the paper case's measured step counts (`LIGGGHTS_STEPS_5K`:
-the settling × sqrt(N / 4976), the rest as at 5k) at the measured cost per step.
+and the full run extrapolated from the measured step counts of full runs at 5k, 20k and 50k
+(`LIGGGHTS_STEPS`) at the measured cost per step.
 """
 
 from __future__ import annotations
@@ -241,20 +241,31 @@ def one_size(size: int, paper_path: Path, work: Path) -> dict:
             "rows": rows}
 
 
-LIGGGHTS_STEPS_5K = (10_000, 10_000, 11_000)
-"""Steps of the paper case's full liggghts-run with the default deck (dense fill, v_t 2;
-seeds 1-3, 5211-5281 particles, 8087-8144 in the fill; docs/performance.md, "Where the steps
-go"): the settling of the fill, the cohesion stage, after the cut. Measured again on the
-scene scaled by s = 2 (20k: 20,000 / 10,000 / 12,000): the settling, a fall of a fifth of
-the fill's height, grows ∝ s; the other two decay at the drag's rate and stay. A full run of
-the scene scaled by s is extrapolated so, the fill's atoms before the cut, the slope's 5240 s²
-particles after it."""
+LIGGGHTS_STEPS = {1.0: (10_000, 10_000, 10_000), 2.005: (20_000, 10_000, 12_000),
+                  3.170: (32_000, 14_000, 16_000)}
+"""Steps of full liggghts-runs of the paper case scaled by s with the default deck (dense
+fill, v_t 2; docs/performance.md, "Where the steps go": 5k seed 1, 20k, 50k): the settling of
+the fill, the cohesion stage, after the cut. A size between is interpolated, one beyond
+extrapolated, stage by stage on log(steps) against log(s) (beyond 50k: the slopes from 20k
+to 50k, 1.03 for the settling, 0.73 for the cohesion stage, 0.63 after the cut)."""
+CUT_SHARE = 0.7
+"""Atoms left by the cut / atoms in the fill (measured 0.64 / 0.68 / 0.70 at 5k / 20k / 50k)."""
+
+
+def _steps(s: float) -> np.ndarray:
+    """(3,) steps of each stage of a full run of the scene scaled by `s` (`LIGGGHTS_STEPS`)."""
+    ls = np.log(list(LIGGGHTS_STEPS))
+    lsteps = np.log(np.array(list(LIGGGHTS_STEPS.values()), float))
+    x = np.log(s)
+    k = int(np.clip(np.searchsorted(ls, x) - 1, 0, len(ls) - 2))
+    slope = (lsteps[k + 1] - lsteps[k]) / (ls[k + 1] - ls[k])
+    return np.exp(lsteps[k] + slope * (x - ls[k]))
 
 
 def _atom_steps(s: float, fill_atoms: int) -> float:
-    """Atom-steps of a full liggghts-run of the scene scaled by `s` (`LIGGGHTS_STEPS_5K`)."""
-    settle, cohesion, after = LIGGGHTS_STEPS_5K
-    return (settle * s + cohesion) * fill_atoms + after * 5240 * s * s
+    """Atom-steps of a full liggghts-run of the scene scaled by `s` (`_steps`, `CUT_SHARE`)."""
+    settle, cohesion, after = _steps(s)
+    return (settle + cohesion) * fill_atoms + after * CUT_SHARE * fill_atoms
 
 
 def liggghts_cost(size: int, steps: int, work: Path) -> dict:
