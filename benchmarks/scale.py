@@ -29,8 +29,8 @@ each stage is the least-squares fit of log(CPU) (and of log(wall)) on log(partic
 scaled slope, its own gravity) and runs N steps of each of its stages on 2 MPI ranks (the
 fill, the cohesion stage, the cut, the equilibrium: far from rest), then imports the dumps:
 seconds per step before and after the cut, LIGGGHTS' memory, the import's time and peak,
-and the full run extrapolated from the paper case's measured step counts (`LIGGGHTS_STEPS_5K`
-× sqrt(N / 5112)) at the measured cost per step.
+and the full run extrapolated from the measured step counts of full runs at 5k, 20k and 50k
+(`LIGGGHTS_STEPS`) at the measured cost per step.
 """
 
 from __future__ import annotations
@@ -241,17 +241,31 @@ def one_size(size: int, paper_path: Path, work: Path) -> dict:
             "rows": rows}
 
 
-LIGGGHTS_STEPS_5K = (48_000, 16_000)
-"""Steps of the paper case's full liggghts-run (seed 1, 5112 particles, 7844 in the fill;
-its log, docs/liggghts.md "At the full size"): before the cut (fill and cohesion stages),
-after it. A full run of the scene scaled by s is extrapolated as these × s (dt ∝ r, the
-heights ∝ s), the fill's atoms and the slope's 5112 s² particles."""
+LIGGGHTS_STEPS = {1.0: (10_000, 10_000, 10_000), 2.005: (20_000, 10_000, 12_000),
+                  3.170: (32_000, 14_000, 16_000)}
+"""Steps of full liggghts-runs of the paper case scaled by s with the default deck (dense
+fill, v_t 2; docs/performance.md, "Where the steps go": 5k seed 1, 20k, 50k): the settling of
+the fill, the cohesion stage, after the cut. A size between is interpolated, one beyond
+extrapolated, stage by stage on log(steps) against log(s) (beyond 50k: the slopes from 20k
+to 50k, 1.03 for the settling, 0.73 for the cohesion stage, 0.63 after the cut)."""
+CUT_SHARE = 0.7
+"""Atoms left by the cut / atoms in the fill (measured 0.64 / 0.68 / 0.70 at 5k / 20k / 50k)."""
+
+
+def _steps(s: float) -> np.ndarray:
+    """(3,) steps of each stage of a full run of the scene scaled by `s` (`LIGGGHTS_STEPS`)."""
+    ls = np.log(list(LIGGGHTS_STEPS))
+    lsteps = np.log(np.array(list(LIGGGHTS_STEPS.values()), float))
+    x = np.log(s)
+    k = int(np.clip(np.searchsorted(ls, x) - 1, 0, len(ls) - 2))
+    slope = (lsteps[k + 1] - lsteps[k]) / (ls[k + 1] - ls[k])
+    return np.exp(lsteps[k] + slope * (x - ls[k]))
 
 
 def _atom_steps(s: float, fill_atoms: int) -> float:
-    """Atom-steps of a full liggghts-run of the scene scaled by `s` (`LIGGGHTS_STEPS_5K`)."""
-    before, after = LIGGGHTS_STEPS_5K
-    return s * (before * fill_atoms + after * 5112 * s * s)
+    """Atom-steps of a full liggghts-run of the scene scaled by `s` (`_steps`, `CUT_SHARE`)."""
+    settle, cohesion, after = _steps(s)
+    return (settle + cohesion) * fill_atoms + after * CUT_SHARE * fill_atoms
 
 
 def liggghts_cost(size: int, steps: int, work: Path) -> dict:
@@ -261,7 +275,8 @@ def liggghts_cost(size: int, steps: int, work: Path) -> dict:
     peak, and the atom-steps of a full run (`_atom_steps`)."""
     import re
 
-    from geoslope_liggghts.deck import FILES, write_deck
+    from geoslope_liggghts.deck import FILES, write_deck, write_fill
+    from geoslope_liggghts.fill import FILL_DATA
     from geoslope_liggghts.importer import Liggghts, LiggghtsParams
     from geoslope_liggghts.mpi import mpi_env, mpirun_command, run_logged
     from geoslope_liggghts.run import LiggghtsRun, LiggghtsRunParams
@@ -278,6 +293,9 @@ def liggghts_cost(size: int, steps: int, work: Path) -> dict:
     scene = load_study(folder / "study.yaml").scene
     src = LiggghtsRun(LiggghtsRunParams(ranks=2, chunk=steps, max_chunks=1))
     (folder / "in.deck").write_text(write_deck(scene, src.deck_inputs(), 1))
+    fill = write_fill(scene, src.deck_inputs(), 1)
+    if fill is not None:
+        (folder / FILL_DATA).write_text(fill)
     t0, ru0 = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
     lines = run_logged(mpirun_command(2, "liggghts", Path("in.deck"),
                                       mpirun_args=src.params.mpirun_args), folder,

@@ -27,8 +27,9 @@ from pydantic import Field, model_validator
 import geoslope
 
 from .convert import atoms_from_frame
-from .deck import FILES, DeckInputs, fill_top, lattice_spacing, write_deck
+from .deck import FILES, DeckInputs, fill_top, lattice_spacing, write_deck, write_fill
 from .dump import read_dump_frame
+from .fill import FILL_DATA
 from .importer import Liggghts, LiggghtsParams
 from .mpi import LiggghtsError, available_cores, mpi_env, mpirun_command, run_logged, version_of
 
@@ -69,13 +70,23 @@ class LiggghtsRunParams(geoslope.PluginParams):
                              "(hertz)")
     ke_tolerance: float = Field(1e-6, gt=0, description="rest: KE < this × (weight × mean "
                                 "radius); the settling before the cut stops at 100 ×")
-    terminal_velocity: float = Field(4.0, gt=0, description="viscous drag: the largest "
-                                     "fall speed of a mean disk (m/s); none at rest")
+    terminal_velocity: float = Field(2.0, gt=0, description="viscous drag: the largest "
+                                     "fall speed of a mean disk (m/s); none at rest. It "
+                                     "sets how fast every stage comes to rest: KE decays "
+                                     "at ≈ g / this (docs/liggghts.md); 4 before 24 Dec 2026")
     chunk: int = Field(2000, ge=1, description="steps between rest checks")
     settle_softening: float = Field(1.0, ge=1.0, description="the first settling (no "
                                     "cohesion) runs with the stiffness / this at dt × its "
                                     "square root; restored for the cohesion stage before the "
                                     "cut; 1: one stiffness throughout")
+    fill: Literal["dense", "lattice"] = Field("dense", description="the fill before "
+                                              "settling: disks placed at fill_fraction (a "
+                                              "data file), or the falling jittered lattice "
+                                              "(with terminal_velocity 4: the deck before "
+                                              "24 Dec 2026)")
+    fill_fraction: float = Field(0.7, gt=0.3, lt=0.8, description="packing fraction "
+                                 "(Σπr² / box area) of the dense fill; 0.8 packed denser "
+                                 "than the lattice (docs/liggghts.md)")
     max_chunks: int = Field(60, ge=1, description="rest checks per stage before giving up")
     bonds: Literal["cohesion", "none"] = Field("cohesion", description="bond rule at import: "
                                                "every contact, NBS = SBS = c·thickness·ℓ")
@@ -168,6 +179,11 @@ class LiggghtsRun(geoslope.ParticleSource):
         p, ranks = self.params, self.ranks()
         deck = write_deck(scene, self.deck_inputs(), seed)
         (folder / "in.deck").write_text(deck)
+        t_fill = time.process_time()
+        data = write_fill(scene, self.deck_inputs(), seed)
+        if data is not None:
+            (folder / FILL_DATA).write_text(data)
+        t_fill = time.process_time() - t_fill
         cmd = mpirun_command(ranks, p.liggghts, Path("in.deck"), p.mpirun, p.mpirun_args,
                              p.hostfile)
         follow = _Follow(self.deck_inputs().dt)
@@ -185,7 +201,7 @@ class LiggghtsRun(geoslope.ParticleSource):
                              f"{' '.join(cmd)}") from None
         c1 = os.times()
         (folder / "log.liggghts").write_text("\n".join(lines) + "\n")
-        run_info = {"wall_s": time.perf_counter() - t0,
+        run_info = {"fill_cpu_s": t_fill, "wall_s": time.perf_counter() - t0,
                     "cpu_s": (c1.children_user + c1.children_system
                               - c0.children_user - c0.children_system)}
         return self._import(folder, scene, seed, deck, cmd, lines, follow, run_info)
