@@ -62,12 +62,16 @@ def expand(model: DemModel, radius: np.ndarray, start_scale: float = 0.3,
     friction, gravity = model.mu.copy(), model.gravity.copy()
     model.set_friction(0.0)
     model.set_gravity((0.0, 0.0))
-    for scale in np.r_[np.linspace(start_scale, 1.0, stages), np.ones(relax_stages)]:
-        model.rad[:] = scale * radius
-        model.rebuild()
-        model.v[:] = 0.0
-        model.w[:] = 0.0
-        model.cycle(steps_per_stage, strict=False)
+    scales = np.r_[np.linspace(start_scale, 1.0, stages), np.ones(relax_stages)]
+    with geoslope.progress_bar(total=len(scales) * steps_per_stage, desc="radius expansion",
+                               unit="step") as bar:  # minutes of silence at 200k disks
+        for scale in scales:
+            model.rad[:] = scale * radius
+            model.rebuild()
+            model.v[:] = 0.0
+            model.w[:] = 0.0
+            model.cycle(steps_per_stage, strict=False)
+            bar.update(steps_per_stage)
     scale = unload(model, steps_per_stage)
     model.set_mass(model.physics.density * np.pi * model.rad**2 * model.thickness)
     model.v[:] = 0.0
