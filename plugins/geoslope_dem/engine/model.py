@@ -78,6 +78,18 @@ def auto_threads() -> int:
     return geoslope.thread_budget()
 
 
+def rolling_moments(state: geoslope.ParticleState) -> np.ndarray:
+    """(C,) each contact's rolling moment (N·m) in `state` (``extras["rolling"]``), zero
+    without; ValueError if it is not one per contact."""
+    if "rolling" not in state.extras:
+        return np.zeros(state.n_contacts)
+    mr = state.extras["rolling"].arrays["moment"]
+    if mr.shape != (state.n_contacts,):
+        raise ValueError(f"extras['rolling'].moment: expected one moment per contact "
+                         f"({state.n_contacts}), got shape {mr.shape}")
+    return mr
+
+
 @dataclass(frozen=True)
 class Physics:
     """Micro parameters. Stiffnesses are particle stiffnesses (N/m); contacts use them in series.
@@ -457,13 +469,8 @@ class DemModel:
         model.set_mass(state.mass)
         model.v = state.velocity.copy()
         model.free = ~state.fixed
-        mr = np.zeros(state.n_contacts)
-        if "rolling" in state.extras:
-            mr = state.extras["rolling"].arrays["moment"]
-            if mr.shape != (state.n_contacts,):
-                raise ValueError(f"extras['rolling'].moment: expected one moment per contact "
-                                 f"({state.n_contacts}), got shape {mr.shape}")
-        model.set_pairs(state.i, state.j, state.fs, mr, state.bonded, state.nbs, state.sbs)
+        model.set_pairs(state.i, state.j, state.fs, rolling_moments(state), state.bonded,
+                        state.nbs, state.sbs)
         if "particle_friction" in state.extras:
             own = state.extras["particle_friction"].arrays
             for name in ("friction", "rolling_friction"):

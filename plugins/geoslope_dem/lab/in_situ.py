@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import geoslope
-from geoslope_dem.engine.model import DemModel, Physics
+from geoslope_dem.engine.model import DemModel, Physics, rolling_moments
 from geoslope_dem.lab.biaxial import Biaxial, biaxial
 from geoslope_dem.lab.box import BOX_WALLS, box_segments, lab_physics
 from geoslope_dem.slope import SlopeRun
@@ -153,8 +153,7 @@ def cut_block(state: geoslope.ParticleState, physics: Physics, cut: Cut) -> DemM
     model.set_mass(state.mass[keep])
     index = np.cumsum(keep) - 1
     both = keep[state.i] & keep[state.j]
-    moment = state.extras["rolling"].arrays["moment"] if "rolling" in state.extras \
-        else np.zeros(state.n_contacts)
+    moment = rolling_moments(state)
     model.set_pairs(index[state.i[both]], index[state.j[both]], state.fs[both],
                     moment[both], state.bonded[both], state.nbs[both], state.sbs[both])
     return model
