@@ -3,6 +3,8 @@ particles, with the log-log slope of each stage.
 
     python benchmarks/scale.py [--sizes 5000 50000 200000] [--state PATH] [--out DIR]
         [--plot docs/img/scale.png] [--json] [--liggghts-steps N]
+    python benchmarks/scale.py --end-to-end liggghts-run numba-dem --out DIR
+        [--plot docs/img/scale_end_to_end.png] [--threads 2]
 
 The packings are the paper case's settled packing (``--state``: a ``state.h5`` or results
 file of ``configs/paper-case.yaml``; default: benchmarks/analysis_speed.py's cache) tiled into
@@ -31,6 +33,13 @@ fill, the cohesion stage, the cut, the equilibrium: far from rest), then imports
 seconds per step before and after the cut, LIGGGHTS' memory, the import's time and peak,
 and the full run extrapolated from the measured step counts of full runs at 5k, 20k and 50k
 (`LIGGGHTS_STEPS`) at the measured cost per step.
+
+``--end-to-end liggghts-run numba-dem`` instead runs each size from nothing, as a user
+would: `geoslope run` of the paper case scaled by s (`end_to_end_config`: the real slope
+and its own gravity; numba-dem with c × s) in its own process, measured from outside
+(`_run_measured`: wall, CPU and peak of its whole process tree), its stage times, counts,
+the DEM's steps and FS read from its results file. A size's ``run.json`` in ``--out`` is
+reused, so that the 200k runs (an hour or more each) are run once and tabulated again.
 """
 
 from __future__ import annotations
@@ -135,17 +144,24 @@ def tiled_state(paper: geoslope.ParticleState, scene: geoslope.Scene, s: float
                                  "seam_contacts": int(keep[len(keep) - m:].sum())})
 
 
-def scaled_config(s: float, state_path: Path, outdir: Path) -> dict:
-    """configs/paper-case.yaml scaled by `s`, its source the tiled packing, Bishop alone."""
-    cfg = yaml.safe_load(CONFIG.read_text())
+def _scaled_geometry(cfg: dict, s: float) -> dict:
+    """`cfg` (a study) with its scene's height, width and toe and its circles' centre grid and
+    radius step × `s`."""
     sc = cfg["scene"]
     sc["height"], sc["width"] = sc["height"] * s, sc["width"] * s
     sc["toe"] = [v * s for v in sc["toe"]]
-    sc["material"]["unit_weight"] = float(sc["material"]["unit_weight"]) / s
     surf = cfg["surfaces"]
     for axis in ("x", "y"):
         surf["centers"][axis] = [v * s for v in surf["centers"][axis]]
     surf["radii"]["step"] *= s
+    return cfg
+
+
+def scaled_config(s: float, state_path: Path, outdir: Path) -> dict:
+    """configs/paper-case.yaml scaled by `s`, its source the tiled packing, Bishop alone."""
+    cfg = _scaled_geometry(yaml.safe_load(CONFIG.read_text()), s)
+    material = cfg["scene"]["material"]
+    material["unit_weight"] = float(material["unit_weight"]) / s
     cfg["source"] = {"plugin": "state-file", "path": str(state_path)}
     cfg["references"] = [{"plugin": "bishop"}]
     cfg["limits"] = {"particles": 1_000_000}
@@ -370,6 +386,145 @@ def numba_cost(size: int, steps: int, work: Path, paper: geoslope.ParticleState,
             "full_wall_h": full * wall / steps / 3600}
 
 
+E2E_CONFIGS = {"liggghts-run": ROOT / "configs" / "paper-case-liggghts.yaml",
+               "numba-dem": CONFIG}
+E2E_NUMBA_SOURCE = {"plugin": "numba-dem", "rmin": 0.05, "rmax": 0.1, "density": 2170.0,
+                    "kn": 1.259e8, "ks": 2.518e7, "friction": 0.227, "bond_rule": "given",
+                    "max_steps": 400_000}
+E2E_NUMBA_BOND = 13_780.0
+"""numba-dem's source at every size of ``--end-to-end``: the micro parameters the paper case's
+calibration finds (kn, ks, μp and NBS = SBS = `E2E_NUMBA_BOND` N at s = 1; docs/calibration.md),
+given, the bonds × s with c; no virtual-lab calibration (its cost is the specimen's, not the
+slope's); a stage's step cap twice the default (the settling grows ∝ √N)."""
+E2E_STAGES = ("source", "graph", "sequences", "reduction", "search", "reference:bishop")
+
+
+def end_to_end_config(backend: str, s: float, outdir: Path) -> dict:
+    """The paper case scaled by `s` for a full run with `backend`: heights, widths, toe,
+    centre grid and radius step × s, the same disks, the real γ, Bishop alone. liggghts-run:
+    configs/paper-case-liggghts.yaml, c unchanged (its sjkr cohesion holds the cut slope).
+    numba-dem: configs/paper-case.yaml with `E2E_NUMBA_SOURCE`, c and the bonds × s (γH / c
+    kept: its slope must stand for the equilibrium to end)."""
+    cfg = _scaled_geometry(yaml.safe_load(E2E_CONFIGS[backend].read_text()), s)
+    if backend == "numba-dem":
+        cfg["source"] = {**E2E_NUMBA_SOURCE, "nbs": E2E_NUMBA_BOND * s,
+                         "sbs": E2E_NUMBA_BOND * s}
+        material = cfg["scene"]["material"]
+        material["cohesion"] = float(material["cohesion"]) * s
+    else:
+        cfg["source"].update({"fill": "dense", "workdir": str(outdir / "work")})
+    cfg["references"] = [{"plugin": "bishop"}]
+    cfg["limits"] = {"particles": 1_000_000}
+    cfg["outputs"] = {"dir": str(outdir), "figures": True, "dpi": 150}
+    return cfg
+
+
+def _run_measured(cmd: list[str], env: dict[str, str]) -> dict:
+    """Run `cmd`, its stderr passed through (the study's progress): wall (s), CPU (user +
+    system of it and every descendant it waited for, s) and peak resident memory (the
+    largest single process of that tree, MiB: `os.wait4`'s ru_maxrss), its start (UTC) and
+    the 15-minute load average at its end."""
+    t0, start = time.perf_counter(), time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    tail: list[str] = []
+    for line in proc.stdout:
+        sys.stderr.write(line)
+        tail = (tail + [line])[-20:]
+    _, status, ru = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{''.join(tail)}")
+    return {"wall": time.perf_counter() - t0, "cpu": ru.ru_utime + ru.ru_stime,
+            "peak_mib": ru.ru_maxrss / 1024, "start": start, "load": os.getloadavg()[2]}
+
+
+def end_to_end(backend: str, size: int, out: Path, threads: int) -> dict:
+    """`geoslope run` of `end_to_end_config` at `size` particles in its own process, or the
+    record of an earlier one (``run.json`` in its folder): the measured run and, from its
+    results file, the stage times, counts, the DEM's steps, graph FS and Bishop."""
+    folder = out / f"{backend}-{size}"
+    record = folder / "run.json"
+    if record.exists():
+        return json.loads(record.read_text())
+    folder.mkdir(parents=True, exist_ok=True)
+    s = float(np.sqrt(size / PAPER_PARTICLES))
+    (folder / "study.yaml").write_text(yaml.safe_dump(end_to_end_config(backend, s, folder),
+                                                      sort_keys=False))
+    env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
+    measured_run = _run_measured([sys.executable, "-m", "geoslope.cli", "run",
+                                  str(folder / "study.yaml")], env)
+    return record_run(backend, size, folder, threads, measured_run)
+
+
+def record_run(backend: str, size: int, folder: Path, threads: int, measured_run: dict
+               ) -> dict:
+    """The row of a finished full run in `folder` (its results.h5 and `measured_run`: wall,
+    cpu, peak_mib, start, load), written atomically to ``folder/run.json``."""
+    from geoslope.io.results import load_results
+
+    res = load_results(folder / "results.h5")
+    prov = res.state.provenance
+    row = {"backend": backend, "size": size, "threads": threads,
+           "particles": res.state.n_particles, "contacts": res.state.n_contacts,
+           "stages": {k: res.timings.get(k, float("nan")) for k in E2E_STAGES},
+           "steps": int(prov.get("steps", prov.get("settle_steps", 0)
+                                 + prov.get("equilibrium_steps", 0))), "fs": res.fs_min,
+           "bishop": float(res.references["bishop"]["fs_min"]),
+           "results_mib": (folder / "results.h5").stat().st_size / 2**20, **measured_run}
+    tmp = folder / "run.json.tmp"
+    tmp.write_text(json.dumps(row, indent=1))
+    tmp.replace(folder / "run.json")
+    return row
+
+
+def end_to_end_table(rows: list[dict]) -> str:
+    """One row a full run: stage wall times (s), the rest (start, results file, figures),
+    the run's wall, CPU, peak, the DEM's steps and the FS."""
+    head = ["backend", "particles", "contacts", *E2E_STAGES, "rest", "wall", "CPU",
+            "peak MiB", "DEM steps", "graph FS", "Bishop"]
+    lines = ["| " + " | ".join(head) + " |", "|---|" + "---:|" * (len(head) - 1)]
+    for r in rows:
+        st = [r["stages"][k] for k in E2E_STAGES]
+        rest = r["wall"] - sum(x for x in st if x == x)
+        cells = [f"{r['backend']} ({r['threads']})", f"{r['particles']:,}", f"{r['contacts']:,}",
+                 *[f"{x:.1f}" for x in st], f"{rest:.1f}", f"{r['wall']:.0f}",
+                 f"{r['cpu']:.0f}", f"{r['peak_mib']:.0f}", f"{r['steps']:,}",
+                 f"{r['fs']:.3f}", f"{r['bishop']:.3f}"]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def end_to_end_plot(rows: list[dict], path: Path) -> None:
+    """Log-log wall time of each stage and of the whole run, and peak memory, against the
+    particle count; one line style a backend."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, am) = plt.subplots(1, 2, figsize=(11, 4.8))
+    for backend, style in zip(sorted({r["backend"] for r in rows}), ("o-", "s--"),
+                              strict=False):
+        rs = sorted((r for r in rows if r["backend"] == backend), key=lambda r: r["particles"])
+        n = [r["particles"] for r in rs]
+        for k, (name, colour) in enumerate(zip(("wall", *E2E_STAGES),
+                                               plt.cm.tab10.colors, strict=False)):
+            t = [r["wall"] if name == "wall" else r["stages"][name] for r in rs]
+            ax.loglog(n, t, style, color=colour, lw=2 if k == 0 else 1,
+                      label=f"{backend}: {'whole run' if k == 0 else name}")
+        am.loglog(n, [r["peak_mib"] for r in rs], style, label=backend)
+    ax.set(xlabel="particles", ylabel="wall time (s)", title="end to end, per stage")
+    am.set(xlabel="particles", ylabel="peak resident memory (MiB)", title="peak memory")
+    ax.legend(fontsize=6, ncol=2)
+    am.legend(fontsize=8)
+    for a in (ax, am):
+        a.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def paper_packing(path: Path | None) -> Path:
     """The paper packing to tile: `path`, else analysis_speed.py's cache (built once)."""
     if path is not None:
@@ -473,10 +628,22 @@ def main() -> None:
                     "many steps on each size's packing (0: not)")
     ap.add_argument("--numba-threads", type=int, nargs="+", default=[1, 2],
                     help="numba-dem's thread counts for --numba-steps")
+    ap.add_argument("--end-to-end", nargs="+", choices=sorted(E2E_CONFIGS), default=[],
+                    help="instead: full runs of the scaled paper case with these sources "
+                    "(a size's run.json in --out is reused)")
+    ap.add_argument("--threads", type=int, default=2, help="NUMBA_NUM_THREADS of the full "
+                    "runs (liggghts-run: its ranks are the study's, 2)")
     ap.add_argument("--one", type=int, help=argparse.SUPPRESS)  # a size, in this process
     args = ap.parse_args()
-    paper = paper_packing(args.state)
     out = args.out or Path(tempfile.mkdtemp(prefix="geoslope-scale-"))
+    if args.end_to_end:
+        rows = [end_to_end(b, size, out, args.threads) for b in args.end_to_end
+                for size in args.sizes]
+        print(json.dumps(rows) if args.json else end_to_end_table(rows))
+        if args.plot:
+            end_to_end_plot(rows, args.plot)
+        return
+    paper = paper_packing(args.state)
     if args.one:
         print(json.dumps(one_size(args.one, paper, out / str(args.one))))
         return
