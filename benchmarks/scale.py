@@ -36,7 +36,7 @@ and the full run extrapolated from the measured step counts of full runs at 5k, 
 
 ``--end-to-end liggghts-run numba-dem`` instead runs each size from nothing, as a user
 would: `geoslope run` of the paper case scaled by s (`end_to_end_config`: the real slope
-and its own gravity; numba-dem with c × s) in its own process, measured from outside
+and its own gravity; numba-dem with c and its bonds × s) in its own process, measured from outside
 (`_run_measured`: wall, CPU and peak of its whole process tree), its stage times, counts,
 the DEM's steps and FS read from its results file. A size's ``run.json`` in ``--out`` is
 reused, so that the 200k runs (an hour or more each) are run once and tabulated again.
@@ -420,7 +420,7 @@ def end_to_end_config(backend: str, s: float, outdir: Path) -> dict:
 
 
 def _run_measured(cmd: list[str], env: dict[str, str]) -> dict:
-    """Run `cmd`, its stderr passed through (the study's progress): wall (s), CPU (user +
+    """Run `cmd`, its output passed on to stderr (the study's progress): wall (s), CPU (user +
     system of it and every descendant it waited for, s) and peak resident memory (the
     largest single process of that tree, MiB: `os.wait4`'s ru_maxrss), its start (UTC) and
     the 15-minute load average at its end."""
@@ -460,12 +460,13 @@ def end_to_end(backend: str, size: int, out: Path, threads: int) -> dict:
 def record_run(backend: str, size: int, folder: Path, threads: int, measured_run: dict
                ) -> dict:
     """The row of a finished full run in `folder` (its results.h5 and `measured_run`: wall,
-    cpu, peak_mib, start, load), written atomically to ``folder/run.json``."""
+    cpu, peak_mib, start, load; ``threads``: LIGGGHTS' ranks where it ran), written
+    atomically to ``folder/run.json``."""
     from geoslope.io.results import load_results
 
     res = load_results(folder / "results.h5")
     prov = res.state.provenance
-    row = {"backend": backend, "size": size, "threads": threads,
+    row = {"backend": backend, "size": size, "threads": int(prov.get("ranks", threads)),
            "particles": res.state.n_particles, "contacts": res.state.n_contacts,
            "stages": {k: res.timings.get(k, float("nan")) for k in E2E_STAGES},
            "steps": int(prov.get("steps", prov.get("settle_steps", 0)
