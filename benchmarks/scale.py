@@ -412,7 +412,7 @@ def end_to_end_config(backend: str, s: float, outdir: Path) -> dict:
         material = cfg["scene"]["material"]
         material["cohesion"] = float(material["cohesion"]) * s
     else:
-        cfg["source"].update({"fill": "dense", "workdir": str(outdir / "work")})
+        cfg["source"]["workdir"] = str(outdir / "work")
     cfg["references"] = [{"plugin": "bishop"}]
     cfg["limits"] = {"particles": 1_000_000}
     cfg["outputs"] = {"dir": str(outdir), "figures": True, "dpi": 150}
