@@ -388,14 +388,14 @@ def numba_cost(size: int, steps: int, work: Path, paper: geoslope.ParticleState,
 
 E2E_CONFIGS = {"liggghts-run": ROOT / "configs" / "paper-case-liggghts.yaml",
                "numba-dem": CONFIG}
-E2E_NUMBA_SOURCE = {"plugin": "numba-dem", "rmin": 0.05, "rmax": 0.1, "density": 2170.0,
-                    "kn": 1.259e8, "ks": 2.518e7, "friction": 0.227, "bond_rule": "given",
+E2E_NUMBA_SOURCE = {"kn": 1.259e8, "ks": 2.518e7, "friction": 0.227, "bond_rule": "given",
                     "max_steps": 400_000}
 E2E_NUMBA_BOND = 13_780.0
-"""numba-dem's source at every size of ``--end-to-end``: the micro parameters the paper case's
-calibration finds (kn, ks, μp and NBS = SBS = `E2E_NUMBA_BOND` N at s = 1; docs/calibration.md),
-given, the bonds × s with c; no virtual-lab calibration (its cost is the specimen's, not the
-slope's); a stage's step cap twice the default (the settling grows ∝ √N)."""
+"""numba-dem's source at every size of ``--end-to-end``, besides configs/paper-case.yaml's
+disks: the micro parameters the paper case's calibration finds (kn, ks, μp and NBS = SBS =
+`E2E_NUMBA_BOND` N at s = 1; docs/calibration.md), given, the bonds × s with c; no
+virtual-lab calibration (its cost is the specimen's, not the slope's); a stage's step cap
+twice the default (the settling grows ∝ √N)."""
 E2E_STAGES = ("source", "graph", "sequences", "reduction", "search", "reference:bishop")
 
 
@@ -407,7 +407,8 @@ def end_to_end_config(backend: str, s: float, outdir: Path) -> dict:
     kept: its slope must stand for the equilibrium to end)."""
     cfg = _scaled_geometry(yaml.safe_load(E2E_CONFIGS[backend].read_text()), s)
     if backend == "numba-dem":
-        cfg["source"] = {**E2E_NUMBA_SOURCE, "nbs": E2E_NUMBA_BOND * s,
+        disks = {k: cfg["source"][k] for k in ("plugin", "rmin", "rmax", "density")}
+        cfg["source"] = {**disks, **E2E_NUMBA_SOURCE, "nbs": E2E_NUMBA_BOND * s,
                          "sbs": E2E_NUMBA_BOND * s}
         material = cfg["scene"]["material"]
         material["cohesion"] = float(material["cohesion"]) * s
