@@ -481,13 +481,9 @@ def record_run(backend: str, size: int, folder: Path, threads: int, measured_run
                                  + prov.get("equilibrium_steps", 0))), "fs": res.fs_min,
            "bishop": float(res.references["bishop"]["fs_min"]),
            "results_mib": (folder / "results.h5").stat().st_size / 2**20, **measured_run}
-    if prov.get("resumed_after"):  # the stopped attempts' LIGGGHTS time, from the log
-        from geoslope_liggghts.deck import STAGES
-
-        done = STAGES[:STAGES.index(prov["resumed_after"]) + 1]
-        times = _liggghts_stages(folder)
-        row["resumed_after"] = prov["resumed_after"]
-        row["earlier_attempts_s"] = sum(times[k]["seconds"] for k in done if k in times)
+    if prov.get("resumed"):  # the stopped attempts' LIGGGHTS time, from the log
+        row["resumed"] = prov["resumed"]
+        row["earlier_attempts_s"] = prov["earlier_attempts_s"]
         row["wall"] += row["earlier_attempts_s"]
         row["stages"]["source"] += row["earlier_attempts_s"]
     tmp = folder / "run.json.tmp"

@@ -17,9 +17,11 @@ as numba-dem trims its packing, and the face is free from then on: the face "wal
 gone), and the slope settles again until KE <
 `ke_tolerance` × W r̄, checked every `chunk` steps, at most `max_chunks` times per stage.
 The last step writes the atom dump (``atoms.dump``) and the pair dump (``pairs.dump``) the
-`liggghts` importer reads; ``cut.dump`` holds the centres right after the cut, and each
-stage ends by writing its LIGGGHTS restart file (``settle.restart``, ``cohesion.restart``,
-``equilibrium.restart``).
+`liggghts` importer reads; ``cut.dump`` holds the centres right after the cut. Each stage
+ends by writing its LIGGGHTS restart file (``settle.restart``, ``cohesion.restart``,
+``equilibrium.restart``) and, every `checkpoint_every` of its chunks, a checkpoint
+(``cohesion.20.restart``: after its 20th chunk; the one before is removed), so that a run
+stopped mid-stage resumes there (`Resume`).
 """
 
 from __future__ import annotations
@@ -35,8 +37,8 @@ import geoslope
 from .fill import FILL_DATA, data_file, dense_fill
 
 __all__ = ["DeckInputs", "FILES", "PAIR_COMPUTE", "STAGES", "DRAG_SPEED", "DRAG_COLUMN",
-           "terminal_velocity_for", "restart_file", "prime_at_least", "lattice_spacing",
-           "fill_top", "write_fill", "write_deck"]
+           "Resume", "terminal_velocity_for", "restart_file", "checkpoint_file",
+           "prime_at_least", "lattice_spacing", "fill_top", "write_fill", "write_deck"]
 
 STAGES = ("settle", "cohesion", "equilibrium")
 """The deck's stages, in order: each settles to rest and ends with its restart file."""
@@ -66,7 +68,9 @@ class DeckInputs:
     kt or `young`) / f at dt × sqrt(f); the deck's stiffness and dt are restored for the
     cohesion stage, which settles at them before the cut; 1: one stiffness throughout.
     `fill` "lattice": the falling jittered lattice; "dense": disks placed at packing fraction
-    `fill_fraction` (`write_fill`, read by ``read_data``).
+    `fill_fraction` (`write_fill`, read by ``read_data``). `checkpoint_every` (chunks): a
+    stage's checkpoint restart that often (0: none; never after its last chunk, so none
+    if it is `max_chunks` or more).
     """
 
     rmin: float
@@ -90,6 +94,32 @@ class DeckInputs:
     fill_fraction: float
     gravity: float = 9.81
     settle_softening: float = 1.0
+    checkpoint_every: int = 0
+
+
+@dataclass(frozen=True)
+class Resume:
+    """Where a stopped run goes on: from the restart of `stage` (one of `STAGES`), written
+    when it finished (`chunks` None) or after `chunks` of its chunks (a checkpoint)."""
+
+    stage: str
+    chunks: int | None = None
+
+    @property
+    def restart(self) -> str:
+        """The restart file it reads."""
+        return (restart_file(self.stage) if self.chunks is None
+                else checkpoint_file(self.stage, self.chunks))
+
+    @property
+    def start(self) -> tuple[int, int]:
+        """(index in `STAGES` of the first stage to run, its first chunk, from 1)."""
+        k = STAGES.index(self.stage)
+        return (k + 1, 1) if self.chunks is None else (k, self.chunks + 1)
+
+    def __str__(self) -> str:
+        return (f"after the {self.stage} stage" if self.chunks is None
+                else f"in the {self.stage} stage after its chunk {self.chunks}")
 
 
 def terminal_velocity_for(column: float, gravity: float = 9.81) -> float:
@@ -195,11 +225,27 @@ def restart_file(stage: str) -> str:
     return f"{stage}.restart"
 
 
-def _settle(label: str, ratio: float, d: DeckInputs) -> list[str]:
+def checkpoint_file(stage: str, chunks: int | str) -> str:
+    """Name of the checkpoint restart file the deck writes in `stage` after `chunks` of its
+    chunks."""
+    return f"{stage}.{chunks}.restart"
+
+
+def _settle(label: str, ratio: float, d: DeckInputs, first: int = 1) -> list[str]:
+    """Chunks `first` … `max_chunks` of a stage until the KE ratio is below `ratio`."""
+    every = d.checkpoint_every if d.checkpoint_every < d.max_chunks else 0
+    point, before = checkpoint_file(label, "${k}"), checkpoint_file(label, "${p}")
+    checkpoint = [] if not every else [
+        f'if "${{c}} == 0 && ${{k}} < {d.max_chunks}" then "write_restart {point}.part" '
+        f'"shell mv {point}.part {point}" "shell rm {before}" '
+        f'"print \'geoslope-checkpoint {label} ${{k}}\'"']
     return [f'print "geoslope-stage {label}"',
-            f"variable k loop {d.max_chunks}", f"label {label}", f"run {d.chunk}",
-            f'if "${{ratio}} < {ratio:.6g}" then "jump SELF {label}_done"', "next k",
-            f"jump SELF {label}",
+            f"variable k loop {first} {d.max_chunks}",
+            *([f"variable c equal v_k%{every}", f"variable p equal v_k-{every}"]
+              if every else []),
+            f"label {label}", f"run {d.chunk}",
+            f'if "${{ratio}} < {ratio:.6g}" then "jump SELF {label}_done"', *checkpoint,
+            "next k", f"jump SELF {label}",
             f'print "geoslope-unsettled {label} ${{ratio}}"',
             f"label {label}_done", "variable k delete",
             # written under another name, then moved: a run stopped mid-write leaves no
@@ -253,42 +299,47 @@ def write_fill(scene: geoslope.Scene, d: DeckInputs, seed: int) -> str | None:
     return data_file(xy, radius, d.density, lo, (scene.xmax, fill + 2.0 * lattice_spacing(d.rmax)))
 
 
+def _stage(stage: str, scene: geoslope.Scene, d: DeckInputs, normal: str,
+           first: int) -> list[str]:
+    """The lines of `stage` from its chunk `first` (1: from its start)."""
+    if stage == "settle":
+        return [*_settle(stage, 100 * d.ke_tolerance, d, first), *_restored(d)]
+    if stage == "cohesion":
+        return [*_pair_style(d, normal, cohesion=True),
+                *_settle(stage, 100 * d.ke_tolerance, d, first)]
+    cut = ['print "geoslope-stage cut"', *_cut_regions(scene.ground),
+           "delete_atoms region above", f"dump dc all custom 1 {FILES['cut']} id x y z radius",
+           "run 0", "undump dc"]
+    return [*(cut if first == 1 else []), *_settle(stage, d.ke_tolerance, d, first)]
+
+
 def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int,
-               resume_after: str | None = None) -> str:
+               resume: Resume | None = None) -> str:
     """The input deck (text) for `scene`; `seed` (>= 0) draws the radii and the jitter.
 
-    `resume_after` one of `STAGES`: the deck starts from that stage's restart file (read in
-    the working folder) and runs only the stages after it; None: the whole deck.
+    `resume`: the deck starts from that restart file (read in the working folder) and runs
+    the rest of the deck from there; None: the whole deck.
     Columns of the thermo lines: step, atoms, kinetic energy (J), KE / (W r̄), CPU (s).
     """
     x0, x1, base = scene.xmin, scene.xmax, scene.base
-    done = STAGES.index(resume_after) + 1 if resume_after is not None else 0
+    start, first = (0, 1) if resume is None else resume.start
     mean_r = 0.5 * (d.rmin + d.rmax)
-    first = _soft(d) if done == 0 else d
-    materials, normal = _materials(first)
+    begin = _soft(d) if start == 0 else d
+    materials, normal = _materials(begin)
     wall = f"wall/gran model {normal} tangential history"
-    stages = {
-        "settle": [*_settle("settle", 100 * d.ke_tolerance, d), *_restored(d)],
-        "cohesion": [*_pair_style(d, normal, cohesion=True),
-                     *_settle("cohesion", 100 * d.ke_tolerance, d)],
-        "equilibrium": ['print "geoslope-stage cut"', *_cut_regions(scene.ground),
-                        "delete_atoms region above",
-                        f"dump dc all custom 1 {FILES['cut']} id x y z radius", "run 0",
-                        "undump dc", *_settle("equilibrium", d.ke_tolerance, d)],
-    }
     lines = [
         f"# geoslope liggghts-run deck: domain x {x0:g}..{x1:g} m, base {base:g} m, "
         f"radii {d.rmin:g}-{d.rmax:g} m, seed {seed}, fill {d.fill}"
         + (f" at {d.fill_fraction:g}" if d.fill == "dense" else "")
-        + (f", resumed after the {resume_after} stage" if done else ""),
-        *_box(scene, d, resume_after),
+        + (f", resumed {resume}" if resume is not None else ""),
+        *_box(scene, d, resume),
         f"neighbor {0.2 * d.rmax:.6g} bin", "neigh_modify delay 0",
-        *materials, *_pair_style(d, normal, cohesion=done >= 2), f"timestep {first.dt:.6g}",
+        *materials, *_pair_style(d, normal, cohesion=start >= 2), f"timestep {begin.dt:.6g}",
         f"fix wb all {wall} primitive type 1 yplane {base:.10g}",
         f"fix wl all {wall} primitive type 1 xplane {x0:.10g}",
         f"fix wr all {wall} primitive type 1 xplane {x1:.10g}",
         *(_lattice_atoms(d, (x0, x1, base), fill_top(scene, d.rmin, d.rmax), seed)
-          if d.fill == "lattice" and done == 0 else []),
+          if d.fill == "lattice" and resume is None else []),
         f"fix gravi all gravity {d.gravity:.8g} vector 0.0 -1.0 0.0",
         "fix integr all nve/sphere", "fix e2d all enforce2d",
         f"fix drag all viscous {_drag(d):.8g}",
@@ -296,7 +347,8 @@ def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int,
         f"variable ratio equal c_kin/(mass(all)*{d.gravity:.8g}*{mean_r:.10g})",
         "thermo_style custom step atoms c_kin v_ratio cpu", f"thermo {d.chunk}",
         "thermo_modify lost ignore norm no",
-        *(line for stage in STAGES[done:] for line in stages[stage]),
+        *(line for k, stage in enumerate(STAGES[start:])
+          for line in _stage(stage, scene, d, normal, first if k == 0 else 1)),
         f"dump da all custom 1 {FILES['atoms']} id type x y z vx vy vz fx fy fz omegaz "
         "radius mass",
         f"dump dp all local 1 {FILES['pairs']} " + " ".join(f"c_pgl[{k}]" for k in range(1, 12)),
@@ -305,12 +357,12 @@ def write_deck(scene: geoslope.Scene, d: DeckInputs, seed: int,
     return "\n".join(lines) + "\n"
 
 
-def _box(scene: geoslope.Scene, d: DeckInputs, resume_after: str | None) -> list[str]:
+def _box(scene: geoslope.Scene, d: DeckInputs, resume: Resume | None) -> list[str]:
     """The deck's first lines: the domain and its atoms (the lattice's come later), or the
-    restart file of stage `resume_after` (which holds the box, atoms and styles)."""
-    if resume_after is not None:  # newton is not restored, and must be off for history
+    restart file of `resume` (which holds the box, atoms and styles)."""
+    if resume is not None:  # newton is not restored, and must be off for history
         return ["atom_modify map array", "processors * 1 1",
-                f"read_restart {restart_file(resume_after)}", "newton off",
+                f"read_restart {resume.restart}", "newton off",
                 "communicate single vel yes"]
     lines = ["atom_style granular", "atom_modify map array", "dimension 2", "boundary f f p",
              "newton off", "communicate single vel yes", "processors * 1 1", "units si"]

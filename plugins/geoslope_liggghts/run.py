@@ -3,13 +3,14 @@
 From the scene it writes the input deck (`geoslope_liggghts.deck`), runs ``mpirun -np N
 liggghts`` (`geoslope_liggghts.mpi`: its own process group, stopped in ``finally``),
 follows LIGGGHTS' thermo lines as progress (step, KE, simulated time), and imports the
-final dumps with the `liggghts` source. Each stage of the deck ends with a restart file;
-run again on the same `workdir` with the same deck, a stopped run resumes after the last
-stage it finished (`resumable_stage`). Bonds: LIGGGHTS-PUBLIC has cohesion models, no
-breakable bonds, so the bond rule is applied at import: every contact of the settled
-packing is bonded with NBS = SBS = c · thickness · ℓ (`geoslope.cohesion_bond_strength`,
-the graph method's cohesion rule). The masses and forces are scaled by one factor so
-that the packing weighs the scene's unit weight (statics is linear in the load).
+final dumps with the `liggghts` source. Each stage of the deck ends with a restart file,
+and writes a checkpoint every `checkpoint_every` chunks; run again on the same `workdir`
+with the same deck, a stopped run resumes from the last of them (`resume_point`).
+Bonds: LIGGGHTS-PUBLIC has cohesion models, no breakable bonds, so the bond rule is
+applied at import: every contact of the settled packing is bonded with NBS = SBS =
+c · thickness · ℓ (`geoslope.cohesion_bond_strength`, the graph method's cohesion rule).
+The masses and forces are scaled by one factor so that the packing weighs the scene's unit
+weight (statics is linear in the load).
 Provenance: the deck, LIGGGHTS' version, the ranks, the command, the stage summaries.
 """
 
@@ -33,6 +34,8 @@ from .deck import (
     FILES,
     STAGES,
     DeckInputs,
+    Resume,
+    checkpoint_file,
     fill_top,
     lattice_spacing,
     restart_file,
@@ -45,7 +48,7 @@ from .fill import FILL_DATA
 from .importer import Liggghts, LiggghtsParams
 from .mpi import LiggghtsError, available_cores, mpi_env, mpirun_command, run_logged, version_of
 
-__all__ = ["LiggghtsRunParams", "LiggghtsRun", "MPIRUN_ARGS", "LOG", "resumable_stage",
+__all__ = ["LiggghtsRunParams", "LiggghtsRun", "MPIRUN_ARGS", "LOG", "resume_point",
            "stage_times"]
 
 MPIRUN_ARGS = ("--oversubscribe", "--mca", "mpi_yield_when_idle", "1")
@@ -109,6 +112,9 @@ class LiggghtsRunParams(geoslope.PluginParams):
                                  "(Σπr² / box area) of the dense fill; 0.8 packed denser "
                                  "than the lattice (docs/liggghts.md)")
     max_chunks: int = Field(60, ge=1, description="rest checks per stage before giving up")
+    checkpoint_every: int = Field(10, ge=0, description="chunks between a stage's "
+                                  "checkpoints (LIGGGHTS restart files a stopped run resumes "
+                                  "from, with the same workdir); 0: at the stages' ends only")
     bonds: Literal["cohesion", "none"] = Field("cohesion", description="bond rule at import: "
                                                "every contact, NBS = SBS = c·thickness·ℓ")
     match_unit_weight: bool = Field(True, description="scale masses and forces so that the "
@@ -206,14 +212,15 @@ class LiggghtsRun(geoslope.ParticleSource):
         inputs = self.deck_inputs(scene)
         deck = write_deck(scene, inputs, seed)
         follow = _Follow(inputs.dt)
-        resume = resumable_stage(folder, deck)
-        t_fill = time.process_time()
+        resume = resume_point(folder, deck)
+        t_fill, earlier = time.process_time(), 0.0
         if resume is None:
             _start_afresh(folder, deck, write_fill(scene, inputs, seed))
             run_deck = "in.deck"
         else:
             for line in (folder / LOG).read_text().splitlines():
                 follow(line)  # the stages already run: steps, atom counts, unsettled
+            earlier = sum(loop["seconds"] for loop in follow.loops.values())
             run_deck = "resume.deck"
             (folder / run_deck).write_text(write_deck(scene, inputs, seed, resume))
         t_fill = time.process_time() - t_fill
@@ -224,7 +231,7 @@ class LiggghtsRun(geoslope.ParticleSource):
             with (geoslope.progress_bar(desc=f"LIGGGHTS on {ranks} ranks", unit="step") as bar,
                   (folder / LOG).open("a") as log):
                 if resume is not None:
-                    log.write(f"geoslope-resumed after the {resume} stage\n")
+                    log.write(f"geoslope-resumed {resume}\n")
                 follow.bar = bar
 
                 def on_line(line: str) -> None:
@@ -241,7 +248,9 @@ class LiggghtsRun(geoslope.ParticleSource):
             raise ValueError(f"source (liggghts-run): {what}, {exc}{where}; command: "
                              f"{' '.join(cmd)}") from None
         c1 = os.times()
-        run_info = {"resumed_after": resume, "fill_cpu_s": t_fill,
+        _drop_checkpoints(folder)
+        run_info = {"resumed": None if resume is None else str(resume),
+                    "earlier_attempts_s": earlier, "fill_cpu_s": t_fill,
                     "wall_s": time.perf_counter() - t0,
                     "cpu_s": (c1.children_user + c1.children_system
                               - c0.children_user - c0.children_system)}
@@ -282,21 +291,48 @@ class LiggghtsRun(geoslope.ParticleSource):
         return state
 
 
-def resumable_stage(folder: Path, deck: str) -> str | None:
-    """The last stage (of `STAGES`) whose restart file is in `folder`, if `folder` holds
-    this very deck (``in.deck``) and its log; None: start afresh."""
+def resume_point(folder: Path, deck: str) -> Resume | None:
+    """The last restart in `folder` (a finished stage's, or the checkpoint of the stage
+    after it), if `folder` holds this very deck (``in.deck``) and its log; None: start
+    afresh."""
     path = folder / "in.deck"
     if not (path.is_file() and (folder / LOG).is_file() and path.read_text() == deck):
         return None
-    done = [stage for stage in STAGES if (folder / restart_file(stage)).is_file()]
-    return done[-1] if done else None
+    point = None
+    for stage in STAGES:
+        if (folder / restart_file(stage)).is_file():
+            point = Resume(stage)
+            continue
+        chunks = _checkpoints(folder, stage)
+        return Resume(stage, max(chunks)) if chunks else point
+    return point
+
+
+def _checkpoints(folder: Path, stage: str) -> dict[int, Path]:
+    """{chunks: file} of the checkpoints of `stage` in `folder`."""
+    found = {}
+    for path in folder.glob(checkpoint_file(stage, "*")):
+        chunks = path.name[len(stage) + 1:-len(".restart")]
+        if chunks.isdigit():
+            found[int(chunks)] = path
+    return found
+
+
+def _drop_checkpoints(folder: Path) -> None:
+    """Remove every stage's checkpoints (a finished run has its stages' restarts) and any
+    restart file left half-written (``*.part``)."""
+    for stage in STAGES:
+        for path in _checkpoints(folder, stage).values():
+            path.unlink()
+    for path in folder.glob("*.restart.part"):
+        path.unlink()
 
 
 def _start_afresh(folder: Path, deck: str, fill: str | None) -> None:
     """Write the deck and the fill's data file; drop a previous run's restarts and log."""
+    _drop_checkpoints(folder)
     for stage in STAGES:
-        for name in (restart_file(stage), restart_file(stage) + ".part"):
-            (folder / name).unlink(missing_ok=True)
+        (folder / restart_file(stage)).unlink(missing_ok=True)
     (folder / LOG).unlink(missing_ok=True)
     (folder / "in.deck").write_text(deck)
     if fill is not None:

@@ -1,5 +1,5 @@
-"""The liggghts-run deck's softened first settling (`settle_softening`), as text: no LIGGGHTS
-needed."""
+"""The liggghts-run deck as text (softened first settling, drag, gravity, checkpoints and
+resumed decks): no LIGGGHTS needed."""
 
 from __future__ import annotations
 
@@ -10,12 +10,12 @@ import pytest
 from .run_helpers import small_scene, source
 
 
-def _deck(**params) -> tuple[str, object]:
+def _deck(resume=None, **params) -> tuple[str, object]:
     from geoslope_liggghts.deck import write_deck
 
     src = source(**params)
     d = src.deck_inputs(small_scene())
-    return write_deck(small_scene(), d, 1), d
+    return write_deck(small_scene(), d, 1, resume), d
 
 
 def _values(deck: str, pattern: str) -> list[tuple[int, float]]:
@@ -74,3 +74,37 @@ def test_a_slope_scaled_with_gravity_down_keeps_the_paper_drag():
     deck, d = _deck(gravity=9.81 / 4)
     assert d.gravity == pytest.approx(9.81 / 4)
     assert "fix gravi all gravity 2.4525 vector 0.0 -1.0 0.0" in deck
+
+
+def test_each_stage_checkpoints_every_so_many_chunks_but_after_its_last():
+    deck, _ = _deck(checkpoint_every=10, max_chunks=60)
+    checkpoints = [line for line in deck.splitlines() if "write_restart" in line
+                   and line.startswith("if")]
+    assert len(checkpoints) == 3
+    assert checkpoints[1].startswith('if "${c} == 0 && ${k} < 60" then "write_restart '
+                                     'cohesion.${k}.restart.part"')
+    assert '"shell rm cohesion.${p}.restart"' in checkpoints[1]  # the one before
+    assert deck.count("variable c equal v_k%10") == 3
+    assert "write_restart" not in _deck(checkpoint_every=0)[0].replace(
+        "write_restart settle.restart.part", "").replace(
+        "write_restart cohesion.restart.part", "").replace(
+        "write_restart equilibrium.restart.part", "")
+
+
+@pytest.mark.parametrize("softening", [1.0, 4.0])
+def test_a_deck_resumed_mid_stage_goes_on_from_the_next_chunk(softening):
+    from geoslope_liggghts.deck import Resume
+
+    full, d = _deck(settle_softening=softening)
+    soft = f"youngsModulus peratomtype {d.young / softening:.8g}"
+    deck, _ = _deck(Resume("settle", 20), settle_softening=softening)
+    assert "read_restart settle.20.restart" in deck and "read_data" not in deck
+    assert "variable k loop 21 60" in deck and deck.count("variable k loop 1 60") == 2
+    assert (soft in deck) == (soft in full)  # the first settling keeps its stiffness
+    deck, _ = _deck(Resume("cohesion", 3), settle_softening=softening)
+    assert "geoslope-stage settle" not in deck and "variable k loop 4 60" in deck
+    assert "cohesion sjkr" in deck and "delete_atoms region above" in deck
+    deck, _ = _deck(Resume("equilibrium", 5))
+    assert "delete_atoms" not in deck and "cut.dump" not in deck  # cut once, before
+    assert "variable k loop 6 60" in deck and "cohesion sjkr" in deck
+    assert deck.splitlines()[0].endswith("resumed in the equilibrium stage after its chunk 5")

@@ -98,5 +98,5 @@ def test_every_stage_ends_on_the_rest_criterion_with_a_cap():
         for stage, tol in (("settle", 2e-4), ("cohesion", 2e-4), ("equilibrium", 2e-6)):
             k = lines.index(f'print "geoslope-stage {stage}"')
             assert lines[k + 1:k + 6] == [
-                "variable k loop 7", f"label {stage}", "run 500",
+                "variable k loop 1 7", f"label {stage}", "run 500",
                 f'if "${{ratio}} < {tol:.6g}" then "jump SELF {stage}_done"', "next k"]

@@ -87,7 +87,8 @@ def test_every_stage_leaves_its_restart_file(state, run_dir):
     for stage in ("settle", "cohesion", "equilibrium"):
         assert (run_dir / f"{stage}.restart").stat().st_size > 10 * state.n_particles
     assert not list(run_dir.glob("*.part"))
-    assert state.provenance["resumed_after"] is None
+    assert not list(run_dir.glob("*.*.restart"))  # a finished run drops its checkpoints
+    assert state.provenance["resumed"] is None
 
 
 def _stopped_after_settling(run_dir, folder):
@@ -105,7 +106,8 @@ def test_a_stopped_run_resumes_after_its_last_stage(state, run_dir, tmp_path):
     _stopped_after_settling(run_dir, folder)
     again = source(workdir=folder).load(small_scene(), 1)
     p = again.provenance
-    assert p["resumed_after"] == "settle" and p["input_deck"] == state.provenance["input_deck"]
+    assert p["resumed"] == "after the settle stage"
+    assert p["input_deck"] == state.provenance["input_deck"]
     assert "read_restart settle.restart" in (folder / "resume.deck").read_text()
     assert "geoslope-resumed after the settle stage" in (folder / "log.liggghts").read_text()
     assert set(p["atoms_per_stage"]) >= {"settle", "cohesion", "equilibrium"}
@@ -116,12 +118,55 @@ def test_a_stopped_run_resumes_after_its_last_stage(state, run_dir, tmp_path):
     assert sum(t["steps"] for t in p["stage_times"].values()) == p["steps"]
 
 
+@pytest.fixture(scope="module")
+def checkpointed(tmp_path_factory):
+    """A run that checkpoints every chunk, its checkpoints kept (as a stopped run leaves
+    them): (state, folder)."""
+    import geoslope_liggghts.run as run
+
+    folder = tmp_path_factory.mktemp("checkpointed")
+    drop, run._drop_checkpoints = run._drop_checkpoints, lambda folder: None
+    try:
+        state = source(workdir=folder, checkpoint_every=1).load(small_scene(), 1)
+    finally:
+        run._drop_checkpoints = drop
+    return state, folder
+
+
+@pytest.mark.parametrize("stage", ["cohesion", "equilibrium"])
+def test_a_run_stopped_mid_stage_resumes_from_its_checkpoint(checkpointed, tmp_path, stage):
+    state, done = checkpointed
+    folder = tmp_path / "stopped"
+    shutil.copytree(done, folder)
+    # each stage keeps its last checkpoint (the one before is removed as the next is written)
+    (point,) = folder.glob(f"{stage}.*.restart")
+    chunk = int(point.name.split(".")[1])
+    later = {"cohesion": ["cohesion.restart", "equilibrium.restart", "cut.dump",
+                          *(path.name for path in folder.glob("equilibrium.*.restart"))],
+             "equilibrium": ["equilibrium.restart"]}[stage]
+    for name in [*later, "atoms.dump", "pairs.dump"]:
+        (folder / name).unlink()
+    log = (folder / "log.liggghts").read_text()
+    mark = f"geoslope-checkpoint {stage} {chunk}\n"
+    (folder / "log.liggghts").write_text(log[:log.index(mark) + len(mark)])
+    again = source(workdir=folder, checkpoint_every=1).load(small_scene(), 1)
+    p = again.provenance
+    assert p["resumed"] == f"in the {stage} stage after its chunk {chunk}"
+    deck = (folder / "resume.deck").read_text()
+    assert f"read_restart {stage}.{chunk}.restart" in deck
+    assert f"variable k loop {chunk + 1} 60" in deck  # on from the next chunk
+    assert p["ke_ratio"] < 1e-6 and "collapsed" not in p
+    assert again.n_particles == pytest.approx(state.n_particles, rel=0.05)
+    assert 0 < p["earlier_attempts_s"] < sum(t["seconds"] for t in p["stage_times"].values())
+    assert not list(folder.glob("*.*.restart"))
+
+
 @pytest.mark.parametrize("change", [{"chunk": 400}, {"fill_fraction": 0.65}])
 def test_another_deck_starts_afresh(run_dir, tmp_path, change):
     folder = tmp_path / "other"
     _stopped_after_settling(run_dir, folder)
     again = source(workdir=folder, **change).load(small_scene(), 1)
-    assert again.provenance["resumed_after"] is None
+    assert again.provenance["resumed"] is None
     assert "geoslope-resumed" not in (folder / "log.liggghts").read_text()
 
 
