@@ -4,7 +4,7 @@ particles, with the log-log slope of each stage.
     python benchmarks/scale.py [--sizes 5000 50000 200000] [--state PATH] [--out DIR]
         [--plot docs/img/scale.png] [--json] [--liggghts-steps N]
     python benchmarks/scale.py --end-to-end liggghts-run numba-dem --out DIR
-        [--plot docs/img/scale_end_to_end.png] [--threads 2]
+        [--plot docs/img/scale_end_to_end.png] [--threads 2] [--recorded]
 
 The packings are the paper case's settled packing (``--state``: a ``state.h5`` or results
 file of ``configs/paper-case.yaml``; default: benchmarks/analysis_speed.py's cache) tiled into
@@ -492,6 +492,20 @@ def record_run(backend: str, size: int, folder: Path, threads: int, measured_run
     return row
 
 
+def recorded_runs(out: Path, backends: list[str]) -> list[dict]:
+    """The rows of the full runs already recorded under `out` (``BACKEND-SIZE/run.json``)
+    for `backends`, by backend and size."""
+    rows = []
+    for backend in backends:
+        found = {int(f.parent.name.rsplit("-", 1)[1]): f
+                 for f in out.glob(f"{backend}-*/run.json")
+                 if f.parent.name.rsplit("-", 1)[1].isdigit()}
+        rows += [json.loads(found[size].read_text()) for size in sorted(found)]
+    if not rows:
+        raise SystemExit(f"--recorded: no {'/'.join(backends)} run.json under {out}")
+    return rows
+
+
 def end_to_end_table(rows: list[dict]) -> str:
     """One row a full run: stage wall times (s), the rest (start, results file, figures),
     the run's wall, CPU, peak, the DEM's steps and the FS."""
@@ -676,12 +690,15 @@ def main() -> None:
                     "(a size's run.json in --out is reused)")
     ap.add_argument("--threads", type=int, default=2, help="NUMBA_NUM_THREADS of the full "
                     "runs (liggghts-run: its ranks are the study's, 2)")
+    ap.add_argument("--recorded", action="store_true", help="with --end-to-end: tabulate "
+                    "and plot every size already run under --out (its run.json), run none")
     ap.add_argument("--one", type=int, help=argparse.SUPPRESS)  # a size, in this process
     args = ap.parse_args()
     out = args.out or Path(tempfile.mkdtemp(prefix="geoslope-scale-"))
     if args.end_to_end:
-        rows = [end_to_end(b, size, out, args.threads) for b in args.end_to_end
-                for size in args.sizes]
+        rows = (recorded_runs(out, args.end_to_end) if args.recorded else
+                [end_to_end(b, size, out, args.threads) for b in args.end_to_end
+                 for size in args.sizes])
         print(json.dumps(rows) if args.json else end_to_end_table(rows) + "\n\n"
               + liggghts_stage_table(rows, out))
         if args.plot:
