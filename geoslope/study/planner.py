@@ -309,7 +309,9 @@ def _measurements(study: Study) -> tuple[list[dict], dict | None, dict | None]:
                        "timings": {k: float(v) for k, v in h5["timings"].attrs.items()},
                        "counts": json.loads(h5.attrs["counts"]),
                        "references": {n: {"fs": float(g.attrs["fs_min"]),
-                                          "trials": len(g["factor"]) if "factor" in g else 0}
+                                          "trials": len(g["factor"]) if "factor" in g else 0,
+                                          "trial_steps": int(g["trial_steps"][()])
+                                          if "trial_steps" in g else None}
                                       for n, g in refs.items()}}
             if run["grading"] is None:
                 full = run
@@ -819,7 +821,8 @@ def _expected_times(study: Study, run: dict | None, graded: bool, dem: dict,
         ratios[key] = dem_ratio if r.needs_state else 1.0
         if r.name in dem and run and run["references"].get(r.name, {}).get("trials"):
             trials, d = run["references"][r.name]["trials"], dem[r.name]
-            steps = float(getattr(r.params, "steps", 0) or 1)
+            steps = float(run["references"][r.name].get("trial_steps")  # older files: 20,000
+                          or getattr(r.params, "steps", None) or 20_000)
             run_on = d["surface_steps"] / steps  # the slid trial runs on for its surface
             ratios[key] *= max(trials - d["trials_saved"], 1) / (trials + run_on)
     times: dict[str, float | None] = {"plan": plan_seconds}

@@ -261,20 +261,22 @@ class ReductionParams(geoslope.PluginParams):
     criterion: Literal["displacement", "ratio", "energy", "displacement-or-ratio"] = Field(
         "displacement-or-ratio", description="when a trial has slid "
         "(geoslope_dem.reference.criteria): mean displacement above the toe > "
-        "slide_displacement, ratio >= tolerance after `steps`, kinetic energy not decaying "
+        "slide_displacement, ratio >= tolerance at the trial's end, kinetic energy not decaying "
         "after the restart transient, or either of the first two")
     start: float = Field(1.0, gt=0, description="first trial factor F")
     step: float = Field(0.25, gt=0, description="bracketing step of F")
     max_factor: float = Field(4.0, gt=0, description="largest F tried")
     precision: float = Field(0.01, gt=0, description="bisection stops at this bracket width")
-    steps: int = Field(20_000, gt=0, description="DEM steps per trial (unless transit_times "
-                       "is given)")
-    transit_times: float | None = Field(
-        None, gt=0, description="trial length in transit times √(H / g) / dt of the scene's "
-        "height H and the restart's time step dt instead of `steps`, so that a finer packing "
-        "runs the same physical time (geoslope_dem.reference.reduction.trial_steps; 24 is "
-        "cohesionless-25's 20,000 steps at H / r̄ 20; the paper case's 20,000 steps are 2.9: "
-        "docs/validation.md \"Known cases\")")
+    steps: int | None = Field(
+        None, gt=0, description="DEM steps per trial, fixed; None: `transit_times` of them")
+    transit_times: float = Field(
+        40.0, gt=0, description="trial length in transit times √(H / g) / dt of the scene's "
+        "height H and the restart's time step dt (unless `steps` is given), so that a finer "
+        "packing runs the same physical time (geoslope_dem.reference.reduction.trial_steps). "
+        "40: trials that come to rest took up to 24 on the known cases and 20 on the suite's "
+        "slopes; shorter trials call creep that arrests a slide (docs/validation.md, \"Trial "
+        "length\"). The paper case's 40 are 275,000 steps; a trial ends sooner at rest or "
+        "once slid")
     slide_displacement: float = Field(
         0.1, gt=0, description="slid when the mean displacement above the toe exceeds (m)")
     tolerance: float = Field(1e-4, gt=0, description="stands when the ratio falls below")
@@ -302,6 +304,8 @@ class ReductionParams(geoslope.PluginParams):
 
     @model_validator(mode="after")
     def _check_map(self) -> ReductionParams:
+        if self.steps is not None and "transit_times" in self.model_fields_set:
+            raise ValueError("give steps (a fixed trial length) or transit_times, not both")
         if 1.0 not in self.map_factors or min(self.map_factors) <= 0.0:
             raise ValueError(f"map_factors: expected factors > 0 including 1, got "
                              f"{self.map_factors}")
@@ -333,12 +337,12 @@ class ReductionParams(geoslope.PluginParams):
                   strength_map: StrengthMap | None = None) -> Reduction:
         """One trial's settings of `mode` ("strength", "gravity" or "tilt") on `state` in
         `scene`; `strength_map`: reduce the macro strength by it (None: the micro strengths).
-        Its length: `steps`, or `transit_times` transit times (`trial_steps`) of the restart
-        at full strength and gravity."""
+        Its length: `steps`, else `transit_times` transit times (`trial_steps`) of the
+        restart at full strength and gravity."""
         from geoslope_dem.reference.reduction import Reduction, trial_steps
 
         physics = self.physics(state.provenance)
-        steps = self.steps if self.transit_times is None else trial_steps(
+        steps = self.steps if self.steps is not None else trial_steps(
             float(state.mass.min()), physics, scene.height, float(np.hypot(*state.gravity)),
             self.transit_times)
         dx, dy = scene.crest - scene.toe

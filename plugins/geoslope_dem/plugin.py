@@ -119,7 +119,8 @@ class _DemReference(geoslope.ReferenceMethod):
     bond, friction and stiffness multipliers it ran, ``micro`` (T, 4) what they made
     of the largest NBS (N), μp, μ_r and kn (N/m), and its records ``series`` (S, 4:
     step, mean displacement m, ratio, kinetic energy J) with ``series_trial`` (S,);
-    reduce macro: the strength map's ``map_<field>`` (`geoslope_dem.reference.run.map_arrays`);
+    ``trial_steps`` the steps a trial may run (`steps` or `transit_times`); reduce
+    macro: the strength map's ``map_<field>`` (`geoslope_dem.reference.run.map_arrays`);
     of the run the surface comes from: ``surface_factor`` (F),
     ``particle_displacement`` (N, 2) m, ``moved`` (N,) bool (the sliding mass),
     ``broken`` (M,) bool (bonds it broke, over the state's contacts), ``band_points``

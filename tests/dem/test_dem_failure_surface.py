@@ -1,5 +1,6 @@
 """The failure surface read off a DEM displacement field: synthetic fields, then a real slide."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -105,4 +106,7 @@ def test_the_dem_slide_gives_a_surface_between_mass_and_bed(small_scene, bonded)
     side = res.critical.signed_distance(bonded.xy)
     assert np.mean(side[a["moved"]] < 0) > 0.9, "the mass lies above its surface"
     assert np.mean(side[~a["moved"]] > 0) > 0.9, "the bed lies below it"
-    assert "failure surface after 40000 steps" in res.notes
+    ran = int(re.search(r"failure surface after (\d+) steps", res.notes).group(1))
+    assert ran <= int(a["trial_steps"]) + ReductionParams().surface_steps
+    assert ran > a["series"][a["series_trial"] == np.argmin(np.where(a["slid"], a["factor"],
+                                                                    np.inf)), 0].max()

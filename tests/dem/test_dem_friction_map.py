@@ -98,10 +98,15 @@ def test_a_trial_lasts_a_number_of_transit_times_not_of_steps(small_scene, bonde
     finer = trial_steps(124.5 * 4 / 9, ph, 4.0, 9.81, 24.0)
     assert finer * dt * 2 / 3 == pytest.approx(n * dt, rel=0.02)
     assert trial_steps(124.5, ph, 16.0, 9.81, 24.0) == pytest.approx(2 * n, rel=0.02)
-    timed = ReductionParams(transit_times=24.0, steps=3000)
+    timed = ReductionParams(transit_times=24.0)
     red = timed.reduction("strength", bonded, small_scene)
     assert red.steps == trial_steps(float(bonded.mass.min()), params.physics(
         bonded.provenance), small_scene.height, 9.81, 24.0) != 3000
     assert ReductionParams(steps=3000).reduction("strength", bonded, small_scene).steps == 3000
+    default = ReductionParams().reduction("strength", bonded, small_scene).steps
+    assert default == trial_steps(float(bonded.mass.min()), params.physics(bonded.provenance),
+                                  small_scene.height, 9.81, ReductionParams().transit_times)
     with pytest.raises(ValidationError, match="transit_times"):
         ReductionParams(transit_times=0)
+    with pytest.raises(ValidationError, match="steps .* or transit_times, not both"):
+        ReductionParams(steps=3000, transit_times=24.0)

@@ -42,9 +42,10 @@ def run_reference(name: str, mode: str, params: ReductionParams, scene: geoslope
     ph = red.physics
     base = np.array([state.nbs.max(initial=0.0), ph.friction, ph.rolling_friction, ph.kn])
     arrays["micro"] = base * arrays["scales"][:, [0, 1, 1, 2]]
+    arrays["trial_steps"] = np.int64(red.steps)
     notes = (f"{name}: slid by criterion {p.criterion} (mean displacement above the toe "
              f"> {p.slide_displacement} m; ratio >= {p.tolerance} after {red.steps} steps"
-             + ("" if p.transit_times is None else
+             + ("" if p.steps is not None else
                 f", {p.transit_times:g} transit times √(H / g) / dt")
              + "; "
              "kinetic energy not decaying); "
@@ -153,7 +154,7 @@ def _failure_surface(state: geoslope.ParticleState, scene: geoslope.Scene, red: 
                      first: Trial, surface_steps: int
                      ) -> tuple[geoslope.PolylineSurface | None, dict, str]:
     """(critical surface or None, its arrays, its notes) of the slid trial `first`, run on
-    to ``red.steps + surface_steps`` steps."""
+    to ``red.steps + surface_steps`` steps (or to rest: a slide that arrests)."""
     if surface_steps or first.steps < red.steps:
         first = extend(state, red, first, red.steps + surface_steps)
     try:
@@ -164,7 +165,7 @@ def _failure_surface(state: geoslope.ParticleState, scene: geoslope.Scene, red: 
               "particle_displacement": first.displacement, "moved": surf.moved,
               "broken": first.broken, "band_points": surf.points,
               "circle_fit": surf.circle.params}
-    notes = (f"; failure surface after {red.steps + surface_steps} steps at "
+    notes = (f"; failure surface after {first.steps} steps at "
              f"F = {first.factor:.3f}: "
              f"{surf.moved.sum()} particles moved more than "
              f"{surf.threshold * 1e3:.1f} mm, {len(surf.points)} band contacts"
