@@ -236,9 +236,9 @@ class ReductionParams(geoslope.PluginParams):
         "packing's c / F and atan(tan φ / F), E kept, by micro parameters from a strength "
         "map built on the packing's calibration (a calibrated packing), or, on an unbonded "
         "packing of given micro parameters, μp and μ_r scaled by its friction map "
-        "(geoslope_dem.lab.friction_map); 'micro': NBS, "
-        "SBS and every friction coefficient divided by F; 'auto': macro for a packing of one "
-        "calibrated material that records its calibration_inputs, else micro "
+        "(geoslope_dem.lab.friction_map); 'micro': NBS, SBS and the material's friction "
+        "coefficients divided by F (the walls keep theirs); 'auto': macro for a packing of "
+        "one calibrated material that records its calibration_inputs, else micro "
         "(docs/validation.md, \"Where the DEM itself fails\"; micro is the default while "
         "a map costs several calibrations a material; one ships for "
         "configs/paper-case-at-rest.yaml)")

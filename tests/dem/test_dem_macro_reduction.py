@@ -125,8 +125,9 @@ def test_a_macro_reduction_runs_the_maps_micro_parameters(mapped, small_scene):
 
 
 def test_micro_reduction_is_as_before(small_scene, bonded):
-    """Bit-identical to the trials of the code before the strength map and the criteria
-    (reference file written by it, same scene, seed and steps)."""
+    """Bit-identical to the trials of the code of 24 Dec 2026, since the walls keep their
+    friction (reference file written by it, same scene, seed and steps; the micro
+    reduction of before the strength map and the criteria, with the walls' friction / F)."""
     ref = np.load(REFERENCE)
     red = Reduction(mode="strength", physics=ReductionParams().physics(bonded.provenance),
                     toe_level=float(small_scene.toe[1]), steps=3000)

@@ -7,6 +7,8 @@ import pytest
 from geoslope_dem.params import ReductionParams
 from geoslope_dem.plugin import DemGravityIncrease, DemStrengthReduction
 
+import geoslope
+
 
 @pytest.fixture(scope="module")
 def slope(small_scene, bonded):
@@ -32,8 +34,13 @@ def test_strength_reduction_brackets_a_factor_above_one(slope):
 def test_halved_strengths_halve_the_reduction_factor(slope):
     scene, state = slope
     full = DemStrengthReduction(ReductionParams()).evaluate(scene, [], state, seed=0)
-    weak = dataclasses.replace(state, nbs=state.nbs / 2, sbs=state.sbs / 2)
-    half = DemStrengthReduction(ReductionParams(friction=0.05, start=0.5, step=0.125)).evaluate(
+    ph = ReductionParams().physics(state.provenance)
+    n = state.n_particles  # the material's strengths halved, the walls' friction kept
+    own = {"friction": np.full(n, ph.friction / 2),
+           "rolling_friction": np.full(n, ph.rolling_friction / 2)}
+    weak = dataclasses.replace(state, nbs=state.nbs / 2, sbs=state.sbs / 2, extras={
+        **state.extras, "particle_friction": geoslope.ExtraGroup(arrays=own)})
+    half = DemStrengthReduction(ReductionParams(start=0.5, step=0.125)).evaluate(
         scene, [], weak, seed=0)
     assert half.fs_min == pytest.approx(full.fs_min / 2, abs=0.01)
 
@@ -49,7 +56,7 @@ def test_gravity_increase_exceeds_one_and_needs_a_state(slope):
     assert DemGravityIncrease.needs_state and DemStrengthReduction.needs_state
 
 
-def test_strength_reduction_divides_every_strength(slope):
+def test_strength_reduction_divides_every_strength_of_the_material(slope):
     from geoslope_dem.engine.forces import BOND_MU, MU_WALL
     from geoslope_dem.engine.model import DemModel, Physics
 
@@ -61,7 +68,7 @@ def test_strength_reduction_divides_every_strength(slope):
     mu, mur = model.mu.copy(), model.mur.copy()
     nbs, sbs = model.nbs.copy(), model.sbs.copy()
     model.reduce_strength(1.25)
-    np.testing.assert_allclose(model.prm[[MU_WALL, BOND_MU]], before / 1.25)
+    np.testing.assert_allclose(model.prm[[MU_WALL, BOND_MU]], before / [1.0, 1.25])
     np.testing.assert_allclose(model.mu, mu / 1.25)
     np.testing.assert_allclose(model.mur, mur / 1.25)
     np.testing.assert_allclose(model.nbs, nbs / 1.25)

@@ -237,19 +237,21 @@ class DemModel:
                                         np.float64).copy()
 
     def reduce_strength(self, factor: float) -> None:
-        """Divide every strength by `factor` (> 0): NBS, SBS, the friction coefficients of
-        particles and walls, the bonds' friction and the rolling friction."""
+        """Divide every strength of the material by `factor` (> 0): NBS, SBS, the
+        particles' friction coefficients, the bonds' friction and the rolling friction. The
+        walls keep theirs: they are the domain's boundary, not its material
+        (docs/validation.md, "The walls are not the material")."""
         self.nbs /= factor
         self.sbs /= factor
         self.mu /= factor
         self.mur /= factor
-        for k in (MU_WALL, BOND_MU):
-            self.prm[k] /= factor
+        self.prm[BOND_MU] /= factor
 
     def scale_strength(self, bond: float, friction: float, stiffness: float = 1.0) -> None:
-        """Multiply NBS and SBS by `bond`, every friction coefficient (particles, walls,
+        """Multiply NBS and SBS by `bond`, the material's friction coefficients (particles,
         the bonds' friction, the rolling friction) by `friction` and the particle and wall
-        stiffnesses by `stiffness` (the time step follows; gravity is kept)."""
+        stiffnesses by `stiffness` (the time step follows; gravity and the walls' friction
+        are kept, as in `reduce_strength`)."""
         self.nbs *= bond
         self.sbs *= bond
         self.mu *= friction
@@ -257,8 +259,7 @@ class DemModel:
         p = self.physics
         self.physics = dataclasses.replace(
             p, kn=p.kn * stiffness, ks=p.ks * stiffness, wall_kn=p.wall_kn * stiffness,
-            wall_ks=p.wall_ks * stiffness, wall_friction=p.wall_friction * friction,
-            bond_friction=p.bond_friction * friction)
+            wall_ks=p.wall_ks * stiffness, bond_friction=p.bond_friction * friction)
         self.set_mass(self.mass)
 
     def rebuild(self) -> None:

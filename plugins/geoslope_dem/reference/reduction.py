@@ -3,11 +3,12 @@
 Each trial restarts the DEM from the given settled state (positions, velocities,
 shear forces, bonds) with the strengths or the load changed by a factor F:
 
-- ``strength``, reduce ``micro``: NBS, SBS and the friction coefficients (particles,
-  walls, the bonds' friction and the rolling friction) divided by F;
+- ``strength``, reduce ``micro``: NBS, SBS and the material's friction coefficients
+  (particles, the bonds' friction and the rolling friction) divided by F; the walls keep
+  their friction (they are the domain's boundary, not its material);
 - ``strength``, reduce ``macro``: the micro parameters a strength map gives the packing
   c / F, atan(tan φ / F) and the same E with (`geoslope_dem.lab.strength_map`): NBS, SBS
-  times its bond scale, every friction coefficient times its friction scale, the
+  times its bond scale, the material's friction coefficients times its friction scale, the
   stiffnesses times its stiffness scale;
 - ``gravity``: gravity multiplied by F;
 - ``tilt``: gravity rotated by δ towards the downslope side (its magnitude kept), so that

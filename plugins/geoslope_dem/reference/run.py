@@ -104,7 +104,7 @@ def _strength_map(name: str, mode: str, p: ReductionParams, state: geoslope.Part
 
 def _reduce_notes(smap: StrengthMap | None) -> str:
     if smap is None:
-        return "reduce micro: NBS, SBS and every friction coefficient divided by F; "
+        return "reduce micro: NBS, SBS and the material's friction coefficients divided by F; "
     lo, hi = smap.span
     text = (f"reduce macro: micro parameters of a strength map (c / F, atan(tan φ / F), E "
             f"kept) at F = {', '.join(f'{q.factor:.4g}' for q in smap.met)}")
