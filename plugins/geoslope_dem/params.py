@@ -273,7 +273,7 @@ class ReductionParams(geoslope.PluginParams):
         40.0, gt=0, description="trial length in transit times √(H / g) / dt of the scene's "
         "height H and the restart's time step dt (unless `steps` is given), so that a finer "
         "packing runs the same physical time (geoslope_dem.reference.reduction.trial_steps). "
-        "40: trials that come to rest took up to 24 on the known cases and 20 on the suite's "
+        "40: trials that come to rest took up to 24 on the known cases and 27 on the suite's "
         "slopes; shorter trials call creep that arrests a slide (docs/validation.md, \"Trial "
         "length\"). The paper case's 40 are 275,000 steps; a trial ends sooner at rest or "
         "once slid")
