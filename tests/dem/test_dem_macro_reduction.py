@@ -56,6 +56,18 @@ def test_macro_trial_parameters_fall_with_the_factor(mapped):
         smap.scales(1.5)
 
 
+def test_the_trial_material_is_the_maps_at_its_points_and_between(mapped):
+    *_, found, _, smap = mapped
+    point = smap.points[1]
+    at = sm.trial_material(found, smap, point.factor)
+    assert (at.kn, at.bond, at.friction) == pytest.approx((point.kn, point.bond, point.friction))
+    assert at.targets == sm.reduced_targets(found.targets, point.factor)
+    assert sm.trial_material(found, smap, 1.0).bond == pytest.approx(found.bond)
+    between = sm.trial_material(found, smap, 1.15)
+    assert point.bond < between.bond < found.bond
+    assert between.targets["cohesion"] == pytest.approx(found.targets["cohesion"] / 1.15)
+
+
 def test_the_map_is_cached(mapped, monkeypatch):
     start, _, found, cache, smap = mapped
     assert len(list(cache.glob("map-*.json"))) == 1 and not list(cache.glob("*.partial"))

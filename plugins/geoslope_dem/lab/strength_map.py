@@ -50,7 +50,7 @@ from geoslope_dem.slope import SlopeRun
 log = logging.getLogger("geoslope")
 
 __all__ = ["MAP_VERSION", "MapPoint", "StrengthMap", "first_iterate", "map_point",
-           "reduced_targets", "strength_map"]
+           "reduced_targets", "strength_map", "trial_material"]
 
 MAP_VERSION = 1
 """Bump when the map's construction changes, so old cache files are not reused."""
@@ -179,6 +179,19 @@ def map_point(run: SlopeRun, lab: LabSettings, cal: Calibration, factor: float,
     return calibrate(run, reduced_targets(cal.targets, factor),
                      dataclasses.replace(lab, on_miss="closest"), cache_dir,
                      start=first_iterate(cal, factor), consolidated=consolidated)
+
+
+def trial_material(cal: Calibration, smap: StrengthMap, factor: float) -> Calibration:
+    """The material trial `factor` of the macro strength reduction runs, as a calibration:
+    `cal`'s micro parameters scaled by ``smap.scales(factor)`` (kn and ks, NBS = SBS, μp and
+    μ_r, as `DemModel.scale_strength` scales them), its targets c / F, atan(tan φ / F), E
+    (`reduced_targets`); its macro values are `cal`'s, not measured. For
+    `geoslope_dem.lab.retest.retest(..., reduced=...)`."""
+    bond, friction, stiffness = smap.scales(factor)
+    return dataclasses.replace(cal, kn=cal.kn * stiffness, ks=cal.ks * stiffness,
+                               bond=cal.bond * bond, friction=cal.friction * friction,
+                               rolling_friction=cal.rolling_friction * friction,
+                               targets=reduced_targets(cal.targets, factor))
 
 
 def first_iterate(cal: Calibration, factor: float) -> tuple[float, float, float]:
