@@ -495,7 +495,8 @@ def run_all(args: argparse.Namespace, variants: list[tuple[str, dict]]
             ) -> tuple[list[dict], dict]:
     """(rows, known FS per case): `one` for every case, size and seed and `known_fs` of
     every case on `args.workers` processes; what is done so far goes to `args.json` after
-    each (``{"rows": [...], "known": {case: [FS, source]}}``)."""
+    each (``{"rows": [...], "known": {case: [FS, source]}}``). A known FS whose lab tests
+    fail (ValueError) is NaN with the error as its source; the rows are kept."""
     jobs = [(c, s, k, variants) for c in args.cases for s in args.sizes for k in args.seeds]
     rows = []
     with ProcessPoolExecutor(args.workers) as pool:
@@ -507,7 +508,12 @@ def run_all(args: argparse.Namespace, variants: list[tuple[str, dict]]
         pending.update({pool.submit(one, *j): None for j in jobs})
         for f in as_completed(pending):
             if pending[f] is not None:
-                known[pending[f]] = f.result()
+                try:
+                    known[pending[f]] = f.result()
+                except ValueError as err:  # the strength reductions' rows are kept
+                    print(f"{pending[f]}: known FS not measured: {err}", file=sys.stderr,
+                          flush=True)
+                    known[pending[f]] = (float("nan"), f"not measured: {err}")
                 _save(args.json, rows, known)
                 continue
             rows.append(f.result())
